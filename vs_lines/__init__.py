@@ -1,0 +1,10 @@
+"""vs-lines: visual servoing from lines (Andreff, Espiau & Horaud) in a simulated welding cell.
+
+Rooms, dependency direction down only (see ARCHITECTURE.md):
+``geometry`` (numpy) -> ``control`` -> ``kinematic`` -> ``servo`` -> ``cli``.
+"""
+
+from vs_lines.errors import VsLinesError
+
+__all__ = ["VsLinesError"]
+__version__ = "0.1.0"

@@ -1,0 +1,91 @@
+"""The ``vs-lines`` console script. Exit status: 0 converged, 1 ran but did not converge, 2 bad input."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from vs_lines.errors import VsLinesError
+from vs_lines.progress import ProgressBar
+from vs_lines.servo.run import CONTROLLERS, SIMULATORS, run_scenario
+from vs_lines.servo.scenario import builtin_scenarios, load_scenario
+from vs_lines.servo.summary import write_json_atomically
+
+EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
+DEFAULT_SCENARIO = "complex"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit status."""
+    args = _parser().parse_args(argv)
+    try:
+        return int(args.command(args))
+    except VsLinesError as exc:
+        print(f"vs-lines: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="vs-lines", description="Visual servoing from lines (Andreff et al.).")
+    commands = parser.add_subparsers(required=True, metavar="COMMAND")
+    run = commands.add_parser("run", help="servo one scenario and print its JSON summary")
+    run.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
+    run.add_argument("--sim", choices=SIMULATORS, default="kinematic", help="simulator (default: %(default)s)")
+    run.add_argument("--controller", choices=CONTROLLERS, default="plucker", help="control law")
+    run.add_argument("--activation", choices=("sequential", "simultaneous", "smooth"),
+                     help="override the scenario's activation schedule")
+    run.add_argument("--summary", type=Path, help="also write the JSON summary to this file")
+    run.add_argument("--max-steps", type=_positive_int, help="override the scenario's step budget")
+    run.add_argument("--seed", type=int, default=0, help="random seed, recorded in the summary (the built-in "
+                     "scenarios are deterministic)")
+    run.set_defaults(command=_run)
+    scenarios = commands.add_parser("scenarios", help="list the built-in scenarios")
+    scenarios.set_defaults(command=_scenarios)
+    return parser
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _check_writable(path: Path | None, option: str) -> None:
+    if path is None:
+        return
+    parent = path.parent if str(path.parent) else Path(".")
+    if path.is_dir() or not parent.is_dir() or not os.access(parent, os.W_OK):
+        raise VsLinesError(f"{option} {path}: cannot write there (is the folder missing or read-only?)")
+
+
+def _run(args: argparse.Namespace) -> int:
+    _check_writable(args.summary, "--summary")
+    scenario = load_scenario(args.scenario)
+    bar = ProgressBar(f"{scenario.name} ({args.sim})")
+    try:
+        outcome = run_scenario(scenario, args.sim, args.controller, args.activation, args.max_steps, args.seed,
+                               progress=bar)
+    finally:
+        bar.close()
+    if args.summary is not None:
+        write_json_atomically(args.summary, outcome.summary)
+    print(json.dumps(outcome.summary))
+    return EXIT_CONVERGED if outcome.summary["converged"] else EXIT_NOT_CONVERGED
+
+
+def _scenarios(args: argparse.Namespace) -> int:
+    for name, path in builtin_scenarios().items():
+        scenario = load_scenario(path)
+        print(f"{name:<16} {scenario.description}")
+    return EXIT_CONVERGED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,13 @@
+"""The package's exception types: one root, so callers can catch everything vs-lines raises on purpose."""
+
+
+class VsLinesError(Exception):
+    """Root of every error vs-lines raises on purpose (bad input, impossible geometry)."""
+
+
+class GeometryError(VsLinesError, ValueError):
+    """A geometric value violates its constraints (non-unit vector, line through the optical centre, ...)."""
+
+
+class ScenarioError(VsLinesError, ValueError):
+    """A scenario file or option is invalid; the message names the file, the key, the value and the fix."""

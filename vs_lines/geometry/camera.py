@@ -1,0 +1,40 @@
+"""Pinhole camera: intrinsics, projection and pixel / normalized coordinates.
+
+Image coordinates are pixels with the origin at the centre of the top-left pixel, x right, y down. The camera
+frame is x right, y down, z forward [m].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vs_lines.errors import GeometryError
+from vs_lines.geometry.vectors import Array
+
+
+def intrinsics(fovy_deg: float, width: int, height: int) -> Array:
+    """K (3, 3) of a square-pixel camera with vertical field of view ``fovy_deg`` [deg].
+
+    The principal point is at ((W − 1)/2, (H − 1)/2), as MuJoCo's renderer places it, and
+    f = (H / 2) / tan(fovy / 2) [px].
+    """
+    if not (isinstance(width, int) and isinstance(height, int)) or width < 1 or height < 1:
+        raise GeometryError(f"width and height must be positive integers [px], got {width}×{height}")
+    if not math.isfinite(fovy_deg) or not 0.0 < fovy_deg < 180.0:
+        raise GeometryError(f"fovy must be in (0, 180) degrees, got {fovy_deg}")
+    focal = 0.5 * height / math.tan(math.radians(fovy_deg) / 2.0)
+    return np.array([[focal, 0.0, (width - 1) / 2.0], [0.0, focal, (height - 1) / 2.0], [0.0, 0.0, 1.0]])
+
+
+def project(K: Array, points_camera: Array) -> Array:
+    """Pixels (..., 2) of camera-frame points (..., 3) [m]; points must have z > 0 to be meaningful."""
+    homogeneous = points_camera @ K.T
+    return homogeneous[..., :2] / homogeneous[..., 2:3]
+
+
+def in_image(pixels: Array, width: int, height: int) -> Array:
+    """True where pixel coordinates (..., 2) fall on the sensor (pixel centres span [0, W−1] × [0, H−1])."""
+    x, y = pixels[..., 0], pixels[..., 1]
+    return (x >= -0.5) & (x <= width - 0.5) & (y >= -0.5) & (y <= height - 0.5)

@@ -1,0 +1,60 @@
+"""Exact features of a line set seen by the ideal camera and laser: what a perfect vision system would output."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from vs_lines.geometry.camera import project
+from vs_lines.geometry.features import LineFeatures
+from vs_lines.geometry.laser import LaserLine
+from vs_lines.geometry.line import plucker_arrays
+from vs_lines.geometry.se3 import inverse, transform_points
+from vs_lines.geometry.vectors import Array, normalize
+from vs_lines.kinematic.part import LineSet
+from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
+
+
+class Observation(NamedTuple):
+    """One ideal measurement, per run (...)."""
+
+    features: LineFeatures
+    depth: Array  #: (..., n) true depths h_i [m] (for eq 47 with known depths and for tests)
+    lines_in_view: Array  #: (..., n) each line in view and finite
+    in_view: Array  #: (...) every line and the junction in view (always True for an unbounded camera)
+    spot_px: Array  #: (..., 2) laser spot in the image [px], NaN when it misses the part or the image
+
+
+def observe(
+    T_part_camera: Array, lines: LineSet, camera: IdealCamera, laser: LaserPointer, laser_line: LaserLine | None
+) -> Observation:
+    """Features h̲_i, u̲_i, u̲_l and s of ``lines`` from camera poses (..., 4, 4) [T_part_camera].
+
+    The laser coordinate is NaN while no ``laser_line`` has been learned yet.
+    """
+    T_camera_part = inverse(T_part_camera)
+    R = T_camera_part[..., None, :3, :3]  # (..., 1, 3, 3)
+    starts = transform_points(T_camera_part[..., None, :, :], lines.starts)  # (..., n, 3)
+    ends = transform_points(T_camera_part[..., None, :, :], lines.ends)
+    u, h, depth = plucker_arrays(starts, (R @ lines.directions[..., None])[..., 0])
+    lines_in_view = camera.lines_in_view(starts, ends) & np.isfinite(h).all(-1)
+    in_view = lines_in_view.all(-1)
+    if lines.junction is not None:
+        junction_c = transform_points(T_camera_part, lines.junction)
+        junction = normalize(junction_c)
+        in_view &= camera.sees(junction_c)
+    else:
+        junction = np.full(T_part_camera.shape[:-2] + (3,), np.nan)
+    spot_px = _laser_spot(T_part_camera, T_camera_part, lines, camera, laser)
+    s = laser_line.coordinate(spot_px) if laser_line is not None else np.full(spot_px.shape[:-1], np.nan)
+    return Observation(LineFeatures(h=h, u=u, junction=junction, laser=s), depth, lines_in_view, in_view, spot_px)
+
+
+def _laser_spot(
+    T_part_camera: Array, T_camera_part: Array, lines: LineSet, camera: IdealCamera, laser: LaserPointer
+) -> Array:
+    spot_c = transform_points(T_camera_part, laser.cast(T_part_camera, lines.faces))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        pixels = project(camera.K, spot_c)
+    return np.where(camera.sees(spot_c)[..., None], pixels, np.nan)

@@ -1,0 +1,91 @@
+"""The ideal sensors: a pinhole camera with optional image borders and a laser pointer rigidly linked to it.
+
+Poses are T_part_camera (..., 4, 4): X_part = R X_camera + t. Camera frame x right, y down, z forward.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vs_lines.errors import GeometryError
+from vs_lines.geometry.camera import in_image, intrinsics, project
+from vs_lines.geometry.se3 import transform_points
+from vs_lines.geometry.vectors import Array, as_vector3, cross, dot, unit
+
+#: Samples along each segment for the field-of-view test.
+_FOV_SAMPLES = 16
+
+
+@dataclass(frozen=True)
+class IdealCamera:
+    """A pinhole camera with vertical field of view ``fovy_deg`` [deg] and a ``width``×``height`` image [px].
+
+    With ``unbounded`` the image plane is infinite (no feature ever leaves the view). Otherwise a line is in
+    view while at least ``min_visible_fraction`` of its segment projects inside the image in front of the
+    camera, and the junction must be in view too.
+    """
+
+    fovy_deg: float = 60.0
+    width: int = 640
+    height: int = 480
+    unbounded: bool = False
+    min_visible_fraction: float = 0.25
+
+    def __post_init__(self) -> None:
+        intrinsics(self.fovy_deg, self.width, self.height)  # validates
+        if not 0.0 < self.min_visible_fraction <= 1.0:
+            raise GeometryError(f"min_visible_fraction must be in (0, 1], got {self.min_visible_fraction}")
+
+    @property
+    def K(self) -> Array:
+        """Intrinsics (3, 3) [px]."""
+        return intrinsics(self.fovy_deg, self.width, self.height)
+
+    def sees(self, points_camera: Array) -> Array:
+        """True where camera-frame points (..., 3) are in front of the camera and inside the image."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            front = points_camera[..., 2] > 1e-9
+            return front & (self.unbounded | in_image(project(self.K, points_camera), self.width, self.height))
+
+    def lines_in_view(self, starts_camera: Array, ends_camera: Array) -> Array:
+        """Per line (..., n): True while enough of its segment (start, end in the camera frame) is in view."""
+        s = np.linspace(0.0, 1.0, _FOV_SAMPLES)[:, None]
+        samples = starts_camera[..., None, :] * (1.0 - s) + ends_camera[..., None, :] * s  # (..., n, S, 3)
+        return self.sees(samples).mean(-1) >= self.min_visible_fraction
+
+
+@dataclass(frozen=True)
+class LaserPointer:
+    """A laser beam rigidly linked to the camera: ``origin`` [m] and ``direction`` in the camera frame."""
+
+    origin: Array = field(default_factory=lambda: np.array([0.05, 0.0, 0.0]))
+    direction: Array = field(default_factory=lambda: np.array([-0.1, 0.12, 1.0]))
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "origin", as_vector3(self.origin, "[laser] origin"))
+        object.__setattr__(self, "direction", unit(self.direction, "[laser] direction"))
+
+    def cast(self, T_part_camera: Array, faces: Array) -> Array:
+        """The spot (..., 3) in the part frame [m]: the nearest hit of the beam on a face; NaN if it misses.
+
+        Faces (m, 3, 3) are parallelograms (corner, edge a, edge b) in the part frame.
+        """
+        origin = transform_points(T_part_camera, self.origin)  # (..., 3)
+        direction = (T_part_camera[..., :3, :3] @ self.direction)  # (..., 3)
+        corner, edge_a, edge_b = faces[:, 0], faces[:, 1], faces[:, 2]  # (m, 3)
+        normal = cross(edge_a, edge_b)
+        o, d = origin[..., None, :], direction[..., None, :]  # (..., 1, 3)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            distance = dot(corner - o, normal) / dot(d, normal)  # (..., m)
+            hit = o + distance[..., None] * d
+            rel = hit - corner
+            a = dot(rel, edge_a) / dot(edge_a, edge_a)
+            b = dot(rel, edge_b) / dot(edge_b, edge_b)
+        on_face = (distance > 1e-9) & (a >= 0) & (a <= 1) & (b >= 0) & (b <= 1)
+        distance = np.where(on_face, distance, np.inf)
+        nearest = np.argmin(distance, axis=-1)
+        best = np.take_along_axis(distance, nearest[..., None], -1)[..., 0]
+        spot = origin + best[..., None] * direction
+        return np.where(np.isfinite(best)[..., None], spot, np.nan)

@@ -1,0 +1,1 @@
+"""The closed loop: scenarios, runs, stop conditions and summaries (wires the rooms below it)."""
