@@ -32,11 +32,12 @@ class LaserLine:
         return (np.asarray(spot_px, dtype=float) - self.origin) @ normal
 
 
-def fit_laser_line(spots_px: Array, min_spread_px: float = 1.0) -> LaserLine:
+def fit_laser_line(spots_px: Array, origin_px: Array | None = None, min_spread_px: float = 1.0) -> LaserLine:
     """Least-squares line through recorded spot positions (m, 2) [px] (total least squares, by SVD).
 
-    The direction's sign is fixed so that s grows from the first recorded spot to the last; the origin is the
-    first spot, so s = 0 there.
+    The direction's sign is fixed so that s grows from the first recorded spot to the last. The origin (s = 0)
+    is the projection of ``origin_px`` on the line (e.g. the spot at the taught pose), by default the first
+    spot's.
 
     Raises:
         VsLinesError: fewer than two finite spots, or spots spread over less than ``min_spread_px``.
@@ -53,4 +54,6 @@ def fit_laser_line(spots_px: Array, min_spread_px: float = 1.0) -> LaserLine:
     direction = vt[0]
     if (spots[-1] - spots[0]) @ direction < 0:
         direction = -direction
-    return LaserLine(origin=spots[0].copy(), direction=direction)
+    centre = spots.mean(axis=0)
+    anchor = spots[0] if origin_px is None else np.asarray(origin_px, dtype=float)
+    return LaserLine(origin=centre + ((anchor - centre) @ direction) * direction, direction=direction)

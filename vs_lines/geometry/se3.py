@@ -42,7 +42,8 @@ def so3_log(R: Array) -> Array:
         sym = (R + np.swapaxes(R, -1, -2)) / 2.0 - cos_theta[..., None, None] * np.eye(3)
         col = np.argmax(np.diagonal(sym, axis1=-2, axis2=-1), axis=-1)
         n = np.take_along_axis(sym, col[..., None, None], axis=-1)[..., 0]
-        n = n / norm(n)[..., None]
+        with np.errstate(invalid="ignore", divide="ignore"):  # rows far from π are not used
+            n = n / norm(n)[..., None]
         n = np.where((dot(n, axis_sin) < 0)[..., None], -n, n)
         r = np.where(near_pi[..., None], theta[..., None] * n, r)
     return r

@@ -73,6 +73,8 @@ class LaserPointer:
         Faces (m, 3, 3) are parallelograms (corner, edge a, edge b) in the part frame.
         """
         origin = transform_points(T_part_camera, self.origin)  # (..., 3)
+        if len(faces) == 0:
+            return np.full(origin.shape, np.nan)
         direction = (T_part_camera[..., :3, :3] @ self.direction)  # (..., 3)
         corner, edge_a, edge_b = faces[:, 0], faces[:, 1], faces[:, 2]  # (m, 3)
         normal = cross(edge_a, edge_b)

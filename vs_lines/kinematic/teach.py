@@ -49,7 +49,7 @@ def teach(
     if not np.all(np.isfinite(spots)):
         raise VsLinesError("the laser spot misses the part (or the image) at the desired pose: aim [laser] "
                            "direction at a face of the part")
-    laser_line = fit_laser_line(spots)
+    laser_line = fit_laser_line(spots, origin_px=first.spot_px)
     # A camera step of +δ along u̲_l moves the scene by −δ relative to the camera (the paper's sign).
     k = identify_depth_gain(-TEACH_STEPS_M, laser_line.coordinate(spots))
     desired = observe(T_part_desired, lines, camera, laser, laser_line).features

@@ -1,0 +1,19 @@
+"""Shared fixtures: seeded random lines, screws and poses."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vs_lines.geometry import BinormalizedLine
+
+
+def random_line(rng: np.random.Generator) -> BinormalizedLine:
+    """A random line 0.2-3 m from the optical centre, in front of the camera."""
+    point = rng.uniform([-1.0, -1.0, 0.3], [1.0, 1.0, 3.0])
+    return BinormalizedLine.from_point_direction(point, rng.normal(size=3))
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(20260113)

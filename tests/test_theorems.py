@@ -1,0 +1,177 @@
+"""The paper's stability results, checked numerically: Theorem 1 (rotation, eq 43), Theorem 3 (trihedron
+translation, eq 49), Proposition 2 (one line, eq 39) and the unstable stationary points."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vs_lines.control import ScheduleConfig, rotation_control, trihedron_translation_control
+from vs_lines.geometry import depth_rate, normal_rate, so3_exp
+from vs_lines.geometry.vectors import cross
+from vs_lines.kinematic import IdealCamera, KinematicSetup, LineSet, observe, orthogonal_trihedron, simulate
+from vs_lines.kinematic.sensors import LaserPointer
+
+from helpers import moved_in_octant, octant_view
+
+MU = 1.0
+
+
+def lyapunov(u: np.ndarray, u_star: np.ndarray) -> np.ndarray:
+    return 0.5 * ((u - u_star) ** 2).sum((-1, -2))
+
+
+def rotate_under_law(u: np.ndarray, u_star: np.ndarray, dt: float, steps: int) -> np.ndarray:
+    """Integrate u̇ = Ω × u (eq 41) exactly per step under Ω of eq (43), batched over (..., n, 3);
+    return L_u along the way, shape (steps + 1, ...)."""
+    values = [lyapunov(u, u_star)]
+    for _ in range(steps):
+        Omega = rotation_control(u, u_star, MU)
+        u = u @ np.swapaxes(so3_exp(Omega * dt), -1, -2)
+        values.append(lyapunov(u, u_star))
+    return np.array(values)
+
+
+def test_theorem1_lyapunov_derivative_is_eq63(rng):
+    """L̇_u = −μ_u ‖Σ u_i × u_i*‖² (eq 63) for random rigid line sets, against a finite difference."""
+    for _ in range(200):
+        n = rng.integers(1, 6)
+        u_star = rng.normal(size=(n, 3))
+        u_star /= np.linalg.norm(u_star, axis=1, keepdims=True)
+        u = u_star @ so3_exp(rng.normal(size=3)).T
+        Omega = rotation_control(u, u_star, MU)
+        eps = 1e-6
+        numeric = (lyapunov(u @ so3_exp(Omega * eps).T, u_star) - lyapunov(u @ so3_exp(-Omega * eps).T, u_star)) / (2 * eps)
+        assert numeric == pytest.approx(-MU * float(Omega @ Omega) / MU**2, rel=1e-6, abs=1e-12)
+
+
+def test_theorem1_lyapunov_strictly_decreases_to_zero(rng):
+    """Under eq (43), L_u strictly decreases and u_i → u_i* for random rigid sets with u_i(0) ≠ −u_i*."""
+    for n in range(1, 6):
+        batch = 10
+        u_star = rng.normal(size=(batch, n, 3))
+        u_star /= np.linalg.norm(u_star, axis=-1, keepdims=True)
+        axis = rng.normal(size=(batch, 3))
+        angle = rng.uniform(0.1, np.pi - 0.1, size=(batch, 1))
+        u = u_star @ np.swapaxes(so3_exp(axis / np.linalg.norm(axis, axis=1, keepdims=True) * angle), 1, 2)
+        values = rotate_under_law(u, u_star, dt=0.05, steps=6000)
+        active = values[:-1] > 1e-24
+        assert np.all(np.diff(values, axis=0)[active] < 0)
+        assert np.all(values[-1] < 1e-12)
+
+
+def test_opposite_orientation_is_an_unstable_stationary_point():
+    """u = −u* gives Ω = 0 (stationary), but a 1e-6 rad perturbation leaves it and converges to u*."""
+    u_star = np.array([[0.0, 0.6, 0.8]])
+    assert np.all(rotation_control(-u_star, u_star, MU) == 0.0)
+    perturbed = -u_star @ so3_exp(np.array([1e-6, 0.0, 0.0])).T
+    values = rotate_under_law(perturbed, u_star, dt=0.05, steps=1500)
+    assert values[0] == pytest.approx(2.0, abs=1e-9)
+    assert values[-1] < 1e-12
+
+
+def test_trihedron_flipped_about_an_edge_is_a_saddle_not_an_attractor():
+    """Lemma 1: u_1 = u_1*, u_2,3 = −u_2,3* is stationary (Σ u × u* = 0); perturbed, the law still converges."""
+    u_star = np.eye(3)
+    flipped = u_star @ so3_exp(np.array([np.pi, 0.0, 0.0])).T
+    assert np.abs(rotation_control(flipped, u_star, MU)).max() < 1e-15
+    values = rotate_under_law(flipped @ so3_exp(np.array([0.0, 1e-6, 1e-6])).T, u_star, dt=0.05, steps=2000)
+    assert values[0] == pytest.approx(4.0, abs=1e-6) and values[-1] < 1e-12
+
+
+def test_theorem3_lyapunov_derivative_is_negative_in_an_octant(rng):
+    """With u = u*, eq (49) gives L̇_h = Σ (Vᵀh_j/h_j) ε_j < 0 (eq 67, 78) for random views inside one octant,
+    and that matches a finite difference of L_h under the camera's motion."""
+    lines, camera, laser = orthogonal_trihedron(), IdealCamera(unbounded=True), LaserPointer()
+    for _ in range(500):
+        T_star = octant_view(rng)
+        T = moved_in_octant(rng, T_star)
+        desired = observe(T_star, lines, camera, laser, None).features
+        current = observe(T, lines, camera, laser, None)
+        f = current.features
+        V = trihedron_translation_control(f.u, f.h, desired.h, MU)
+        h_dot = normal_rate(f.u, f.h, current.depth, V, np.zeros(3))
+        L_dot = -float((h_dot * desired.h).sum())  # eq (65)
+        eps = 1e-7
+        def L_h(sign: float) -> float:
+            T_moved = T.copy()
+            T_moved[:3, 3] += T[:3, :3] @ (-V) * sign * eps  # camera velocity v = −V (paper's sign)
+            h = observe(T_moved, lines, camera, laser, None).features.h
+            return 0.5 * float(((h - desired.h) ** 2).sum())
+        assert (L_h(1.0) - L_h(-1.0)) / (2 * eps) == pytest.approx(L_dot, rel=1e-4, abs=1e-9)
+        if np.abs(f.h - desired.h).max() > 1e-6:
+            assert L_dot < 0
+
+
+def test_theorem3_closed_loop_converges_inside_the_octant(rng):
+    """Orientation converged, eq (49) alone: L_h strictly decreases and h_i → h_i* (camera stays in the octant)."""
+    setup = KinematicSetup(camera=IdealCamera(unbounded=True), laser=None, max_steps=3000)
+    for _ in range(4):
+        T_star = octant_view(rng, margin=0.2)
+        initial = np.stack([moved_in_octant(rng, T_star, margin=0.2) for _ in range(8)])
+        result = simulate(setup, T_star, initial)
+        L_h = result.history.errors.lyapunov_h
+        positions = result.history.T_part_camera[..., :3, 3]
+        assert np.all(result.status == "converged")
+        servoing = np.arange(len(L_h) - 1)[:, None] < result.steps  # steps before each run stopped
+        assert np.all(np.diff(L_h, axis=0)[servoing] < 0)
+        assert np.all(positions > 0)
+        assert np.abs(result.history.Omega).max() == 0.0  # u = u* exactly: no rotation at all
+
+
+def test_proposition2_single_line_converges(rng):
+    """Eq (39) for one line, sequential: u → u* then h → h*, from random poses with u(0) ≠ −u*."""
+    line = LineSet(starts=np.array([[0.0, 0.0, 0.0]]), ends=np.array([[0.3, 0.0, 0.0]]))
+    setup = KinematicSetup(lines=line, camera=IdealCamera(unbounded=True), laser=None,
+                           schedule=ScheduleConfig("sequential"), max_steps=6000)
+    for _ in range(3):
+        T_star = octant_view(rng, margin=0.3)
+        initial = np.stack([
+            moved_in_octant(rng, T_star, margin=0.3) @ _rotation_pose(rng.normal(scale=0.6, size=3)) for _ in range(6)
+        ])
+        result = simulate(setup, T_star, initial)
+        L_u = result.history.errors.lyapunov_u
+        assert np.all(result.status == "converged")
+        servoing = np.arange(len(L_u) - 1)[:, None] < result.steps
+        assert np.all(np.diff(L_u, axis=0)[servoing & (L_u[:-1] > 1e-24)] < 0)
+        assert np.all(result.errors.image < 1e-9) and np.all(result.errors.orientation < 1e-9)
+
+
+def _rotation_pose(rotation_vector: np.ndarray) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = so3_exp(rotation_vector)
+    return T
+
+
+def test_depth_control_is_in_the_null_space_of_the_image_lines(rng):
+    """Eq (54): V_l ∥ u_l is orthogonal to every h_i of the trihedron, so it leaves the image lines unchanged."""
+    lines, camera, laser = orthogonal_trihedron(), IdealCamera(unbounded=True), LaserPointer()
+    for _ in range(100):
+        obs = observe(octant_view(rng), lines, camera, laser, None)
+        f = obs.features
+        assert np.abs(f.h @ f.junction).max() < 1e-12
+        h_dot = normal_rate(f.u, f.h, obs.depth, f.junction, np.zeros(3))
+        assert np.abs(h_dot).max() < 1e-12
+        assert np.all(np.abs(depth_rate(f.u, f.h, f.junction)) <= 1.0 + 1e-12)
+        assert np.abs(cross(f.junction, f.junction)).max() == 0.0
+
+
+def test_theorem2_depth_weighted_law_decreases_lh_for_any_lines(rng):
+    """Eq (47) with the true depths: L̇_h = −μ_h ‖Σ ε_i h̲_i / h_i‖² ≤ 0 (eq 69, B_i = I/h_i) for random line
+    sets, and it matches a finite difference of L_h under the camera's motion."""
+    from vs_lines.control import alignment_error, depth_weighted_translation_control
+
+    camera, laser = IdealCamera(unbounded=True), LaserPointer()
+    for _ in range(200):
+        starts = rng.uniform(-0.4, 0.4, size=(4, 3))
+        lines = LineSet(starts=starts, ends=starts + rng.normal(scale=0.3, size=(4, 3)))
+        T_star = octant_view(rng, margin=0.6)
+        T = moved_in_octant(rng, T_star, margin=0.6)
+        desired = observe(T_star, lines, camera, laser, None).features
+        current = observe(T, lines, camera, laser, None)
+        f = current.features
+        V = depth_weighted_translation_control(f.u, f.h, desired.h, current.depth, MU)
+        epsilon = alignment_error(f.u, f.h, desired.h)
+        expected = -MU * float(np.linalg.norm((epsilon / current.depth) @ f.h) ** 2)
+        h_dot = normal_rate(f.u, f.h, current.depth, V, np.zeros(3))
+        assert -float((h_dot * desired.h).sum()) == pytest.approx(expected, rel=1e-9, abs=1e-15)
