@@ -1,0 +1,189 @@
+"""Configuration of the welding cell as frozen, validated dataclasses, and their construction from mappings.
+
+Units: metres, degrees for user-facing angles (``fovy_deg``, ``tilt_deg``), radians in rotation vectors,
+seconds. Frames are those of :mod:`vs_lines.robot.rig`; the part frame is described in
+``models/trihedron.xml``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from vs_lines.cell.errors import CellError
+from vs_lines.geometry import so3_exp
+from vs_lines.geometry.vectors import Array
+from vs_lines.robot.ik import UR5_REACH
+from vs_lines.robot.rig import ArmRig
+
+#: Height of the UR5 shoulder-lift axis above ``base_link`` [m].
+SHOULDER_HEIGHT = 0.089159
+DRIVINGS = ("physics", "kinematic")
+
+
+def _positive(owner: str, name: str, value: float, upper: float = math.inf) -> None:
+    if not isinstance(value, (int, float)) or not math.isfinite(value) or not 0.0 < value < upper:
+        bound = f"(0, {upper:g})" if math.isfinite(upper) else "(0, ∞)"
+        raise CellError(f"{owner}.{name} must be in {bound}, got {value!r}")
+
+
+def _vector3(owner: str, name: str, value: object) -> Array:
+    array = np.asarray(value, dtype=float)
+    if array.shape != (3,) or not np.all(np.isfinite(array)):
+        raise CellError(f"{owner}.{name} must be 3 finite numbers, got {value!r}")
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    """The eye-in-hand camera: vertical field of view [deg] and resolution [px]."""
+
+    fovy_deg: float = 60.0
+    width: int = 640
+    height: int = 480
+
+    def __post_init__(self) -> None:
+        _positive("camera", "fovy_deg", self.fovy_deg, 180.0)
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or not 1 <= value <= 8192:
+                raise CellError(f"camera.{name} must be an integer in [1, 8192] px, got {value!r}")
+
+
+@dataclass(frozen=True)
+class LaserConfig:
+    """The laser pointer, rigid on the camera: it starts ``baseline_m`` along the camera's +x axis and is
+    tilted by ``tilt_deg`` about the camera's y axis towards the optical axis (crossing it at a depth of
+    baseline / tan(tilt)); the spot marker is a sphere of radius ``spot_radius_m`` [m]."""
+
+    baseline_m: float = 0.06
+    tilt_deg: float = 3.0
+    spot_radius_m: float = 0.004
+
+    def __post_init__(self) -> None:
+        _positive("laser", "baseline_m", self.baseline_m, 0.5)
+        if not math.isfinite(self.tilt_deg) or not -60.0 <= self.tilt_deg <= 60.0:
+            raise CellError(f"laser.tilt_deg must be in [-60, 60] degrees, got {self.tilt_deg!r}")
+        _positive("laser", "spot_radius_m", self.spot_radius_m, 0.05)
+
+
+@dataclass(frozen=True)
+class PartConfig:
+    """Pose of the trihedron's part frame (junction at its origin) in the world: position [m], rotation vector
+    [rad]. The default faces the concave corner towards the arm."""
+
+    position: Array = field(default_factory=lambda: np.array([0.70, 0.50, 0.10]))
+    rotation_vector: Array = field(default_factory=lambda: np.array([0.0, 0.0, math.pi]))
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", _vector3("part", "position", self.position))
+        object.__setattr__(self, "rotation_vector", _vector3("part", "rotation_vector", self.rotation_vector))
+
+    @property
+    def T_world_part(self) -> Array:
+        """(4, 4) pose of the part frame in the world."""
+        T = np.eye(4)
+        T[:3, :3] = so3_exp(self.rotation_vector)
+        T[:3, 3] = self.position
+        return T
+
+
+@dataclass(frozen=True)
+class CellConfig:
+    """The whole cell.
+
+    Attributes:
+        camera, laser, part: see their classes.
+        rig: base pose of the arm and camera mount (shared with the Pinocchio model).
+        driving: ``physics`` (actuators, mj_step) or ``kinematic`` (joint positions integrated directly).
+        timestep: physics time step [s].
+        offscreen: (width, height) of the offscreen framebuffer [px]; every rendered image must fit in it.
+    """
+
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    laser: LaserConfig = field(default_factory=LaserConfig)
+    part: PartConfig = field(default_factory=PartConfig)
+    rig: ArmRig = field(default_factory=ArmRig)
+    driving: Literal["physics", "kinematic"] = "physics"
+    timestep: float = 0.002
+    offscreen: tuple[int, int] = (640, 480)
+
+    def __post_init__(self) -> None:
+        if self.driving not in DRIVINGS:
+            raise CellError(f"driving must be one of {DRIVINGS}, got {self.driving!r}")
+        _positive("cell", "timestep", self.timestep, 0.05)
+        width, height = self.offscreen
+        if self.camera.width > width or self.camera.height > height:
+            raise CellError(
+                f"camera resolution {self.camera.width}×{self.camera.height} exceeds the offscreen buffer "
+                f"{width}×{height}: reduce camera.width/height to at most {width}×{height} or enlarge "
+                f"offscreen to at least ({self.camera.width}, {self.camera.height})")
+        self._check_reach()
+
+    def _check_reach(self) -> None:
+        T_base_part = np.linalg.inv(self.rig.T_world_base) @ self.part.T_world_part
+        distance = float(np.linalg.norm(T_base_part[:3, 3] - [0.0, 0.0, SHOULDER_HEIGHT]))
+        if distance > UR5_REACH:
+            raise CellError(f"part.position {self.part.position.tolist()} m is {distance:.3f} m from the UR5 "
+                            f"shoulder; its junction must be within {UR5_REACH:.3f} m (the arm's reach)")
+
+
+_SECTIONS = {"camera": CameraConfig, "laser": LaserConfig, "part": PartConfig}
+
+
+def _build(cls: type, section: str, values: Mapping[str, Any]) -> Any:
+    if not isinstance(values, Mapping):
+        raise CellError(f"[{section}] must be a table of keys, got {values!r}")
+    valid = [f.name for f in dataclasses.fields(cls)]
+    for key in values:
+        if key not in valid:
+            raise CellError(f"unknown key {key!r} in [{section}]; valid keys: {', '.join(valid)}")
+    return cls(**values)
+
+
+_POSE_SECTIONS = {"mount": "T_flange_camera", "base": "T_world_base"}
+
+
+def _pose_section(section: str, values: Mapping[str, Any], default: Array) -> Array:
+    """A 4×4 pose from a table {position [m], rotation_vector [rad]}; missing keys keep ``default``'s."""
+    if not isinstance(values, Mapping):
+        raise CellError(f"[{section}] must be a table of keys, got {values!r}")
+    for key in values:
+        if key not in ("position", "rotation_vector"):
+            raise CellError(f"unknown key {key!r} in [{section}]; valid keys: position, rotation_vector")
+    T = np.array(default, dtype=float)
+    if "position" in values:
+        T[:3, 3] = _vector3(section, "position", values["position"])
+    if "rotation_vector" in values:
+        T[:3, :3] = so3_exp(_vector3(section, "rotation_vector", values["rotation_vector"]))
+    return T
+
+
+def cell_config_from_mapping(values: Mapping[str, Any]) -> CellConfig:
+    """A :class:`CellConfig` from nested tables (e.g. parsed TOML).
+
+    Sections ``camera``, ``laser``, ``part`` (the dataclasses' fields), ``mount`` (camera in the flange frame)
+    and ``base`` (arm base in the world), both {position [m], rotation_vector [rad]}; top-level ``driving``,
+    ``timestep``, ``offscreen``. Unknown keys raise :class:`CellError` listing the valid ones.
+    """
+    top = ("driving", "timestep", "offscreen")
+    kwargs: dict[str, Any] = {}
+    rig = ArmRig()
+    poses = {"T_flange_camera": rig.T_flange_camera, "T_world_base": rig.T_world_base}
+    for key, value in values.items():
+        if key in _SECTIONS:
+            kwargs[key] = _build(_SECTIONS[key], key, value)
+        elif key in _POSE_SECTIONS:
+            poses[_POSE_SECTIONS[key]] = _pose_section(key, value, poses[_POSE_SECTIONS[key]])
+        elif key in top:
+            kwargs[key] = tuple(value) if key == "offscreen" else value
+        else:
+            raise CellError(f"unknown key {key!r} in the cell configuration; valid keys: "
+                            f"{', '.join(list(_SECTIONS) + list(_POSE_SECTIONS) + list(top))}")
+    return CellConfig(rig=ArmRig(**poses), **kwargs)

@@ -1,0 +1,152 @@
+"""The welding cell as a ``mujoco.MjSpec``: floor, lights, the UR5 on its base, the trihedron on its fixture,
+the eye-in-hand camera and laser on the flange, the laser spot marker and an overview camera.
+
+Geom groups: 0 = part, fixture and floor (the only geoms the laser ray sees), 1 = arm and tools, 2 = laser
+spot.
+MuJoCo cameras look along −z with y up; the computer-vision camera frame (x right, y down, z forward) is the
+MuJoCo camera frame turned by π about x: R_world_cv = R_world_mjcam · diag(1, −1, −1). This module and
+:mod:`vs_lines.cell.state` are the only places where that conversion happens.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from vs_lines.cell.assets import part_model_path, ur5_urdf_for_mujoco
+from vs_lines.cell.config import CellConfig
+from vs_lines.geometry import look_at
+from vs_lines.geometry.vectors import Array
+from vs_lines.robot.rig import FLANGE_FRAME, UR5_JOINTS
+
+ROBOT_PREFIX = "ur5/"
+PART_PREFIX = "part/"
+EYE_CAMERA = "eye"
+OVERVIEW_CAMERA = "overview"
+SPOT_BODY = "laser_spot"
+PART_BODY = PART_PREFIX + "part"
+#: Mujoco camera axes in computer-vision axes (and back): a rotation by π about x.
+CV_FROM_MJ = np.diag([1.0, -1.0, -1.0])
+#: Time constant of the joint velocity servos [s].
+SERVO_TIME_CONSTANT = 0.004
+#: Joint torque limits of the UR5 URDF [N m].
+UR5_EFFORT = dict(zip(UR5_JOINTS, (150.0, 150.0, 150.0, 28.0, 28.0, 28.0)))
+
+
+def quat(R: Array) -> Array:
+    """The unit quaternion (w, x, y, z) of a rotation matrix."""
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.ascontiguousarray(R, dtype=float).ravel())
+    return q
+
+
+def _add_robot(spec: mujoco.MjSpec, config: CellConfig) -> None:
+    robot = mujoco.MjSpec.from_string(ur5_urdf_for_mujoco())
+    for geom in robot.geoms:
+        geom.group, geom.contype, geom.conaffinity = 1, 0, 0
+        geom.rgba = [0.70, 0.72, 0.75, 1.0]
+    for body in robot.bodies:
+        body.gravcomp = 1.0
+    for joint in robot.joints:
+        joint.armature = 0.01  # [kg m²] rotor inertia, keeps the wrist servos well conditioned
+    T = config.rig.T_world_base
+    frame = spec.worldbody.add_frame(pos=T[:3, 3], quat=quat(T[:3, :3]))
+    spec.attach(robot, prefix=ROBOT_PREFIX, frame=frame)
+
+
+def _add_tools(spec: mujoco.MjSpec, config: CellConfig) -> None:
+    flange = spec.body(ROBOT_PREFIX + FLANGE_FRAME)
+    T = config.rig.T_flange_camera
+    flange.add_camera(name=EYE_CAMERA, pos=T[:3, 3], quat=quat(T[:3, :3] @ CV_FROM_MJ),
+                      fovy=config.camera.fovy_deg, resolution=[config.camera.width, config.camera.height])
+    back = T[:3, :3] @ np.array([0.0, 0.0, -0.03]) + T[:3, 3]  # camera body, behind the optical centre
+    flange.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.03, 0.02, 0.028], pos=back, quat=quat(T[:3, :3]),
+                    rgba=[0.15, 0.15, 0.17, 1], group=1, contype=0, conaffinity=0)
+    laser = T[:3, :3] @ np.array([config.laser.baseline_m, 0.0, -0.03]) + T[:3, 3]
+    flange.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.008, 0.028], pos=laser,
+                    quat=quat(T[:3, :3]), rgba=[0.6, 0.1, 0.1, 1], group=1, contype=0, conaffinity=0)
+    spot = spec.worldbody.add_body(name=SPOT_BODY, mocap=True, pos=[0, 0, -1])
+    spot.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[config.laser.spot_radius_m, 0, 0],
+                  material="laser_spot", group=2, contype=0, conaffinity=0)
+
+
+def _add_part(spec: mujoco.MjSpec, config: CellConfig) -> None:
+    T = config.part.T_world_part
+    frame = spec.worldbody.add_frame(pos=T[:3, 3], quat=quat(T[:3, :3]))
+    spec.attach(mujoco.MjSpec.from_file(str(part_model_path())), prefix=PART_PREFIX, frame=frame)
+    height = T[2, 3] - 0.006  # [m] from the floor to the underside of the floor plate
+    if T[2, 2] > 0.999 and height > 0.01:
+        centre = T[:3, :3] @ np.array([0.197, 0.197, 0.0]) + [T[0, 3], T[1, 3], height / 2]
+        spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.17, 0.17, height / 2], pos=centre,
+                                quat=quat(T[:3, :3]), material="fixture", group=0)
+
+
+def _add_environment(spec: mujoco.MjSpec) -> None:
+    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+                     rgb1=[0.32, 0.33, 0.35], rgb2=[0.28, 0.29, 0.31], width=256, height=256)
+    floor = spec.add_material(name="floor", texrepeat=[8, 8], specular=0.0, shininess=0.0)
+    floor.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    spec.add_material(name="fixture", rgba=[0.35, 0.30, 0.22, 1], specular=0.0)
+    spec.add_material(name="laser_spot", rgba=[1.0, 0.05, 0.05, 1], emission=1.0, specular=0.0, shininess=0.0)
+    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2.5, 2.5, 0.05], material="floor",
+                            group=0)
+    # No light casts shadows: the arm's and the walls' shadows would draw edges on the plates that are not
+    # seams. The quality profile's shadow flag takes effect for lights added with castshadow.
+    spec.worldbody.add_light(name="key", pos=[0.2, -0.6, 2.2], dir=[0.15, 0.45, -1.0], castshadow=False,
+                             diffuse=[0.6, 0.6, 0.6], specular=[0, 0, 0])
+    spec.worldbody.add_light(name="fill", pos=[1.5, 1.5, 2.0], dir=[-0.6, -0.6, -1.0], castshadow=False,
+                             diffuse=[0.25, 0.25, 0.25], specular=[0, 0, 0])
+    T = look_at([0.2, -1.25, 1.05], [0.3, 1.5, -0.85], [0, 0, 1])
+    spec.worldbody.add_camera(name=OVERVIEW_CAMERA, pos=T[:3, 3], quat=quat(T[:3, :3] @ CV_FROM_MJ),
+                              fovy=45.0)
+
+
+def _add_actuators(spec: mujoco.MjSpec, model: mujoco.MjModel) -> None:
+    """Per joint, a velocity servo τ = kv (q̇* − q̇) with kv = M_ii / τ_servo (M_ii the joint's inertia at
+    q = 0, gravity compensated by ``gravcomp``): each joint follows a step of q̇* as a first-order lag of time
+    constant τ_servo, never faster than commanded, within the URDF's torque limits."""
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    inertia = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, inertia)
+    for name, m_ii in zip(UR5_JOINTS, np.diag(inertia)):
+        servo = spec.add_actuator(name=f"servo_{name}", target=ROBOT_PREFIX + name,
+                                  trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        servo.set_to_velocity(kv=m_ii / SERVO_TIME_CONSTANT)
+        effort = UR5_EFFORT[name]  # [N m] the URDF's effort limit
+        servo.forcelimited, servo.forcerange = mujoco.mjtLimited.mjLIMITED_TRUE, [-effort, effort]
+
+
+def build_spec(config: CellConfig) -> mujoco.MjSpec:
+    """The cell's specification (not yet compiled) for ``config``."""
+    spec = mujoco.MjSpec()
+    spec.modelname = "welding_cell"
+    spec.option.timestep = config.timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    spec.visual.global_.offwidth, spec.visual.global_.offheight = config.offscreen
+    spec.visual.map.znear = 0.005
+    spec.visual.headlight.ambient = [0.25, 0.25, 0.25]
+    spec.visual.headlight.diffuse = [0.35, 0.35, 0.35]
+    spec.visual.headlight.specular = [0.0, 0.0, 0.0]
+    _add_environment(spec)
+    _add_robot(spec, config)
+    _add_tools(spec, config)
+    _add_part(spec, config)
+    _add_actuators(spec, spec.compile())
+    return spec
+
+
+def build_model(config: CellConfig) -> mujoco.MjModel:
+    """The compiled cell."""
+    return build_spec(config).compile()
+
+
+def laser_in_camera(config: CellConfig) -> tuple[Array, Array]:
+    """The laser's origin [m] and unit direction in the camera frame (computer-vision axes)."""
+    tilt = math.radians(config.laser.tilt_deg)
+    origin = np.array([config.laser.baseline_m, 0.0, 0.0])
+    return origin, np.array([-math.sin(tilt), 0.0, math.cos(tilt)])

@@ -1,0 +1,43 @@
+"""``vs-lines snapshot``: the eye-in-hand view at the default desired pose and an overview of the cell, as
+PNG files."""
+
+from __future__ import annotations
+
+import pathlib
+
+import cv2
+import numpy as np
+
+from vs_lines.cell.config import CellConfig
+from vs_lines.cell.errors import CellError
+from vs_lines.cell.render import make_renderer
+from vs_lines.cell.scene import EYE_CAMERA, OVERVIEW_CAMERA
+from vs_lines.cell.state import make_cell, set_joint_positions
+from vs_lines.cell.views import default_desired_pose
+from vs_lines.robot import load_robot, solve_ik
+
+#: A comfortable elbow-up start for inverse kinematics [rad].
+READY_Q = np.array([0.0, -1.57, 1.57, -1.57, -1.57, 0.0])
+
+
+def write_snapshots(out_dir: pathlib.Path, config: CellConfig | None = None) -> dict[str, pathlib.Path]:
+    """Write ``camera.png`` (eye-in-hand view at the default desired pose, the camera's resolution) and
+    ``cell.png`` (overview, same size) into ``out_dir`` (created if needed); returns {name: path}."""
+    config = config or CellConfig()
+    cell = make_cell(config)
+    robot = load_robot(config.rig)
+    set_joint_positions(cell, solve_ik(robot, default_desired_pose(config), READY_Q))
+    out_dir = pathlib.Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = {}
+    for name, camera in (("camera", EYE_CAMERA), ("cell", OVERVIEW_CAMERA)):
+        renderer = make_renderer(cell, camera=camera, profile="quality")
+        try:
+            image = renderer.render()
+        finally:
+            renderer.close()
+        path = out_dir / f"{name}.png"
+        if not cv2.imwrite(str(path), np.ascontiguousarray(image[..., ::-1])):
+            raise CellError(f"could not write {path}: check that the folder is writable")
+        paths[name] = path
+    return paths

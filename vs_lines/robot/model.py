@@ -1,0 +1,89 @@
+"""The Pinocchio model of the arm with the camera frame, its pose and its Jacobian in the camera frame.
+
+Notation: q (6,) joint positions [rad]; q̇ (6,) [rad/s]; the camera screw ξ = (v, ω) (6,) is the body twist of
+the camera expressed in the camera frame (computer-vision axes), linear first [m/s, rad/s]; ξ = J(q) q̇.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from vs_lines.geometry import inverse
+from vs_lines.geometry.vectors import Array
+from vs_lines.robot.errors import RobotError
+from vs_lines.robot.rig import FLANGE_FRAME, UR5_JOINTS, ArmRig, ur5_urdf_path
+
+CAMERA_FRAME = "camera"
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """A Pinocchio model and its workspace; build with :func:`load_robot`.
+
+    Attributes:
+        model: the ``pinocchio.Model`` with an extra operational frame ``camera``.
+        data: its ``pinocchio.Data`` (scratch memory, mutated by every query).
+        rig: base pose and camera mount.
+        camera_frame: index of the camera frame in ``model.frames``.
+        lower, upper: (6,) joint position limits [rad]; velocity_limit: (6,) [rad/s].
+        joint_names: names of q's entries, base to wrist.
+    """
+
+    model: pin.Model
+    data: pin.Data
+    rig: ArmRig
+    camera_frame: int
+    lower: Array
+    upper: Array
+    velocity_limit: Array
+    joint_names: tuple[str, ...] = UR5_JOINTS
+
+    @property
+    def nq(self) -> int:
+        """Number of joints."""
+        return int(self.model.nq)
+
+
+def load_robot(rig: ArmRig | None = None) -> RobotModel:
+    """The UR5 of ``example-robot-data`` with a camera frame placed by ``rig.T_flange_camera``."""
+    rig = rig or ArmRig()
+    model = pin.buildModelFromUrdf(str(ur5_urdf_path()))
+    names = tuple(model.names[1:])
+    if names != UR5_JOINTS:
+        raise RobotError(f"expected the UR5 joints {UR5_JOINTS}, the URDF has {names}")
+    flange = model.getFrameId(FLANGE_FRAME)
+    parent = model.frames[flange]
+    placement = parent.placement * pin.SE3(rig.T_flange_camera.copy())
+    frame = pin.Frame(CAMERA_FRAME, parent.parentJoint, flange, placement, pin.FrameType.OP_FRAME)
+    camera_frame = model.addFrame(frame)
+    return RobotModel(model=model, data=model.createData(), rig=rig, camera_frame=camera_frame,
+                      lower=model.lowerPositionLimit.copy(), upper=model.upperPositionLimit.copy(),
+                      velocity_limit=model.velocityLimit.copy())
+
+
+def _check_q(robot: RobotModel, q: object) -> Array:
+    config = np.asarray(q, dtype=float)
+    if config.shape != (robot.nq,):
+        raise RobotError(f"q must have shape ({robot.nq},) [rad], got {config.shape}")
+    return config
+
+
+def camera_pose(robot: RobotModel, q: object) -> Array:
+    """T_world_camera (4, 4) at joint positions q [rad]: base pose times Pinocchio's forward kinematics."""
+    config = _check_q(robot, q)
+    pin.framesForwardKinematics(robot.model, robot.data, config)
+    return robot.rig.T_world_base @ robot.data.oMf[robot.camera_frame].homogeneous
+
+
+def camera_jacobian(robot: RobotModel, q: object) -> Array:
+    """J (6, 6) with ξ = J q̇: the camera's body twist (v, ω) in the camera frame, linear rows first."""
+    config = _check_q(robot, q)
+    return pin.computeFrameJacobian(robot.model, robot.data, config, robot.camera_frame, pin.LOCAL)
+
+
+def pose_log(T_from: Array, T_to: Array) -> Array:
+    """The body screw (v, ω) (6,) that moves T_from onto T_to in 1 s: log(T_from⁻¹ T_to) [m, rad]."""
+    return np.asarray(pin.log6(pin.SE3(inverse(T_from) @ T_to)).vector)
