@@ -44,6 +44,9 @@ def _parser() -> argparse.ArgumentParser:
     run.set_defaults(command=_run)
     scenarios = commands.add_parser("scenarios", help="list the built-in scenarios")
     scenarios.set_defaults(command=_scenarios)
+    snapshot = commands.add_parser("snapshot", help="write camera.png (eye-in-hand view) and cell.png (overview)")
+    snapshot.add_argument("--out", type=Path, default=Path("."), help="output folder (default: %(default)s)")
+    snapshot.set_defaults(command=_snapshot)
     return parser
 
 
@@ -84,6 +87,16 @@ def _scenarios(args: argparse.Namespace) -> int:
     for name, path in builtin_scenarios().items():
         scenario = load_scenario(path)
         print(f"{name:<16} {scenario.description}")
+    return EXIT_CONVERGED
+
+
+def _snapshot(args: argparse.Namespace) -> int:
+    if args.out.exists() and not args.out.is_dir():
+        raise VsLinesError(f"--out {args.out}: exists and is not a folder")
+    from vs_lines.cell.snapshot import write_snapshots  # imports MuJoCo: only for this command
+
+    for path in write_snapshots(args.out).values():
+        print(path)
     return EXIT_CONVERGED
 
 

@@ -1,17 +1,19 @@
 """Where the data shipped with vs-lines lives: the top-level ``scenes/`` and ``models/`` folders of a checkout,
-installed as the packages ``vs_lines.scenes`` and ``vs_lines.models`` by ``pip install``."""
+installed as ``vs_lines/scenes`` and ``vs_lines/models`` by ``pip install`` (see pyproject.toml)."""
 
 from __future__ import annotations
 
-import importlib.resources
 from pathlib import Path
 
-_CHECKOUT = Path(__file__).resolve().parent.parent
+from vs_lines.errors import VsLinesError
+
+_PACKAGE = Path(__file__).resolve().parent
 
 
 def data_dir(name: str) -> Path:
     """The folder of shipped data ``name`` ("scenes" or "models"), in a checkout or an installed wheel."""
-    in_checkout = _CHECKOUT / name
-    if in_checkout.is_dir() and (_CHECKOUT / "pyproject.toml").is_file():
-        return in_checkout
-    return Path(str(importlib.resources.files(f"vs_lines.{name}")))
+    for candidate in (_PACKAGE.parent / name, _PACKAGE / name):
+        if candidate.is_dir() and any(candidate.iterdir()):
+            return candidate
+    raise VsLinesError(f"the shipped data folder {name!r} is missing from this installation: reinstall vs-lines "
+                       "with `pip install .` from a checkout")

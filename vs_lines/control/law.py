@@ -52,7 +52,7 @@ def plucker_law(
         V_h = trihedron_translation_control(current.u, current.h, desired.h, gains.mu_h)
     else:
         V_h = depth_weighted_translation_control(current.u, current.h, desired.h, depths, gains.mu_h)
-    w_h, w_l = (broadcast_gain(w) for w in weights)
+    w_h, w_l = broadcast_gain(weights[0]), broadcast_gain(weights[1])
     V_h = w_h * V_h
     if _acts(w_l):
         V_l = w_l * depth_control(current.laser, desired.laser, current.junction, gains.mu_l, k)

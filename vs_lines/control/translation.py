@@ -41,10 +41,12 @@ def weighted_translation_control(
             b_i = 1/h_i gives eq (47), which stabilises the stationary points (48) for any configuration.
             Stability condition (46): (Σ B_i ε_i h̲_i)ᵀ(Σ ε_i h̲_i / h_i) > 0.
     """
-    terms = alignment_error(u, h, h_star)[..., None] * h  # ε_i h̲_i, (..., n, 3)
-    if weights is not None:  # None: B_i = I₃
-        weights = np.asarray(weights, dtype=float)
-        terms = (weights @ terms[..., None])[..., 0] if weights.ndim == terms.ndim + 1 else weights[..., None] * terms
+    epsilon = alignment_error(u, h, h_star)  # (..., n)
+    if weights is None:  # B_i = I₃: Σ ε_i h̲_i as one (..., 1, n) @ (..., n, 3) product
+        return -broadcast_gain(mu_h) * (epsilon[..., None, :] @ h)[..., 0, :]
+    weights = np.asarray(weights, dtype=float)
+    terms = epsilon[..., None] * h  # ε_i h̲_i, (..., n, 3)
+    terms = (weights @ terms[..., None])[..., 0] if weights.ndim == terms.ndim + 1 else weights[..., None] * terms
     return -broadcast_gain(mu_h) * terms.sum(-2)
 
 

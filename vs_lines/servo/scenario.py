@@ -18,7 +18,7 @@ from vs_lines.errors import GeometryError, ScenarioError
 from vs_lines.geometry.se3 import look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.part import orthogonal_trihedron
-from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
+from vs_lines.kinematic.sensors import DEFAULT_LASER_DIRECTION, DEFAULT_LASER_ORIGIN, IdealCamera, LaserPointer
 from vs_lines.kinematic.simulator import KinematicSetup, Tolerances
 from vs_lines.resources import data_dir
 from vs_lines.servo.schema import Key, validate
@@ -27,7 +27,6 @@ _SCHEDULE = ScheduleConfig()
 _GAINS = Gains()
 _TOL = Tolerances()
 _CAMERA = IdealCamera()
-_LASER = LaserPointer()
 
 SCHEMA: dict[str, dict[str, Key]] = {
     "": {
@@ -67,8 +66,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "laser": {
         "enabled": Key("bool", True, doc="depth control from the laser spot (§4.2)"),
-        "origin": Key("vec3", tuple(_LASER.origin), unit="m", doc="beam origin, camera frame"),
-        "direction": Key("vec3", tuple(_LASER.direction), doc="beam direction, camera frame"),
+        "origin": Key("vec3", DEFAULT_LASER_ORIGIN, unit="m", doc="beam origin, camera frame"),
+        "direction": Key("vec3", DEFAULT_LASER_DIRECTION, doc="beam direction, camera frame"),
     },
     "part": {
         "plate_size": Key("float", 0.4, 0.0, 10.0, True, unit="m", doc="side of the trihedron's plates"),

@@ -1,0 +1,84 @@
+"""The `vs-lines` command line: exit statuses, the summary JSON of ARCHITECTURE.md, bad input."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from vs_lines.cli import main
+
+SUMMARY_KEYS = {"scenario", "sim", "controller", "activation", "status", "converged", "steps", "sim_time_s",
+                "final", "timing_ms", "lines_lost"}
+FINAL_KEYS = {"orientation_error", "image_error", "laser_error_px", "translation_error_m", "rotation_error_deg"}
+TIMING_KEYS = {"render", "vision", "control", "robot", "physics", "cycle"}
+
+
+def test_run_converges_and_writes_the_summary(tmp_path, capsys):
+    """`run --sim kinematic --scenario translation --summary F` exits 0 and writes the documented JSON."""
+    path = tmp_path / "summary.json"
+    code = main(["run", "--sim", "kinematic", "--scenario", "translation", "--activation", "sequential",
+                 "--summary", str(path)])
+    summary = json.loads(path.read_text())
+    assert code == 0
+    assert SUMMARY_KEYS <= set(summary) and FINAL_KEYS == set(summary["final"]) and TIMING_KEYS <= set(summary["timing_ms"])
+    assert summary["status"] == "converged" and summary["converged"] is True
+    assert summary["activation"] == "sequential" and summary["scenario"] == "translation"
+    assert summary["final"]["translation_error_m"] < 1e-6
+    assert summary["sim_time_s"] == pytest.approx(summary["steps"] * 0.02)
+    assert json.loads(capsys.readouterr().out.strip().splitlines()[-1]) == summary
+
+
+def test_run_out_of_steps_exits_1(capsys):
+    """A run that stops on its step budget exits 1 with status max_steps."""
+    assert main(["run", "--scenario", "complex", "--max-steps", "5"]) == 1
+    assert json.loads(capsys.readouterr().out)["status"] == "max_steps"
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["run", "--scenario", "nope"], "neither a built-in name"),
+        (["run", "--sim", "mujoco"], "not available yet"),
+        (["run", "--summary", "/nonexistent-dir/s.json"], "--summary"),
+    ],
+)
+def test_bad_input_exits_2_with_a_message(argv, message, capsys):
+    """Bad scenarios, unavailable simulators and unwritable outputs exit 2 before any work, naming the problem."""
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [["run", "--max-steps", "0"], ["run", "--controller", "magic"], ["fly"]])
+def test_bad_options_exit_2(argv, capsys):
+    """argparse rejects malformed options with exit status 2 and the valid choices."""
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == 2
+    assert "error" in capsys.readouterr().err
+
+
+def test_scenarios_lists_the_builtins(capsys):
+    """`vs-lines scenarios` prints one line per built-in scenario."""
+    assert main(["scenarios"]) == 0
+    names = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
+    assert {"translation", "rotation", "complex"} <= set(names)
+
+
+def test_snapshot_writes_both_images(tmp_path, capsys):
+    """`vs-lines snapshot --out DIR` writes camera.png and cell.png (640×480) and prints their paths."""
+    import cv2
+
+    assert main(["snapshot", "--out", str(tmp_path / "shots")]) == 0
+    for name in ("camera.png", "cell.png"):
+        image = cv2.imread(str(tmp_path / "shots" / name))
+        assert image is not None and image.shape == (480, 640, 3) and image.std() > 10
+    assert len(capsys.readouterr().out.splitlines()) == 2
+
+
+def test_snapshot_refuses_a_file_as_folder(tmp_path, capsys):
+    """--out naming an existing file exits 2 with a message."""
+    target = tmp_path / "file.txt"
+    target.write_text("x")
+    assert main(["snapshot", "--out", str(target)]) == 2
+    assert "not a folder" in capsys.readouterr().err

@@ -1,0 +1,90 @@
+"""Scenario files: the built-ins load, and every kind of bad input names the file, the key and the fix."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vs_lines.errors import ScenarioError
+from vs_lines.geometry import pose_error
+from vs_lines.servo.scenario import SCHEMA, builtin_scenarios, load_scenario
+
+VALID = """
+name = "mine"
+[desired]
+distance = 0.5
+view_direction = [-1, -1, -1]
+up = [0, 0, 1]
+[initial]
+translation = [0.1, 0, 0]
+rotation_vector = [0, 0, 0]
+"""
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "scenario.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_builtin_scenarios_are_listed_and_load():
+    """translation, rotation and complex ship with the package and validate."""
+    assert {"translation", "rotation", "complex"} <= set(builtin_scenarios())
+    for name in builtin_scenarios():
+        assert load_scenario(name).description
+
+
+def test_desired_and_initial_poses_follow_the_format(tmp_path):
+    """The desired camera sits `distance` from the junction along −view_direction; the initial pose is
+    expressed in the desired camera frame."""
+    scenario = load_scenario(write(tmp_path, VALID))
+    desired, initial = scenario.desired_pose(), scenario.initial_pose()
+    assert np.linalg.norm(desired[:3, 3]) == pytest.approx(0.5)
+    assert np.allclose(desired[:3, 2], -np.ones(3) / np.sqrt(3))
+    assert desired[:3, 1] @ [0, 0, 1] < 0  # image y points opposite to `up`
+    translation, rotation = pose_error(initial, desired)
+    assert translation == pytest.approx(0.1) and rotation == pytest.approx(0.0)
+    assert np.allclose(initial[:3, 3] - desired[:3, 3], desired[:3, 0] * 0.1)  # along the desired camera x
+    assert scenario.values["camera"]["width"] == 640  # defaults filled in
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda t: t.replace("[initial]", "[inital]"), r"unknown section \[inital\].*did you mean 'initial'"),
+        (lambda t: t.replace("distance = 0.5", "distanse = 0.5"), r"unknown key \[desired\] distanse.*'distance'"),
+        (lambda t: t.replace("distance = 0.5", "distance = -0.5"), r"\[desired\] distance = -0.5.*> 0"),
+        (lambda t: t.replace("distance = 0.5", 'distance = "far"'), r"distance = 'far': not a finite number"),
+        (lambda t: t.replace("up = [0, 0, 1]", "up = [0, 1]"), r"\[desired\] up = \[0, 1\]: not 3 finite numbers"),
+        (lambda t: t.replace("up = [0, 0, 1]", ""), r"\[desired\] up is missing"),
+        (lambda t: t + "[camera]\nfovy = 200\n", r"\[camera\] fovy = 200.*≤ 179"),
+        (lambda t: t + "[camera]\nwidth = 64.5\n", r"\[camera\] width = 64.5: not an integer"),
+        (lambda t: t + "[control]\nactivation = \"cascade\"\n", r"activation = 'cascade'.*sequential, simultaneous"),
+        (lambda t: t + "[control]\nmu_u = 0\n", r"\[control\] mu_u = 0"),
+        (lambda t: t + "[run]\nmax_steps = true\n", r"\[run\] max_steps = True: not an integer"),
+        (lambda t: t.replace("up = [0, 0, 1]", "up = [-1, -1, -1]"), r"\[desired\].*parallel"),
+        (lambda t: t + "[camera\n", r"not valid TOML"),
+    ],
+)
+def test_bad_scenarios_raise_clear_errors(tmp_path, edit, message):
+    """Each bad value names the file, the section and key, the value and the valid range."""
+    path = write(tmp_path, edit(VALID))
+    with pytest.raises(ScenarioError, match=message) as info:
+        load_scenario(path).desired_pose()
+    assert str(path) in str(info.value)
+
+
+def test_unknown_scenario_name_lists_the_builtins():
+    """A name that is neither built in nor a file lists the built-in names."""
+    with pytest.raises(ScenarioError, match="complex"):
+        load_scenario("compelx")
+
+
+def test_every_key_is_documented_in_the_readme():
+    """The README documents every scenario key of the schema."""
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    for section, keys in SCHEMA.items():
+        for key in keys:
+            assert f"`{key}`" in readme, f"README lacks [{section}] {key}"
