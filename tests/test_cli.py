@@ -21,7 +21,8 @@ def test_run_converges_and_writes_the_summary(tmp_path, capsys):
                  "--summary", str(path)])
     summary = json.loads(path.read_text())
     assert code == 0
-    assert SUMMARY_KEYS <= set(summary) and FINAL_KEYS == set(summary["final"]) and TIMING_KEYS <= set(summary["timing_ms"])
+    assert SUMMARY_KEYS <= set(summary) and FINAL_KEYS == set(summary["final"])
+    assert TIMING_KEYS <= set(summary["timing_ms"])
     assert summary["status"] == "converged" and summary["converged"] is True
     assert summary["activation"] == "sequential" and summary["scenario"] == "translation"
     assert summary["final"]["translation_error_m"] < 1e-6

@@ -4,17 +4,26 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import moved_in_octant, octant_view
 
 from vs_lines.control import (
-    Activation, Gains, ScheduleConfig, activation_weights, alignment_error, depth_control, identify_depth_gain,
-    image_error_vector, initial_schedule, plucker_law, unprojected_translation_control, update_schedule,
+    Activation,
+    Gains,
+    ScheduleConfig,
+    activation_weights,
+    alignment_error,
+    depth_control,
+    identify_depth_gain,
+    image_error_vector,
+    initial_schedule,
+    plucker_law,
+    unprojected_translation_control,
+    update_schedule,
     weighted_translation_control,
 )
 from vs_lines.errors import ScenarioError, VsLinesError
 from vs_lines.geometry import LineFeatures, feature_errors, se3_exp
 from vs_lines.kinematic import IdealCamera, LaserPointer, observe, orthogonal_trihedron
-
-from helpers import moved_in_octant, octant_view
 
 
 def features_at(T, laser_line=None):

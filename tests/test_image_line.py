@@ -4,13 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import random_line
 
 from vs_lines.errors import GeometryError
 from vs_lines.geometry import (
-    BinormalizedLine, intrinsics, normal_from_pixel_line, normal_from_rho_theta, pixel_line, project, rho_theta,
+    BinormalizedLine,
+    intrinsics,
+    normal_from_pixel_line,
+    normal_from_rho_theta,
+    pixel_line,
+    project,
+    rho_theta,
 )
-
-from conftest import random_line
 
 K = intrinsics(60.0, 640, 480)
 
@@ -24,7 +29,9 @@ def test_intrinsics_follow_fovy_and_mujoco_principal_point():
     assert top[1] == pytest.approx(-0.5)  # the top edge of the sensor, half a pixel above the first centre
 
 
-@pytest.mark.parametrize("fovy, width, height", [(-10.0, 640, 480), (180.0, 640, 480), (60.0, 0, 480), (60.0, 640.0, 480)])
+@pytest.mark.parametrize(
+    "fovy, width, height", [(-10.0, 640, 480), (180.0, 640, 480), (60.0, 0, 480), (60.0, 640.0, 480)]
+)
 def test_intrinsics_reject_bad_input(fovy, width, height):
     """Non-positive or ≥180° fovy, non-positive or non-integer sizes raise GeometryError."""
     with pytest.raises(GeometryError):

@@ -6,15 +6,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vs_lines.control import Gains, ScheduleConfig
+from vs_lines.control import Gains
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry import look_at, make_pose, project, so3_exp
 from vs_lines.kinematic import (
-    IdealCamera, KinematicSetup, LaserPointer, LineSet, observe, simulate, teach,
+    IdealCamera,
+    KinematicSetup,
+    LaserPointer,
+    LineSet,
+    observe,
+    simulate,
+    teach,
 )
 from vs_lines.servo.scenario import load_scenario
-
-from helpers import octant_view
 
 
 @pytest.mark.parametrize("activation", ["sequential", "simultaneous"])

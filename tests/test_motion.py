@@ -4,12 +4,18 @@ camera motion: the camera pose stepped by the SE(3) exponential of its screw, th
 from __future__ import annotations
 
 import numpy as np
+from conftest import random_line
 
 from vs_lines.geometry import (
-    BinormalizedLine, camera_screw, depth_rate, direction_rate, inverse, normal_rate, paper_screw, se3_exp,
+    BinormalizedLine,
+    camera_screw,
+    depth_rate,
+    direction_rate,
+    inverse,
+    normal_rate,
+    paper_screw,
+    se3_exp,
 )
-
-from conftest import random_line
 
 EPS = 1e-6
 

@@ -5,14 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import moved_in_octant, octant_view
 
 from vs_lines.control import ScheduleConfig, rotation_control, trihedron_translation_control
 from vs_lines.geometry import depth_rate, normal_rate, so3_exp
 from vs_lines.geometry.vectors import cross
 from vs_lines.kinematic import IdealCamera, KinematicSetup, LineSet, observe, orthogonal_trihedron, simulate
 from vs_lines.kinematic.sensors import LaserPointer
-
-from helpers import moved_in_octant, octant_view
 
 MU = 1.0
 
@@ -41,8 +40,11 @@ def test_theorem1_lyapunov_derivative_is_eq63(rng):
         u = u_star @ so3_exp(rng.normal(size=3)).T
         Omega = rotation_control(u, u_star, MU)
         eps = 1e-6
-        numeric = (lyapunov(u @ so3_exp(Omega * eps).T, u_star) - lyapunov(u @ so3_exp(-Omega * eps).T, u_star)) / (2 * eps)
-        assert numeric == pytest.approx(-MU * float(Omega @ Omega) / MU**2, rel=1e-6, abs=1e-12)
+        forward = lyapunov(u @ so3_exp(Omega * eps).T, u_star)
+        backward = lyapunov(u @ so3_exp(-Omega * eps).T, u_star)
+        sum_of_crosses = Omega / MU
+        assert (forward - backward) / (2 * eps) == pytest.approx(-MU * float(sum_of_crosses @ sum_of_crosses),
+                                                                 rel=1e-6, abs=1e-12)
 
 
 def test_theorem1_lyapunov_strictly_decreases_to_zero(rng):
@@ -93,12 +95,13 @@ def test_theorem3_lyapunov_derivative_is_negative_in_an_octant(rng):
         h_dot = normal_rate(f.u, f.h, current.depth, V, np.zeros(3))
         L_dot = -float((h_dot * desired.h).sum())  # eq (65)
         eps = 1e-7
-        def L_h(sign: float) -> float:
+        values = []
+        for sign in (1.0, -1.0):
             T_moved = T.copy()
             T_moved[:3, 3] += T[:3, :3] @ (-V) * sign * eps  # camera velocity v = −V (paper's sign)
             h = observe(T_moved, lines, camera, laser, None).features.h
-            return 0.5 * float(((h - desired.h) ** 2).sum())
-        assert (L_h(1.0) - L_h(-1.0)) / (2 * eps) == pytest.approx(L_dot, rel=1e-4, abs=1e-9)
+            values.append(0.5 * float(((h - desired.h) ** 2).sum()))
+        assert (values[0] - values[1]) / (2 * eps) == pytest.approx(L_dot, rel=1e-4, abs=1e-9)
         if np.abs(f.h - desired.h).max() > 1e-6:
             assert L_dot < 0
 

@@ -32,7 +32,7 @@ CV_FROM_MJ = np.diag([1.0, -1.0, -1.0])
 #: Time constant of the joint velocity servos [s].
 SERVO_TIME_CONSTANT = 0.004
 #: Joint torque limits of the UR5 URDF [N m].
-UR5_EFFORT = dict(zip(UR5_JOINTS, (150.0, 150.0, 150.0, 28.0, 28.0, 28.0)))
+UR5_EFFORT = dict(zip(UR5_JOINTS, (150.0, 150.0, 150.0, 28.0, 28.0, 28.0), strict=True))
 
 
 def quat(R: Array) -> Array:
@@ -112,7 +112,7 @@ def _add_actuators(spec: mujoco.MjSpec, model: mujoco.MjModel) -> None:
     mujoco.mj_forward(model, data)
     inertia = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, inertia)
-    for name, m_ii in zip(UR5_JOINTS, np.diag(inertia)):
+    for name, m_ii in zip(UR5_JOINTS, np.diag(inertia), strict=True):
         servo = spec.add_actuator(name=f"servo_{name}", target=ROBOT_PREFIX + name,
                                   trntype=mujoco.mjtTrn.mjTRN_JOINT)
         servo.set_to_velocity(kv=m_ii / SERVO_TIME_CONSTANT)

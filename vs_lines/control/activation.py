@@ -16,7 +16,7 @@ The schedule is a pure state update: :func:`update_schedule` latches the switch-
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from typing import NamedTuple
 
 import numpy as np
@@ -25,7 +25,7 @@ from vs_lines.errors import ScenarioError
 from vs_lines.geometry.vectors import Array
 
 
-class Activation(str, Enum):
+class Activation(StrEnum):
     """The activation schedules (§3.2, §4.5)."""
 
     SEQUENTIAL = "sequential"
@@ -37,7 +37,7 @@ class Activation(str, Enum):
 class ScheduleConfig:
     """Thresholds of a schedule: orientation error [sum of unit-vector norms], partial-pose error, ramp [s]."""
 
-    mode: Activation = Activation.SIMULTANEOUS
+    mode: Activation = Activation.SIMULTANEOUS  #: a string naming one is converted on construction
     translation_threshold: float = 1e-3
     depth_threshold: float = 1e-3
     ramp_time: float = 1.0

@@ -24,7 +24,7 @@ def depth_control(s: Array, s_star: Array, u_l: Array, mu_l: float | Array, k: f
         k: the constant of eq (51) [px/m], as identified by :func:`identify_depth_gain`.
     """
     error = np.subtract(s, s_star)
-    speed = np.where(error == error, error * (-mu_l / k), 0.0)  # NaN (spot not seen): depth control pauses
+    speed = np.where(np.isnan(error), 0.0, error * (-mu_l / k))  # NaN (spot not seen): depth control pauses
     return speed[..., None] * u_l
 
 

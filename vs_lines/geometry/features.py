@@ -51,7 +51,7 @@ class LineFeatures:
 
     def lines_finite(self) -> Array:
         """(...) True where every h̲_i and u̲_i is finite (a simulator or tracker marks lost lines with NaN)."""
-        return np.isfinite(self.h).all((-1, -2)) & np.isfinite(self.u).all((-1, -2))
+        return np.asarray(np.isfinite(self.h).all((-1, -2)) & np.isfinite(self.u).all((-1, -2)))
 
 
 class FeatureErrors(NamedTuple):
@@ -71,7 +71,7 @@ def feature_errors(current: LineFeatures, desired: LineFeatures) -> FeatureError
     return FeatureErrors(
         orientation=du.sum(-1),
         image=dh.sum(-1),
-        laser_px=np.abs(current.laser - desired.laser),
+        laser_px=np.abs(np.subtract(current.laser, desired.laser)),
         lyapunov_u=0.5 * (du**2).sum(-1),
         lyapunov_h=0.5 * (dh**2).sum(-1),
     )

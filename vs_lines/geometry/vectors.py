@@ -7,12 +7,15 @@ batched kinematic simulator rely on.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
 from vs_lines.errors import GeometryError
 
-Array = NDArray[np.float64]
+#: Arrays of floats, or of booleans for masks; shapes are given in the docstrings.
+Array = NDArray[Any]
 
 _I = np.array([1, 2, 0])
 _J = np.array([2, 0, 1])

@@ -5,11 +5,28 @@ from vs_lines.kinematic.observe import Observation, observe
 from vs_lines.kinematic.part import LineSet, orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.kinematic.simulator import (
-    STATUSES, History, KinematicSetup, SimulationResult, Tolerances, simulate,
+    STATUSES,
+    History,
+    KinematicSetup,
+    SimulationResult,
+    Tolerances,
+    simulate,
 )
 from vs_lines.kinematic.teach import Teaching, teach
 
 __all__ = [
-    "History", "IdealCamera", "KinematicSetup", "LaserPointer", "LineSet", "Observation", "STATUSES",
-    "SimulationResult", "Teaching", "Tolerances", "observe", "orthogonal_trihedron", "simulate", "teach",
+    "STATUSES",
+    "History",
+    "IdealCamera",
+    "KinematicSetup",
+    "LaserPointer",
+    "LineSet",
+    "Observation",
+    "SimulationResult",
+    "Teaching",
+    "Tolerances",
+    "observe",
+    "orthogonal_trihedron",
+    "simulate",
+    "teach",
 ]

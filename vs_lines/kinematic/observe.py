@@ -39,11 +39,11 @@ def observe(
     ends = transform_points(T_camera_part[..., None, :, :], lines.ends)
     u, h, depth = plucker_arrays(starts, (R @ lines.directions[..., None])[..., 0])
     lines_in_view = camera.lines_in_view(starts, ends) & np.isfinite(h).all(-1)
-    in_view = lines_in_view.all(-1)
+    in_view = np.asarray(lines_in_view.all(-1))
     if lines.junction is not None:
         junction_c = transform_points(T_camera_part, lines.junction)
         junction = normalize(junction_c)
-        in_view &= camera.sees(junction_c)
+        in_view = np.asarray(in_view & camera.sees(junction_c))
     else:
         junction = np.full(T_part_camera.shape[:-2] + (3,), np.nan)
     spot_px = _laser_spot(T_part_camera, T_camera_part, lines, camera, laser)

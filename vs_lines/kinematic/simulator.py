@@ -8,8 +8,9 @@ constant over the step, a zero-order hold).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
@@ -151,7 +152,7 @@ def simulate(
             break
         T = T @ se3_exp(screw * setup.dt)
         t3 = time.perf_counter()
-        for key, seconds in zip(timing, (t1 - t0, t2 - t1, t3 - t2, t3 - t0)):
+        for key, seconds in zip(timing, (t1 - t0, t2 - t1, t3 - t2, t3 - t0), strict=True):
             timing[key].append(seconds * 1e3)
         if progress is not None:
             progress(i + 1, setup.max_steps)
@@ -174,7 +175,10 @@ def _row(T: Array, obs, errors: FeatureErrors, screw: Array, command, zero: Arra
 
 
 def _stack(rows: list[tuple], dt: float) -> History:
-    columns = list(zip(*rows))
-    errors = FeatureErrors(*(np.stack(field_values) for field_values in zip(*columns[5])))
-    arrays = [np.stack(column) for i, column in enumerate(columns) if i != 5]
-    return History(np.arange(len(rows)) * dt, *arrays[:5], errors, *arrays[5:])
+    T, h, u, laser, spot, errors, screw, Omega, V_h, V_l = (list(column) for column in zip(*rows, strict=True))
+    stacked_errors = FeatureErrors(*(np.stack(values) for values in zip(*errors, strict=True)))
+    return History(
+        time=np.arange(len(rows)) * dt, T_part_camera=np.stack(T), h=np.stack(h), u=np.stack(u),
+        laser=np.stack(laser), spot_px=np.stack(spot), errors=stacked_errors, screw=np.stack(screw),
+        Omega=np.stack(Omega), V_h=np.stack(V_h), V_l=np.stack(V_l),
+    )

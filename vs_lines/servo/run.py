@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any, Callable, NamedTuple
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 from vs_lines.errors import ScenarioError
 from vs_lines.kinematic.simulator import SimulationResult, simulate
@@ -50,7 +51,7 @@ def _summary(scenario: Scenario, sim: str, controller: str, activation: str, see
              result: SimulationResult) -> dict[str, Any]:
     status = str(result.status[0])
     steps = int(result.steps[0])
-    timing = {"render": None, "vision": None, "control": None, "robot": None, "physics": None, "cycle": None}
+    timing: dict[str, float | None] = dict.fromkeys(("render", "vision", "control", "robot", "physics", "cycle"))
     timing.update({key: round(value, 4) for key, value in result.timing_ms.items()})
     return {
         "scenario": scenario.name,

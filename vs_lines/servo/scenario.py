@@ -18,7 +18,12 @@ from vs_lines.errors import GeometryError, ScenarioError
 from vs_lines.geometry.se3 import look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.part import orthogonal_trihedron
-from vs_lines.kinematic.sensors import DEFAULT_LASER_DIRECTION, DEFAULT_LASER_ORIGIN, IdealCamera, LaserPointer
+from vs_lines.kinematic.sensors import (
+    DEFAULT_LASER_DIRECTION,
+    DEFAULT_LASER_ORIGIN,
+    IdealCamera,
+    LaserPointer,
+)
 from vs_lines.kinematic.simulator import KinematicSetup, Tolerances
 from vs_lines.resources import data_dir
 from vs_lines.servo.schema import Key, validate
@@ -118,7 +123,7 @@ class Scenario:
                                    cam["min_visible_fraction"]),
                 laser=laser,
                 gains=Gains(c["mu_u"], c["mu_h"], c["mu_l"]),
-                schedule=ScheduleConfig(activation or c["activation"], c["translation_threshold"],
+                schedule=ScheduleConfig(Activation(activation or c["activation"]), c["translation_threshold"],
                                         c["depth_threshold"], c["ramp_time"]),
                 translation_law=c["translation_law"],
                 dt=run["dt"],
