@@ -38,6 +38,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--activation", choices=("sequential", "simultaneous", "smooth"),
                      help="override the scenario's activation schedule")
     run.add_argument("--summary", type=Path, help="also write the JSON summary to this file")
+    run.add_argument("--record", type=Path, help="write a rerun recording (.rrd) of the run")
     run.add_argument("--max-steps", type=_positive_int, help="override the scenario's step budget")
     run.add_argument("--seed", type=int, default=0, help="random seed, recorded in the summary (the built-in "
                      "scenarios are deterministic)")
@@ -70,6 +71,9 @@ def _check_writable(path: Path | None, option: str) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     _check_writable(args.summary, "--summary")
+    _check_writable(args.record, "--record")
+    if args.record is not None and args.record.suffix != ".rrd":
+        raise VsLinesError(f"--record {args.record}: a rerun recording file must end in .rrd")
     scenario = load_scenario(args.scenario)
     bar = ProgressBar(f"{scenario.name} ({args.sim})")
     try:
@@ -77,6 +81,10 @@ def _run(args: argparse.Namespace) -> int:
                                progress=bar)
     finally:
         bar.close()
+    if args.record is not None:
+        from vs_lines.servo.recording import record_kinematic_run  # imports rerun: only when recording
+
+        record_kinematic_run(args.record, outcome.setup, outcome.result, outcome.T_part_desired)
     if args.summary is not None:
         write_json_atomically(args.summary, outcome.summary)
     print(json.dumps(outcome.summary))

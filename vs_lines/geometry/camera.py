@@ -38,3 +38,18 @@ def in_image(pixels: Array, width: int, height: int) -> Array:
     """True where pixel coordinates (..., 2) fall on the sensor (pixel centres span [0, W−1] × [0, H−1])."""
     x, y = pixels[..., 0], pixels[..., 1]
     return (x >= -0.5) & (x <= width - 0.5) & (y >= -0.5) & (y <= height - 0.5)
+
+
+def project_segments(K: Array, starts_camera: Array, ends_camera: Array, near: float = 1e-3) -> Array:
+    """Pixels (..., 2, 2) of 3D segments (..., 3) → (..., 3), clipped to the part in front of the camera
+    (z ≥ ``near`` [m]); segments entirely behind it are NaN."""
+    z0, z1 = starts_camera[..., 2:3], ends_camera[..., 2:3]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cut = np.clip((near - z0) / (z1 - z0), 0.0, 1.0)  # where the segment crosses z = near
+    crossing = starts_camera + cut * (ends_camera - starts_camera)
+    start = np.where(z0 >= near, starts_camera, crossing)
+    end = np.where(z1 >= near, ends_camera, crossing)
+    visible = (z0 >= near) | (z1 >= near)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        pixels = np.stack([project(K, start), project(K, end)], axis=-2)
+    return np.where(visible[..., None], pixels, np.nan)

@@ -6,7 +6,8 @@ from collections.abc import Callable
 from typing import Any, NamedTuple
 
 from vs_lines.errors import ScenarioError
-from vs_lines.kinematic.simulator import SimulationResult, simulate
+from vs_lines.geometry.vectors import Array
+from vs_lines.kinematic.simulator import KinematicSetup, SimulationResult, simulate
 from vs_lines.servo.scenario import Scenario
 from vs_lines.servo.summary import final_errors
 
@@ -15,10 +16,12 @@ CONTROLLERS = ("plucker",)
 
 
 class RunOutcome(NamedTuple):
-    """The summary (JSON-ready) and the simulator's full result."""
+    """The summary (JSON-ready), the simulator's full result and what it ran."""
 
     summary: dict[str, Any]
     result: SimulationResult
+    setup: KinematicSetup
+    T_part_desired: Array
 
 
 def run_scenario(
@@ -43,8 +46,10 @@ def run_scenario(
     if controller not in CONTROLLERS:
         raise ScenarioError(f"--controller {controller!r}: available: {', '.join(CONTROLLERS)}")
     setup = scenario.kinematic_setup(activation=activation, max_steps=max_steps)
-    result = simulate(setup, scenario.desired_pose(), scenario.initial_pose(), progress=progress)
-    return RunOutcome(_summary(scenario, sim, controller, setup.schedule.mode.value, seed, setup.dt, result), result)
+    desired = scenario.desired_pose()
+    result = simulate(setup, desired, scenario.initial_pose(), progress=progress)
+    summary = _summary(scenario, sim, controller, setup.schedule.mode.value, seed, setup.dt, result)
+    return RunOutcome(summary, result, setup, desired)
 
 
 def _summary(scenario: Scenario, sim: str, controller: str, activation: str, seed: int, dt: float,

@@ -1,0 +1,38 @@
+"""The one entity-path scheme of every vs-lines recording (rerun), and its timeline.
+
+::
+
+    world/part/plates          Mesh3D, static: the part's faces (part frame = world frame of a recording)
+    world/part/edges           LineStrips3D, static: the observed lines (x, y, z edges in red, green, blue)
+    world/camera               Transform3D over time: T_part_camera
+    world/camera/image         Pinhole, static (frustum in 3D, the image plane in 2D), and the Image if rendered
+    world/camera/image/lines   LineStrips2D over time: the lines seen (detected or ideal)
+    world/camera/image/desired LineStrips2D, static: the taught lines
+    world/camera/image/junction, .../laser   Points2D over time
+    world/camera_path          LineStrips3D: the camera trajectory
+    world/laser                LineStrips3D over time: the beam from its origin to the spot
+    plots/...                  Scalars over time: the paper's plots (see the constants below)
+"""
+
+TIMELINE = "sim_time"  #: duration timeline [s]
+
+PLATES = "world/part/plates"
+EDGES = "world/part/edges"
+CAMERA = "world/camera"
+IMAGE = "world/camera/image"
+IMAGE_LINES = "world/camera/image/lines"
+DESIRED_LINES = "world/camera/image/desired"
+JUNCTION = "world/camera/image/junction"
+LASER_SPOT = "world/camera/image/laser"
+CAMERA_PATH = "world/camera_path"
+LASER_BEAM = "world/laser"
+
+ROTATION_CONTROL = "plots/control/rotation"  #: Ω [rad/s], eq (43)
+TRANSLATION_CONTROL = "plots/control/translation"  #: V = V_h + V_l [m/s], eqs (49), (53)
+ORIENTATION_ERROR = "plots/errors/orientation"  #: Σ‖u − u*‖
+IMAGE_ERROR = "plots/errors/image"  #: Σ‖h − h*‖
+LASER_ERROR = "plots/errors/laser_px"  #: |s − s*| [px]
+LYAPUNOV_U = "plots/lyapunov/L_u"
+LYAPUNOV_H = "plots/lyapunov/L_h"
+
+EDGE_COLORS = [[230, 60, 60], [60, 200, 80], [70, 110, 240]]  #: x, y, z edges (more lines cycle)

@@ -1,0 +1,60 @@
+"""Write a run to a rerun recording (.rrd): the glue between a simulator's history and :mod:`vs_lines.record`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from vs_lines.errors import VsLinesError
+from vs_lines.geometry.camera import project, project_segments
+from vs_lines.geometry.se3 import inverse, transform_points
+from vs_lines.geometry.vectors import Array
+from vs_lines.kinematic.simulator import KinematicSetup, SimulationResult
+from vs_lines.record import log_desired_lines, log_scene, log_series_styles, log_trajectory, open_recording
+from vs_lines.record import paths
+
+
+def record_kinematic_run(path: Path, setup: KinematicSetup, result: SimulationResult, T_part_desired: Array,
+                         run: int = 0) -> None:
+    """Record run ``run`` of a kinematic simulation (which must have kept its history) to ``path``."""
+    history = result.history
+    if history is None:
+        raise VsLinesError("recording needs the run's history: simulate(..., keep_history=True)")
+    camera, lines = setup.camera, setup.lines
+    T = history.T_part_camera[:, run]
+    stream = open_recording(path)
+    try:
+        log_scene(stream, lines.starts, lines.ends, lines.faces, camera.K, camera.width, camera.height)
+        log_series_styles(stream)
+        log_desired_lines(stream, _segments_px(setup, inverse(T_part_desired)))
+        T_camera_part = inverse(T)
+        junction_px = np.full((len(T), 2), np.nan)
+        if lines.junction is not None:
+            junction_px = project(camera.K, transform_points(T_camera_part, lines.junction))
+        beam = np.full((len(T), 2, 3), np.nan)
+        if setup.laser is not None:
+            beam[:, 0] = transform_points(T, setup.laser.origin)
+            beam[:, 1] = setup.laser.cast(T, lines.faces)
+        errors = history.errors
+        series = {
+            paths.ROTATION_CONTROL: history.Omega[:, run],
+            paths.TRANSLATION_CONTROL: history.V_h[:, run] + history.V_l[:, run],
+            paths.ORIENTATION_ERROR: errors.orientation[:, run],
+            paths.IMAGE_ERROR: errors.image[:, run],
+            paths.LASER_ERROR: errors.laser_px[:, run],
+            paths.LYAPUNOV_U: errors.lyapunov_u[:, run],
+            paths.LYAPUNOV_H: errors.lyapunov_h[:, run],
+        }
+        log_trajectory(stream, history.time, T, _segments_px(setup, T_camera_part), junction_px,
+                       history.spot_px[:, run], beam, series)
+    finally:
+        stream.flush()
+        stream.disconnect()
+
+
+def _segments_px(setup: KinematicSetup, T_camera_part: Array) -> Array:
+    """The line segments in the image (..., n, 2, 2) [px] from camera poses T_camera_part (..., 4, 4)."""
+    starts = transform_points(T_camera_part[..., None, :, :], setup.lines.starts)
+    ends = transform_points(T_camera_part[..., None, :, :], setup.lines.ends)
+    return project_segments(setup.camera.K, starts, ends)
