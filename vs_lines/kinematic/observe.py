@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from vs_lines.geometry.camera import project
+from vs_lines.geometry.camera import project, project_segments
 from vs_lines.geometry.features import LineFeatures
 from vs_lines.geometry.laser import LaserLine
 from vs_lines.geometry.line import plucker_arrays
@@ -58,3 +58,18 @@ def _laser_spot(
     with np.errstate(invalid="ignore", divide="ignore"):
         pixels = project(camera.K, spot_c)
     return np.where(camera.sees(spot_c)[..., None], pixels, np.nan)
+
+
+def image_segments(T_part_camera: Array, lines: LineSet, camera: IdealCamera) -> Array:
+    """The line segments as the ideal camera images them, (..., n, 2, 2) [px] (clipped to z > 0, else NaN)."""
+    T_camera_part = inverse(T_part_camera)[..., None, :, :]
+    starts = transform_points(T_camera_part, lines.starts)
+    ends = transform_points(T_camera_part, lines.ends)
+    return project_segments(camera.K, starts, ends)
+
+
+def junction_pixels(T_part_camera: Array, lines: LineSet, camera: IdealCamera) -> Array:
+    """The junction in the image (..., 2) [px]; NaN for line sets without one."""
+    if lines.junction is None:
+        return np.full(T_part_camera.shape[:-2] + (2,), np.nan)
+    return project(camera.K, transform_points(inverse(T_part_camera), lines.junction))

@@ -7,12 +7,11 @@ from pathlib import Path
 import numpy as np
 
 from vs_lines.errors import VsLinesError
-from vs_lines.geometry.camera import project, project_segments
-from vs_lines.geometry.se3 import inverse, transform_points
+from vs_lines.geometry.se3 import transform_points
 from vs_lines.geometry.vectors import Array
+from vs_lines.kinematic.observe import image_segments, junction_pixels
 from vs_lines.kinematic.simulator import KinematicSetup, SimulationResult
-from vs_lines.record import log_desired_lines, log_scene, log_series_styles, log_trajectory, open_recording
-from vs_lines.record import paths
+from vs_lines.record import log_desired_lines, log_scene, log_series_styles, log_trajectory, open_recording, paths
 
 
 def record_kinematic_run(path: Path, setup: KinematicSetup, result: SimulationResult, T_part_desired: Array,
@@ -27,11 +26,7 @@ def record_kinematic_run(path: Path, setup: KinematicSetup, result: SimulationRe
     try:
         log_scene(stream, lines.starts, lines.ends, lines.faces, camera.K, camera.width, camera.height)
         log_series_styles(stream)
-        log_desired_lines(stream, _segments_px(setup, inverse(T_part_desired)))
-        T_camera_part = inverse(T)
-        junction_px = np.full((len(T), 2), np.nan)
-        if lines.junction is not None:
-            junction_px = project(camera.K, transform_points(T_camera_part, lines.junction))
+        log_desired_lines(stream, image_segments(T_part_desired, lines, camera))
         beam = np.full((len(T), 2, 3), np.nan)
         if setup.laser is not None:
             beam[:, 0] = transform_points(T, setup.laser.origin)
@@ -46,15 +41,9 @@ def record_kinematic_run(path: Path, setup: KinematicSetup, result: SimulationRe
             paths.LYAPUNOV_U: errors.lyapunov_u[:, run],
             paths.LYAPUNOV_H: errors.lyapunov_h[:, run],
         }
-        log_trajectory(stream, history.time, T, _segments_px(setup, T_camera_part), junction_px,
+        log_trajectory(stream, history.time, T, image_segments(T, lines, camera), junction_pixels(T, lines, camera),
                        history.spot_px[:, run], beam, series)
     finally:
         stream.flush()
         stream.disconnect()
 
-
-def _segments_px(setup: KinematicSetup, T_camera_part: Array) -> Array:
-    """The line segments in the image (..., n, 2, 2) [px] from camera poses T_camera_part (..., 4, 4)."""
-    starts = transform_points(T_camera_part[..., None, :, :], setup.lines.starts)
-    ends = transform_points(T_camera_part[..., None, :, :], setup.lines.ends)
-    return project_segments(setup.camera.K, starts, ends)
