@@ -83,3 +83,12 @@ def test_snapshot_refuses_a_file_as_folder(tmp_path, capsys):
     target.write_text("x")
     assert main(["snapshot", "--out", str(target)]) == 2
     assert "not a folder" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("controller, code", [("point-ibvs", 0), ("pbvs", 0), ("line-ibvs", 1)])
+def test_baseline_controllers_run_from_the_command_line(controller, code, capsys):
+    """--controller picks the law; (ρ, θ) line IBVS never fixes the depth along the junction's line of sight."""
+    assert main(["run", "--scenario", "translation", "--controller", controller, "--max-steps", "3000"]) == code
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["controller"] == controller
+    assert summary["status"] == ("converged" if code == 0 else "max_steps")

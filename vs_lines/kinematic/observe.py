@@ -24,6 +24,8 @@ class Observation(NamedTuple):
     lines_in_view: Array  #: (..., n) each line in view and finite
     in_view: Array  #: (...) every line and the junction in view (always True for an unbounded camera)
     spot_px: Array  #: (..., 2) laser spot in the image [px], NaN when it misses the part or the image
+    points_xy: Array  #: (..., m, 2) the line set's end points in normalized image coordinates (point IBVS)
+    points_depth: Array  #: (..., m) their depths Z [m]
 
 
 def observe(
@@ -48,7 +50,11 @@ def observe(
         junction = np.full(T_part_camera.shape[:-2] + (3,), np.nan)
     spot_px = _laser_spot(T_part_camera, T_camera_part, lines, camera, laser)
     s = laser_line.coordinate(spot_px) if laser_line is not None else np.full(spot_px.shape[:-1], np.nan)
-    return Observation(LineFeatures(h=h, u=u, junction=junction, laser=s), depth, lines_in_view, in_view, spot_px)
+    points = transform_points(T_camera_part[..., None, :, :], lines.points)  # (..., m, 3)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        points_xy = points[..., :2] / points[..., 2:3]
+    features = LineFeatures(h=h, u=u, junction=junction, laser=s)
+    return Observation(features, depth, lines_in_view, in_view, spot_px, points_xy, points[..., 2])
 
 
 def _laser_spot(

@@ -44,6 +44,11 @@ class LineSet:
             object.__setattr__(self, "junction", np.asarray(self.junction, float).reshape(3))
 
     @property
+    def points(self) -> Array:
+        """(m, 3) the distinct segment end points (for a trihedron: the junction and the three edge ends) [m]."""
+        return np.unique(np.round(np.vstack([self.starts, self.ends]), 12), axis=0)
+
+    @property
     def directions(self) -> Array:
         """(n, 3) unit directions, start → end."""
         d = self.ends - self.starts

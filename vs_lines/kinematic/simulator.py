@@ -21,6 +21,7 @@ from vs_lines.errors import ScenarioError
 from vs_lines.geometry.features import FeatureErrors, feature_errors
 from vs_lines.geometry.se3 import pose_error, se3_exp
 from vs_lines.geometry.vectors import Array
+from vs_lines.kinematic.controllers import CONTROLLERS, BaselineConfig, baseline_command
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.part import LineSet, orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
@@ -48,6 +49,8 @@ class KinematicSetup:
     gains: Gains = field(default_factory=Gains)
     schedule: ScheduleConfig = field(default_factory=ScheduleConfig)
     translation_law: str = "trihedron"  #: "trihedron" (eq 49) or "depth_weighted" (eq 47, desired depths)
+    controller: str = "plucker"  #: one of CONTROLLERS: the paper's law or a baseline
+    baseline: BaselineConfig = field(default_factory=BaselineConfig)
     dt: float = 0.02  #: control period [s]
     max_steps: int = 5000
     tolerances: Tolerances = field(default_factory=Tolerances)
@@ -58,6 +61,8 @@ class KinematicSetup:
                                 "depth_weighted")
         if not np.isfinite(self.dt) or self.dt <= 0:
             raise ScenarioError(f"[run] dt = {self.dt!r}: the control period must be > 0 [s]")
+        if self.controller not in CONTROLLERS:
+            raise ScenarioError(f"--controller {self.controller!r}: choose one of {', '.join(CONTROLLERS)}")
         if not isinstance(self.max_steps, int) or self.max_steps < 1:
             raise ScenarioError(f"[run] max_steps = {self.max_steps!r}: must be an integer ≥ 1")
 
@@ -130,6 +135,8 @@ def simulate(
             converged &= errors.laser_px < setup.tolerances.laser_px
         _stop(status, running & ~obs.features.lines_finite(), "lost_features")
         _stop(status, running & ~obs.in_view, "lost_features")
+        if setup.controller == "pbvs":  # its depth comes from the laser spot
+            _stop(status, running & ~np.isfinite(obs.spot_px).all(-1), "lost_features")
         _stop(status, running & converged, "converged")
         running = status == "running"
         if i == setup.max_steps:
@@ -141,7 +148,11 @@ def simulate(
             schedule = update_schedule(schedule, setup.schedule, t, errors.orientation, errors.image)
             w_h, w_l = activation_weights(schedule, setup.schedule, t)
             weights = (w_h, w_l if use_laser else 0.0)
-            command = plucker_law(obs.features, teaching.desired, setup.gains, teaching.k, weights, depths)
+            if setup.controller == "plucker":
+                command = plucker_law(obs.features, teaching.desired, setup.gains, teaching.k, weights, depths)
+            else:
+                command = baseline_command(setup.controller, setup.baseline, obs, teaching.observation,
+                                           setup.camera, setup.laser)
             screw = np.where(running[:, None], command.screw, 0.0)
             _stop(status, running & ~np.isfinite(screw).all(-1), "diverged")
             screw = np.where((status == "running")[:, None], screw, 0.0)

@@ -17,7 +17,7 @@ from vs_lines.geometry.features import LineFeatures
 from vs_lines.geometry.laser import LaserLine, fit_laser_line
 from vs_lines.geometry.se3 import make_pose
 from vs_lines.geometry.vectors import Array
-from vs_lines.kinematic.observe import observe
+from vs_lines.kinematic.observe import Observation, observe
 from vs_lines.kinematic.part import LineSet
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 
@@ -26,11 +26,13 @@ TEACH_STEPS_M = np.linspace(-0.01, 0.01, 5)
 
 
 class Teaching(NamedTuple):
-    """What the desired pose teaches: desired features (with s* = 0), the laser line and k [px/m]."""
+    """What the desired pose teaches: desired features (with s* = 0), the laser line, k [px/m], and the whole
+    desired observation (the baselines' desired points, depths and pose)."""
 
     desired: LineFeatures
     laser_line: LaserLine | None
     k: float
+    observation: Observation
 
 
 def teach(
@@ -42,7 +44,7 @@ def teach(
         raise VsLinesError("at the desired pose the lines are not all in view: move the desired pose "
                            "([desired] distance, view_direction) or widen [camera] fovy")
     if laser is None or lines.junction is None:
-        return Teaching(first.features, None, 1.0)
+        return Teaching(first.features, None, 1.0, first)
     u_l = first.features.junction
     steps = make_pose(np.broadcast_to(np.eye(3), (len(TEACH_STEPS_M), 3, 3)), TEACH_STEPS_M[:, None] * u_l)
     spots = observe(T_part_desired @ steps, lines, camera, laser, None).spot_px
@@ -52,5 +54,5 @@ def teach(
     laser_line = fit_laser_line(spots, origin_px=first.spot_px)
     # A camera step of +δ along u̲_l moves the scene by −δ relative to the camera (the paper's sign).
     k = identify_depth_gain(-TEACH_STEPS_M, laser_line.coordinate(spots))
-    desired = observe(T_part_desired, lines, camera, laser, laser_line).features
-    return Teaching(desired, laser_line, k)
+    desired = observe(T_part_desired, lines, camera, laser, laser_line)
+    return Teaching(desired.features, laser_line, k, desired)

@@ -7,12 +7,12 @@ from typing import Any, NamedTuple
 
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.vectors import Array
+from vs_lines.kinematic.controllers import CONTROLLERS
 from vs_lines.kinematic.simulator import KinematicSetup, SimulationResult, simulate
 from vs_lines.servo.scenario import Scenario
 from vs_lines.servo.summary import final_errors
 
 SIMULATORS = ("kinematic", "mujoco")
-CONTROLLERS = ("plucker",)
 
 
 class RunOutcome(NamedTuple):
@@ -45,7 +45,7 @@ def run_scenario(
                             "use --sim kinematic")
     if controller not in CONTROLLERS:
         raise ScenarioError(f"--controller {controller!r}: available: {', '.join(CONTROLLERS)}")
-    setup = scenario.kinematic_setup(activation=activation, max_steps=max_steps)
+    setup = scenario.kinematic_setup(activation=activation, max_steps=max_steps, controller=controller)
     desired = scenario.desired_pose()
     result = simulate(setup, desired, scenario.initial_pose(), progress=progress)
     summary = _summary(scenario, sim, controller, setup.schedule.mode.value, seed, setup.dt, result)

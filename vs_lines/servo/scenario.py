@@ -17,6 +17,7 @@ from vs_lines.control.gains import Gains
 from vs_lines.errors import GeometryError, ScenarioError
 from vs_lines.geometry.se3 import look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
+from vs_lines.kinematic.controllers import INTERACTION_AT, BaselineConfig
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import (
     DEFAULT_LASER_DIRECTION,
@@ -74,6 +75,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "origin": Key("vec3", DEFAULT_LASER_ORIGIN, unit="m", doc="beam origin, camera frame"),
         "direction": Key("vec3", DEFAULT_LASER_DIRECTION, doc="beam direction, camera frame"),
     },
+    "baseline": {
+        "gain": Key("float", BaselineConfig.gain, 0.0, None, True, unit="1/s", doc="λ of the baseline laws"),
+        "interaction_at": Key("choice", BaselineConfig.interaction_at, choices=INTERACTION_AT,
+                              doc="IBVS interaction matrix at the current, desired or mean features"),
+    },
     "part": {
         "plate_size": Key("float", 0.4, 0.0, 10.0, True, unit="m", doc="side of the trihedron's plates"),
     },
@@ -112,9 +118,10 @@ class Scenario:
         i = self.values["initial"]
         return self.desired_pose() @ make_pose(so3_exp(np.asarray(i["rotation_vector"])), i["translation"])
 
-    def kinematic_setup(self, activation: str | None = None, max_steps: int | None = None) -> KinematicSetup:
+    def kinematic_setup(self, activation: str | None = None, max_steps: int | None = None,
+                        controller: str = "plucker") -> KinematicSetup:
         """The ideal-camera simulator's setup, with optional overrides from the command line."""
-        c, cam, las, run = (self.values[k] for k in ("control", "camera", "laser", "run"))
+        c, cam, las, run, base = (self.values[k] for k in ("control", "camera", "laser", "run", "baseline"))
         try:
             laser = LaserPointer(np.asarray(las["origin"]), np.asarray(las["direction"])) if las["enabled"] else None
             return KinematicSetup(
@@ -126,6 +133,8 @@ class Scenario:
                 schedule=ScheduleConfig(Activation(activation or c["activation"]), c["translation_threshold"],
                                         c["depth_threshold"], c["ramp_time"]),
                 translation_law=c["translation_law"],
+                controller=controller,
+                baseline=BaselineConfig(base["gain"], base["interaction_at"]),
                 dt=run["dt"],
                 max_steps=max_steps if max_steps is not None else run["max_steps"],
                 tolerances=Tolerances(run["tol_orientation"], run["tol_image"], run["tol_laser_px"]),
