@@ -45,6 +45,20 @@ def _parser() -> argparse.ArgumentParser:
     run.set_defaults(command=_run)
     scenarios = commands.add_parser("scenarios", help="list the built-in scenarios")
     scenarios.set_defaults(command=_scenarios)
+    sweep = commands.add_parser("sweep", help="seeded Monte-Carlo study; ends with a JSON summary line")
+    sweep.add_argument("--scenario", default=DEFAULT_SCENARIO, help="taught pose and settings (default: %(default)s)")
+    sweep.add_argument("--runs", type=_positive_int, default=100, help="runs per controller (default: %(default)s)")
+    sweep.add_argument("--seed", type=int, default=0, help="seed of the initial poses (default: %(default)s)")
+    sweep.add_argument("--max-translation", type=float, default=0.3, help="[m] (default: %(default)s)")
+    sweep.add_argument("--max-rotation-deg", type=float, default=60.0, help="[deg] (default: %(default)s)")
+    sweep.add_argument("--controller", action="append", choices=CONTROLLERS,
+                       help="law to sweep; repeat for several (default: plucker)")
+    sweep.add_argument("--sim", choices=SIMULATORS, default="kinematic", help="simulator (default: %(default)s)")
+    sweep.add_argument("--unbounded", action="store_true", help="no image borders (for very large rotations)")
+    sweep.add_argument("--workers", type=_positive_int, help="parallel processes (default: one per CPU)")
+    sweep.add_argument("--results", type=Path, default=Path("vs-lines-sweep.jsonl"),
+                       help="JSON-lines results, appended; an interrupted sweep resumes (default: %(default)s)")
+    sweep.set_defaults(command=_sweep)
     snapshot = commands.add_parser("snapshot", help="write camera.png (eye-in-hand view) and cell.png (overview)")
     snapshot.add_argument("--out", type=Path, default=Path("."), help="output folder (default: %(default)s)")
     snapshot.set_defaults(command=_snapshot)
@@ -95,6 +109,24 @@ def _scenarios(args: argparse.Namespace) -> int:
     for name, path in builtin_scenarios().items():
         scenario = load_scenario(path)
         print(f"{name:<16} {scenario.description}")
+    return EXIT_CONVERGED
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from vs_lines.servo.sweep import SweepSpec, sweep
+
+    if args.sim != "kinematic":
+        raise VsLinesError("--sim mujoco: sweeps in the cell need its closed loop, not available yet; use "
+                           "--sim kinematic")
+    _check_writable(args.results, "--results")
+    spec = SweepSpec(load_scenario(args.scenario), tuple(args.controller or ("plucker",)), args.runs, args.seed,
+                     args.max_translation, args.max_rotation_deg, args.unbounded)
+    bar = ProgressBar(f"sweep {spec.scenario.name}")
+    try:
+        summary = sweep(spec, args.results, args.workers, progress=bar)
+    finally:
+        bar.close()
+    print(json.dumps(summary))
     return EXIT_CONVERGED
 
 

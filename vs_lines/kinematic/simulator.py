@@ -18,6 +18,7 @@ from vs_lines.control.activation import ScheduleConfig, activation_weights, init
 from vs_lines.control.gains import Gains
 from vs_lines.control.law import plucker_law
 from vs_lines.errors import ScenarioError
+from vs_lines.geometry.camera import project
 from vs_lines.geometry.features import FeatureErrors, feature_errors
 from vs_lines.geometry.se3 import pose_error, se3_exp
 from vs_lines.geometry.vectors import Array
@@ -92,6 +93,10 @@ class SimulationResult(NamedTuple):
     translation_error_m: Array  #: (B,) camera position against the desired pose
     rotation_error_rad: Array  #: (B,)
     lines_lost: Array  #: (B,) lines out of view or unmeasurable at the stop
+    path_length_m: Array  #: (B,) length of the camera centre's path [m]
+    min_plane_distance_m: Array  #: (B,) closest approach of the camera centre to a plane of the part frame [m]
+                                 #: (the trihedron's singular views, §3.4)
+    max_junction_offset_px: Array  #: (B,) farthest the junction's image went from the image centre [px]
     teaching: Teaching
     timing_ms: dict[str, float]  #: medians per step: vision (observe), control, physics (integration), cycle
     history: History | None
@@ -122,11 +127,18 @@ def simulate(
     rows: list[tuple] = []
     timing: dict[str, list[float]] = {"vision": [], "control": [], "physics": [], "cycle": []}
     zero = np.zeros((batch, 3))
+    path_length = np.zeros(batch)
+    plane_distance = np.abs(T[:, :3, 3]).min(-1)
+    offset = np.zeros(batch)
+    centre = setup.camera.K[:2, 2]
     for i in range(setup.max_steps + 1):
         t0 = time.perf_counter()
         t = i * setup.dt
         obs = observe(T, setup.lines, setup.camera, laser, teaching.laser_line)
         t1 = time.perf_counter()
+        with np.errstate(invalid="ignore", divide="ignore"):  # the junction's view line projects to its pixel
+            junction_px = project(setup.camera.K, obs.features.junction)
+        offset = np.fmax(offset, np.linalg.norm(junction_px - centre, axis=-1))
         errors = feature_errors(obs.features, teaching.desired)
         running = status == "running"
         steps[running] = i  # control steps applied so far
@@ -161,7 +173,10 @@ def simulate(
             rows.append(_row(T, obs, errors, screw, command, zero))
         if not running.any():
             break
-        T = T @ se3_exp(screw * setup.dt)
+        T_next = T @ se3_exp(screw * setup.dt)
+        path_length += np.linalg.norm(T_next[:, :3, 3] - T[:, :3, 3], axis=-1)
+        T = T_next
+        plane_distance = np.minimum(plane_distance, np.abs(T[:, :3, 3]).min(-1))
         t3 = time.perf_counter()
         for key, seconds in zip(timing, (t1 - t0, t2 - t1, t3 - t2, t3 - t0), strict=True):
             timing[key].append(seconds * 1e3)
@@ -173,7 +188,8 @@ def simulate(
     history = _stack(rows, setup.dt) if keep_history else None
     medians = {key: float(np.median(values)) if values else 0.0 for key, values in timing.items()}
     lines_lost = (~final_obs.lines_in_view).sum(-1)
-    return SimulationResult(status, steps, final, translation, rotation, lines_lost, teaching, medians, history)
+    return SimulationResult(status, steps, final, translation, rotation, lines_lost, path_length, plane_distance,
+                            offset, teaching, medians, history)
 
 
 def _stop(status: Array, mask: Array, reason: str) -> None:

@@ -1,0 +1,84 @@
+"""`vs-lines sweep`: seeded, batched, parallel, resumable Monte-Carlo studies."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vs_lines.cli import main
+from vs_lines.errors import ScenarioError
+from vs_lines.servo.scenario import load_scenario
+from vs_lines.servo.sweep import SweepSpec, initial_offset, read_results, sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_initial_poses_depend_on_seed_and_run_only():
+    """Run i's start is the same whatever the chunk size; starts see the lines and respect the bounds."""
+    spec = SweepSpec(load_scenario("complex"), runs=30, seed=3, max_translation_m=0.2, max_rotation_deg=40.0)
+    setup, desired = spec.setup("plucker"), spec.scenario.desired_pose()
+    first = initial_offset(spec, setup, desired, 7)
+    again = initial_offset(dataclasses.replace(spec, chunk=4), setup, desired, 7)
+    other = initial_offset(dataclasses.replace(spec, seed=4), setup, desired, 7)
+    assert np.array_equal(first[0], again[0]) and not np.array_equal(first[0], other[0])
+    assert first[1] <= 0.2 and first[2] <= 40.0
+
+
+def test_sweep_converges_and_resumes_without_repeating(tmp_path):
+    """The paper's law converges on every seeded start; a second call with more runs only adds the new ones."""
+    spec = SweepSpec(load_scenario("complex"), runs=12, seed=1, chunk=5)
+    path = tmp_path / "results.jsonl"
+    summary = sweep(spec, path, workers=2)
+    assert summary["runs"] == 12 and summary["converged_fraction"] == 1.0 and summary["runs_per_s"] > 0
+    summary = sweep(dataclasses.replace(spec, runs=20), path, workers=2)
+    records = read_results(path)
+    assert summary["runs"] == 20 and len(records) == 20
+    assert sorted(r["run"] for r in records) == list(range(20))
+
+
+def test_sweep_command_prints_a_summary_line(tmp_path, capsys):
+    """`vs-lines sweep` ends with a JSON line holding runs, converged_fraction and runs_per_s per controller."""
+    path = tmp_path / "sweep.jsonl"
+    assert main(["sweep", "--runs", "4", "--controller", "plucker", "--controller", "pbvs", "--workers", "1",
+                 "--results", str(path)]) == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["runs"] == 8 and set(summary["by_controller"]) == {"plucker", "pbvs"}
+    assert {"converged_fraction", "runs_per_s"} <= set(summary)
+
+
+def test_bad_sweep_options_are_refused():
+    """Unknown controllers and out-of-range bounds raise ScenarioError naming the option."""
+    scenario = load_scenario("complex")
+    with pytest.raises(ScenarioError, match="--controller"):
+        SweepSpec(scenario, controllers=("magic",))
+    with pytest.raises(ScenarioError, match="--max-rotation-deg"):
+        SweepSpec(scenario, max_rotation_deg=200.0)
+
+
+def test_killed_sweep_counts_every_run_exactly_once(tmp_path):
+    """SIGKILL mid-sweep, then the same command again: every run is in the results exactly once."""
+    path = tmp_path / "killed.jsonl"
+    command = [sys.executable, "-m", "vs_lines.cli", "sweep", "--runs", "150", "--workers", "1",
+               "--results", str(path)]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    process = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               start_new_session=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and len(read_results(path)) < 1:
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    partial = len(read_results(path))
+    assert 0 < partial < 150
+    subprocess.run(command, env=env, check=True, capture_output=True)
+    runs = [r["run"] for r in read_results(path)]
+    assert sorted(runs) == list(range(150))

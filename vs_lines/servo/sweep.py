@@ -1,0 +1,185 @@
+"""Seeded Monte-Carlo sweeps: random initial poses around a scenario's taught pose, one or several control
+laws, batched and parallel, results appended as JSON lines so that an interrupted sweep resumes.
+
+Run ``i`` of seed ``S`` always draws the same initial pose (its generator is seeded with (S, i)), whatever the
+chunking, the number of workers or the resumption: a translation uniform in the ball of radius
+``max_translation`` [m] and a rotation of angle uniform in [0, ``max_rotation_deg``] about a uniform axis, both
+in the desired camera frame, redrawn until the lines are in view and the camera is inside the trihedron's
+octant (the paper's stability domain, §3.4).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import time
+from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vs_lines.errors import ScenarioError, VsLinesError
+from vs_lines.geometry.se3 import make_pose, so3_exp
+from vs_lines.geometry.vectors import Array
+from vs_lines.kinematic.controllers import CONTROLLERS
+from vs_lines.kinematic.observe import observe
+from vs_lines.kinematic.sensors import LaserPointer
+from vs_lines.kinematic.simulator import KinematicSetup, simulate
+from vs_lines.servo.scenario import Scenario
+
+MAX_DRAWS = 10_000  #: redraws per run before giving up on finding a start with the lines in view
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """What to sweep: the scenario, the laws, the number of runs, the seed and the bounds of the start poses."""
+
+    scenario: Scenario
+    controllers: tuple[str, ...] = ("plucker",)
+    runs: int = 100
+    seed: int = 0
+    max_translation_m: float = 0.3
+    max_rotation_deg: float = 60.0
+    unbounded: bool = False  #: an infinite image plane (for starts from which the part cannot be seen)
+    chunk: int = 50  #: runs simulated together in one batch
+
+    def __post_init__(self) -> None:
+        unknown = [c for c in self.controllers if c not in CONTROLLERS]
+        if unknown or not self.controllers:
+            raise ScenarioError(f"--controller {unknown or self.controllers}: choose among {', '.join(CONTROLLERS)}")
+        if self.runs < 1 or self.chunk < 1:
+            raise ScenarioError(f"--runs {self.runs}: must be ≥ 1")
+        if not (math.isfinite(self.max_translation_m) and self.max_translation_m >= 0):
+            raise ScenarioError(f"--max-translation {self.max_translation_m}: must be ≥ 0 [m]")
+        if not 0 <= self.max_rotation_deg <= 180:
+            raise ScenarioError(f"--max-rotation-deg {self.max_rotation_deg}: must be in [0, 180] [deg]")
+
+    def setup(self, controller: str) -> KinematicSetup:
+        """The kinematic setup of ``controller`` (with the image borders removed if ``unbounded``)."""
+        setup = self.scenario.kinematic_setup(controller=controller)
+        if self.unbounded:
+            setup = dataclasses.replace(setup, camera=dataclasses.replace(setup.camera, unbounded=True))
+        return setup
+
+
+def initial_offset(spec: SweepSpec, setup: KinematicSetup, T_part_desired: Array,
+                   run: int) -> tuple[Array, float, float]:
+    """T_desired_initial (4, 4) of run ``run``, with its translation [m] and rotation angle [deg]."""
+    rng = np.random.default_rng([spec.seed, run])
+    laser = setup.laser or LaserPointer()
+    for _ in range(MAX_DRAWS):
+        direction, axis = rng.normal(size=3), rng.normal(size=3)
+        translation = direction / np.linalg.norm(direction) * spec.max_translation_m * rng.uniform() ** (1 / 3)
+        angle = math.radians(spec.max_rotation_deg) * rng.uniform()
+        offset = make_pose(so3_exp(axis / np.linalg.norm(axis) * angle), translation)
+        T = T_part_desired @ offset
+        if np.all(T[:3, 3] > 0) and bool(observe(T, setup.lines, setup.camera, laser, None).in_view):
+            return offset, float(np.linalg.norm(translation)), math.degrees(angle)
+    raise VsLinesError(f"run {run}: no start with the lines in view after {MAX_DRAWS} draws; lower "
+                       "--max-translation / --max-rotation-deg or use --unbounded")
+
+
+def run_chunk(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[str, Any]]:
+    """Simulate ``runs`` of ``controller`` as one batch; one result record per run."""
+    setup = spec.setup(controller)
+    desired = spec.scenario.desired_pose()
+    drawn = [initial_offset(spec, setup, desired, run) for run in runs]
+    result = simulate(setup, desired, desired @ np.stack([d[0] for d in drawn]), keep_history=False)
+    return [{
+        "run": run, "controller": controller, "scenario": spec.scenario.name, "sim": "kinematic",
+        "seed": spec.seed, "max_translation_m": spec.max_translation_m, "max_rotation_deg": spec.max_rotation_deg,
+        "unbounded": spec.unbounded, "status": str(result.status[i]),
+        "converged": bool(result.status[i] == "converged"),
+        "steps": int(result.steps[i]), "sim_time_s": round(float(result.steps[i]) * setup.dt, 6),
+        "translation_error_m": float(result.translation_error_m[i]),
+        "rotation_error_deg": math.degrees(float(result.rotation_error_rad[i])),
+        "initial_translation_m": drawn[i][1], "initial_rotation_deg": drawn[i][2],
+        "path_length_m": float(result.path_length_m[i]),
+        "min_plane_distance_m": float(result.min_plane_distance_m[i]),
+        "max_junction_offset_px": float(result.max_junction_offset_px[i]),
+        "lines_lost": int(result.lines_lost[i]),
+    } for i, run in enumerate(runs)]
+
+
+def read_results(path: Path) -> list[dict[str, Any]]:
+    """The complete records of a results file; a line cut short by a kill is dropped (and rewritten later)."""
+    if not path.is_file():
+        return []
+    records = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:
+            continue
+    return records
+
+
+def sweep(spec: SweepSpec, results_path: Path, workers: int | None = None,
+          progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
+    """Run every (controller, run) not yet in ``results_path``, appending one JSON line each; return the
+    summary of all the records of this sweep."""
+    existing = [r for r in read_results(results_path) if _belongs(r, spec)]
+    done = {(r["controller"], r["run"]) for r in existing}
+    todo = [(c, [r for r in chunk if (c, r) not in done]) for c in spec.controllers
+            for chunk in _chunks(range(spec.runs), spec.chunk)]
+    todo = [(c, runs) for c, runs in todo if runs]
+    _rewrite_complete(results_path, read_results(results_path))
+    start, finished, total = time.perf_counter(), 0, sum(len(runs) for _, runs in todo)
+    records = list(existing)
+    pool = ProcessPoolExecutor(max_workers=workers or os.cpu_count())
+    with results_path.open("a", encoding="utf-8") as out, pool:
+        futures = [pool.submit(run_chunk, spec, c, runs) for c, runs in todo]
+        for future in futures:
+            for record in future.result():
+                out.write(json.dumps(record) + "\n")
+                records.append(record)
+            out.flush()
+            os.fsync(out.fileno())
+            finished = len(records) - len(existing)
+            if progress is not None:
+                progress(finished, total)
+    elapsed = time.perf_counter() - start
+    return summarise(records, spec, finished / elapsed if finished and elapsed > 0 else 0.0, results_path)
+
+
+def summarise(records: list[dict[str, Any]], spec: SweepSpec, runs_per_s: float, path: Path) -> dict[str, Any]:
+    """The final JSON summary: counts, converged fractions overall and per controller, throughput."""
+    by_controller = {}
+    for controller in spec.controllers:
+        mine = [r for r in records if r["controller"] == controller]
+        converged = [r for r in mine if r["converged"]]
+        by_controller[controller] = {
+            "runs": len(mine),
+            "converged_fraction": len(converged) / len(mine) if mine else 0.0,
+            "median_steps": float(np.median([r["steps"] for r in converged])) if converged else None,
+        }
+    return {
+        "scenario": spec.scenario.name, "sim": "kinematic", "seed": spec.seed, "runs": len(records),
+        "converged_fraction": sum(r["converged"] for r in records) / len(records) if records else 0.0,
+        "runs_per_s": round(runs_per_s, 1), "by_controller": by_controller, "results": str(path),
+    }
+
+
+def _belongs(record: dict[str, Any], spec: SweepSpec) -> bool:
+    same = (record.get("scenario"), record.get("seed"), record.get("max_translation_m"),
+            record.get("max_rotation_deg"), record.get("unbounded"))
+    return (same == (spec.scenario.name, spec.seed, spec.max_translation_m, spec.max_rotation_deg, spec.unbounded)
+            and record.get("controller") in spec.controllers and 0 <= record.get("run", -1) < spec.runs)
+
+
+def _chunks(items: Iterable[int], size: int) -> list[list[int]]:
+    items = list(items)
+    return [items[i:i + size] for i in range(0, len(items), size)]
+
+
+def _rewrite_complete(path: Path, records: list[dict[str, Any]]) -> None:
+    """Drop a trailing partial line (from a kill mid-write) so that appending starts on a fresh line."""
+    if path.is_file() and path.read_bytes() and not path.read_bytes().endswith(b"\n"):
+        temporary = path.with_suffix(path.suffix + ".tmp")
+        temporary.write_text("".join(json.dumps(r) + "\n" for r in records), encoding="utf-8")
+        os.replace(temporary, path)
