@@ -10,14 +10,13 @@ MuJoCo camera frame turned by π about x: R_world_cv = R_world_mjcam · diag(1, 
 
 from __future__ import annotations
 
-import math
-
 import mujoco
 import numpy as np
 
 from vs_lines.cell.assets import part_model_path, ur5_urdf_for_mujoco
 from vs_lines.cell.config import CellConfig
 from vs_lines.geometry import look_at
+from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.vectors import Array
 from vs_lines.robot.rig import FLANGE_FRAME, UR5_JOINTS
 
@@ -147,6 +146,4 @@ def build_model(config: CellConfig) -> mujoco.MjModel:
 
 def laser_in_camera(config: CellConfig) -> tuple[Array, Array]:
     """The laser's origin [m] and unit direction in the camera frame (computer-vision axes)."""
-    tilt = math.radians(config.laser.tilt_deg)
-    origin = np.array([config.laser.baseline_m, 0.0, 0.0])
-    return origin, np.array([-math.sin(tilt), 0.0, math.cos(tilt)])
+    return laser_beam(config.laser.baseline_m, config.laser.tilt_deg)

@@ -4,7 +4,7 @@ SE(3) helpers and the feature type shared by the simulators and the controller."
 from vs_lines.geometry.camera import in_image, intrinsics, project
 from vs_lines.geometry.features import FeatureErrors, LineFeatures, feature_errors
 from vs_lines.geometry.image_line import normal_from_pixel_line, normal_from_rho_theta, pixel_line, rho_theta
-from vs_lines.geometry.laser import LaserLine, fit_laser_line
+from vs_lines.geometry.laser import LaserLine, fit_laser_line, laser_beam
 from vs_lines.geometry.line import BinormalizedLine, check_rotation, plucker_arrays
 from vs_lines.geometry.motion import depth_rate, direction_rate, moment_rate, normal_rate
 from vs_lines.geometry.screw import PAPER_FROM_CAMERA, camera_screw, paper_screw
@@ -34,6 +34,7 @@ __all__ = [
     "in_image",
     "intrinsics",
     "inverse",
+    "laser_beam",
     "look_at",
     "make_pose",
     "moment_rate",

@@ -15,6 +15,14 @@ from vs_lines.errors import VsLinesError
 from vs_lines.geometry.vectors import Array
 
 
+def laser_beam(baseline_m: float, tilt_deg: float) -> tuple[Array, Array]:
+    """The beam of a laser pointer mounted ``baseline_m`` [m] along the camera's +x axis and tilted by
+    ``tilt_deg`` about the camera's y axis towards the optical axis: its origin and unit direction in the camera
+    frame (crossing the optical axis at depth baseline / tan(tilt) for a positive tilt)."""
+    tilt = np.radians(tilt_deg)
+    return np.array([baseline_m, 0.0, 0.0]), np.array([-np.sin(tilt), 0.0, np.cos(tilt)])
+
+
 @dataclass(frozen=True)
 class LaserLine:
     """The learned image line of the laser spot: a point ``origin`` and a unit ``direction``, in pixels."""

@@ -11,13 +11,13 @@ import numpy as np
 
 from vs_lines.errors import GeometryError
 from vs_lines.geometry.camera import in_image, intrinsics, project
+from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.se3 import transform_points
 from vs_lines.geometry.vectors import Array, as_vector3, cross, dot, unit
 
-#: The default laser beam: origin [m] and direction (normalised on use), camera frame. It starts 5 cm right of
-#: the optical centre and points slightly left and down, onto the floor plate near the junction.
-DEFAULT_LASER_ORIGIN = (0.05, 0.0, 0.0)
-DEFAULT_LASER_DIRECTION = (-0.1, 0.12, 1.0)
+#: The default laser mount, as in the MuJoCo cell: 6 cm right of the optical centre, tilted 3° towards the axis.
+DEFAULT_LASER_BASELINE_M = 0.06
+DEFAULT_LASER_TILT_DEG = 3.0
 #: Samples along each segment for the field-of-view test.
 _FOV_SAMPLES = 16
 
@@ -64,8 +64,8 @@ class IdealCamera:
 class LaserPointer:
     """A laser beam rigidly linked to the camera: ``origin`` [m] and ``direction`` in the camera frame."""
 
-    origin: Array = field(default_factory=lambda: np.array(DEFAULT_LASER_ORIGIN))
-    direction: Array = field(default_factory=lambda: np.array(DEFAULT_LASER_DIRECTION))
+    origin: Array = field(default_factory=lambda: laser_beam(DEFAULT_LASER_BASELINE_M, DEFAULT_LASER_TILT_DEG)[0])
+    direction: Array = field(default_factory=lambda: laser_beam(DEFAULT_LASER_BASELINE_M, DEFAULT_LASER_TILT_DEG)[1])
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "origin", as_vector3(self.origin, "[laser] origin"))

@@ -15,16 +15,12 @@ import numpy as np
 from vs_lines.control.activation import Activation, ScheduleConfig
 from vs_lines.control.gains import Gains
 from vs_lines.errors import GeometryError, ScenarioError
+from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.se3 import look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.controllers import INTERACTION_AT, BaselineConfig
 from vs_lines.kinematic.part import orthogonal_trihedron
-from vs_lines.kinematic.sensors import (
-    DEFAULT_LASER_DIRECTION,
-    DEFAULT_LASER_ORIGIN,
-    IdealCamera,
-    LaserPointer,
-)
+from vs_lines.kinematic.sensors import DEFAULT_LASER_BASELINE_M, DEFAULT_LASER_TILT_DEG, IdealCamera, LaserPointer
 from vs_lines.kinematic.simulator import KinematicSetup, Tolerances
 from vs_lines.resources import data_dir
 from vs_lines.servo.schema import Key, validate
@@ -72,8 +68,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "laser": {
         "enabled": Key("bool", True, doc="depth control from the laser spot (§4.2)"),
-        "origin": Key("vec3", DEFAULT_LASER_ORIGIN, unit="m", doc="beam origin, camera frame"),
-        "direction": Key("vec3", DEFAULT_LASER_DIRECTION, doc="beam direction, camera frame"),
+        "baseline": Key("float", DEFAULT_LASER_BASELINE_M, 0.0, 0.5, True, unit="m",
+                        doc="laser origin along the camera's +x axis"),
+        "tilt_deg": Key("float", DEFAULT_LASER_TILT_DEG, -60.0, 60.0, unit="deg",
+                        doc="beam tilt about the camera's y axis, towards the optical axis"),
     },
     "baseline": {
         "gain": Key("float", BaselineConfig.gain, 0.0, None, True, unit="1/s", doc="λ of the baseline laws"),
@@ -123,7 +121,7 @@ class Scenario:
         """The ideal-camera simulator's setup, with optional overrides from the command line."""
         c, cam, las, run, base = (self.values[k] for k in ("control", "camera", "laser", "run", "baseline"))
         try:
-            laser = LaserPointer(np.asarray(las["origin"]), np.asarray(las["direction"])) if las["enabled"] else None
+            laser = LaserPointer(*laser_beam(las["baseline"], las["tilt_deg"])) if las["enabled"] else None
             return KinematicSetup(
                 lines=orthogonal_trihedron(self.values["part"]["plate_size"]),
                 camera=IdealCamera(cam["fovy"], cam["width"], cam["height"], cam["unbounded"],
