@@ -1,0 +1,208 @@
+"""Benchmark the vision pipeline on rendered cell images against ground truth: detection and tracking times
+per 640×480 frame, accuracy medians (h_i, image line distance, u_i, laser spot), identity swaps, and the error
+growth under Gaussian noise and illumination changes. ``--json`` prints one JSON object as the last line.
+
+Detection runs from scratch on random IK views (the trihedron in view); tracking follows smooth joint paths
+(closed-loop-like sequences). Timings are medians [ms] of single calls on this machine's CPU.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: it picks its GL backend then
+
+import cv2
+import numpy as np
+
+from vs_lines import cell as vc
+from vs_lines import robot as vr
+from vs_lines.cell.snapshot import READY_Q
+from vs_lines.geometry import project
+from vs_lines.vision import Status, Tracker, VisionResult
+
+NOISE = [(0.0, 1.0), (2.0, 1.0), (5.0, 1.0), (0.0, 0.8), (0.0, 1.2), (5.0, 0.8), (5.0, 1.2)]  # (σ, gain)
+
+
+def truth_of(cell: vc.Cell, K: np.ndarray) -> dict[str, np.ndarray]:
+    """Ground-truth h, u (3, 3), junction and far ends [px], spot [px] at the cell's state."""
+    gt = vc.ground_truth(cell)
+    hit = np.full(3, np.nan) if gt.laser_hit_camera is None else gt.laser_hit_camera
+    return {"h": np.array([e.h for e in gt.edges]), "u": np.array([e.u for e in gt.edges]),
+            "junction": project(K, gt.junction), "ends": project(K, gt.edge_ends), "spot": project(K, hit)}
+
+
+def in_view(truth: dict[str, np.ndarray], width: int, height: int) -> bool:
+    """Junction 60 px inside the image, each edge ≥ 90 px in view, the spot seen."""
+    j = truth["junction"]
+    if not (60 < j[0] < width - 60 and 60 < j[1] < height - 60 and np.all(np.isfinite(truth["spot"]))):
+        return False
+    t = np.linspace(0.0, 1.0, 200)[:, None]
+    for end in truth["ends"]:
+        p = j + t * (end - j)
+        inside = (p[:, 0] > 2) & (p[:, 0] < width - 3) & (p[:, 1] > 2) & (p[:, 1] < height - 3)
+        if inside.mean() * np.linalg.norm(end - j) < 90:
+            return False
+    return True
+
+
+def random_views(cell: vc.Cell, robot: vr.RobotModel, K: np.ndarray, count: int, rng: np.random.Generator) -> list:
+    """Joint positions of ``count`` reachable views 0.35–0.8 m from the junction, trihedron in view."""
+    width, height = cell.config.camera.width, cell.config.camera.height
+    views: list[np.ndarray] = []
+    while len(views) < count:
+        view = np.array([-1.0, -1.0, -1.0]) + rng.normal(scale=0.25, size=3)
+        up = np.array([0.0, 0.0, 1.0]) + rng.normal(scale=0.6, size=3)
+        try:
+            q = vr.solve_ik(robot, vc.view_of_part(cell.config, rng.uniform(0.35, 0.8), view, up), READY_Q)
+        except (vr.UnreachableError, ValueError):
+            continue
+        vc.set_joint_positions(cell, q)
+        if in_view(truth_of(cell, K), width, height):
+            views.append(q)
+    return views
+
+
+def errors(result: VisionResult, truth: dict[str, np.ndarray], shape: tuple[int, int]) -> dict[str, np.ndarray]:
+    """Per-line errors: h, u [deg], line distance [px] (mean over the visible true edge), spot [px], swap."""
+    angle = lambda a, b: np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", a, b), -1, 1)))  # noqa: E731
+    height, width = shape
+    distances = []
+    for k in range(3):
+        p = truth["junction"] + np.linspace(0, 1, 200)[:, None] * (truth["ends"][k] - truth["junction"])
+        p = p[(p[:, 0] >= 0) & (p[:, 0] <= width - 1) & (p[:, 1] >= 0) & (p[:, 1] <= height - 1)]
+        distances.append(np.mean(np.abs(p @ result.lines_px[k, :2] + result.lines_px[k, 2])))
+    return {"h": angle(result.features.h, truth["h"]), "u": angle(result.features.u, truth["u"]),
+            "line": np.array(distances), "spot": np.atleast_1d(np.linalg.norm(result.spot_px - truth["spot"])),
+            "swap": np.atleast_1d(np.any(np.einsum("ij,ij->i", result.features.h, truth["h"]) < 0.9))}
+
+
+def summary(records: list[dict[str, np.ndarray]]) -> dict[str, float]:
+    """Medians (and 95th percentiles of h) over all frames and lines."""
+    if not records:
+        return {}
+    join = {key: np.concatenate([r[key] for r in records]) for key in records[0]}
+    return {"h_error_deg": float(np.nanmedian(join["h"])), "line_distance_px": float(np.nanmedian(join["line"])),
+            "u_error_deg": float(np.nanmedian(join["u"])), "spot_error_px": float(np.nanmedian(join["spot"])),
+            "h_error_deg_p95": float(np.nanpercentile(join["h"], 95)),
+            "u_error_deg_p95": float(np.nanpercentile(join["u"], 95)), "identity_swaps": int(join["swap"].sum())}
+
+
+def degrade(image: np.ndarray, sigma: float, gain: float, rng: np.random.Generator) -> np.ndarray:
+    """``image`` × gain + N(0, σ²), rounded and clipped to uint8."""
+    if sigma == 0.0 and gain == 1.0:
+        return image
+    noisy = image.astype(np.float64) * gain + rng.normal(scale=sigma, size=image.shape)
+    return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+
+
+def run_sequences(frames: list[tuple[np.ndarray, dict]], starts: set[int], K: np.ndarray, sigma: float,
+                  gain: float, seed: int) -> tuple[list, list[float], list[float], int]:
+    """Track the frames (a new tracker at each index in ``starts``): error records, wall and CPU (thread)
+    times [ms] of TRACKED frames (the others were detected), and the number of frames not measured."""
+    rng = np.random.default_rng(seed)
+    records, times, cpu, lost, tracker = [], [], [], 0, Tracker(K)
+    for index, (image, truth) in enumerate(frames):
+        if index in starts:
+            tracker = Tracker(K)
+        degraded = degrade(image, sigma, gain, rng)
+        start, start_cpu = time.perf_counter_ns(), time.thread_time_ns()
+        result = tracker.track(degraded)
+        elapsed, elapsed_cpu = (time.perf_counter_ns() - start) * 1e-6, (time.thread_time_ns() - start_cpu) * 1e-6
+        if result.status is Status.TRACKED:
+            times.append(elapsed)
+            cpu.append(elapsed_cpu)
+        if result.ok:
+            records.append(errors(result, truth, image.shape[:2]))
+        else:
+            lost += 1
+    return records, times, cpu, lost
+
+
+def reference_ms(image: np.ndarray, repeats: int = 15) -> dict[str, float]:
+    """This machine's speed now: median times [ms] of a full-frame LSD and HoughLinesP (Canny included) on
+    ``image``, the yardsticks the timing goals were set against."""
+    grey = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
+    lsd = cv2.createLineSegmentDetector()
+    hough = lambda: cv2.HoughLinesP(cv2.Canny(grey, 50, 150), 1, np.pi / 180, 60, None, 30, 5)  # noqa: E731
+    out = {}
+    for name, function in (("lsd_full_frame_ms", lambda: lsd.detect(grey)), ("hough_lines_p_ms", hough)):
+        samples = []
+        for _ in range(repeats):
+            start = time.perf_counter_ns()
+            function()
+            samples.append((time.perf_counter_ns() - start) * 1e-6)
+        out[name] = float(np.median(samples))
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--views", type=int, default=50, help="random views for detection")
+    parser.add_argument("--paths", type=int, default=6, help="smooth joint paths for tracking")
+    parser.add_argument("--frames", type=int, default=40, help="frames per path")
+    parser.add_argument("--seed", type=int, default=2026)
+    parser.add_argument("--json", action="store_true", help="print the figures as JSON on the last line")
+    args = parser.parse_args()
+    rng = np.random.default_rng(args.seed)
+    config = vc.CellConfig()
+    cell, robot = vc.make_cell(config), vr.load_robot(config.rig)
+    K, renderer = vc.camera_intrinsics(cell), vc.make_renderer(cell, profile="quality")
+
+    detect_records, detect_ms = [], []
+    for q in random_views(cell, robot, K, args.views, rng):
+        vc.set_joint_positions(cell, q)
+        image, truth = renderer.render().copy(), truth_of(cell, K)
+        tracker = Tracker(K)
+        start = time.perf_counter_ns()
+        result = tracker.track(image)
+        detect_ms.append((time.perf_counter_ns() - start) * 1e-6)
+        if result.ok:
+            detect_records.append(errors(result, truth, image.shape[:2]))
+
+    ends = random_views(cell, robot, K, 2 * args.paths, rng)
+    frames: list[tuple[np.ndarray, dict]] = []
+    starts: set[int] = set()
+    for q0, q1 in zip(ends[::2], ends[1::2], strict=True):
+        starts.add(len(frames))
+        for s in 0.5 - 0.5 * np.cos(np.linspace(0.0, np.pi, args.frames)):
+            vc.set_joint_positions(cell, q0 + s * (q1 - q0))
+            frames.append((renderer.render().copy(), truth_of(cell, K)))
+    renderer.close()
+
+    noise = []
+    for sigma, gain in NOISE:
+        records, times, cpu, lost = run_sequences(frames, starts, K, sigma, gain, args.seed)
+        noise.append({"sigma": sigma, "gain": gain, "frames": len(frames), "not_measured": lost,
+                      "tracked": len(times), "detected": len(frames) - len(times) - lost,
+                      "track_ms": float(np.median(times)) if times else None,
+                      "track_cpu_ms": float(np.median(cpu)) if cpu else None, **summary(records)})
+    clean = noise[0]
+    track_records = run_sequences(frames, starts, K, 0.0, 1.0, args.seed)[0]
+    reference = reference_ms(frames[0][0])
+    track_ms = clean["track_ms"]
+    figures: dict[str, object] = {
+        "track_ms": track_ms, "track_cpu_ms": clean["track_cpu_ms"], "detect_ms": float(np.median(detect_ms)),
+        "detect_ms_max": float(np.max(detect_ms)), **summary(detect_records + track_records),
+        "detection": {"views": args.views, "found": len(detect_records), **summary(detect_records)},
+        "tracking": {"frames": len(frames), "paths": len(starts), "tracked": clean["tracked"],
+                     "detected": clean["detected"], "not_measured": clean["not_measured"], **summary(track_records)},
+        "noise": noise, "reference": reference,
+        # tracking time over a full-frame LSD's, measured in the same run: comparable across machines and loads
+        "track_per_lsd": track_ms / reference["lsd_full_frame_ms"] if track_ms is not None else None,
+    }
+    if not args.json:
+        for row in noise:
+            nan = float("nan")
+            print(f"σ={row['sigma']:.0f} gain={row['gain']:.1f}: h {row.get('h_error_deg', nan):.4f}° "
+                  f"line {row.get('line_distance_px', nan):.4f} px u {row.get('u_error_deg', nan):.4f}° "
+                  f"spot {row.get('spot_error_px', nan):.3f} px swaps {row.get('identity_swaps')} "
+                  f"not measured {row['not_measured']} track {row['track_ms']:.3f} ms")
+    print(json.dumps(figures))
+
+
+if __name__ == "__main__":
+    main()

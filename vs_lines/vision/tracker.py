@@ -1,0 +1,191 @@
+"""The vision pipeline of one camera: detect the trihedron, track it frame to frame, and hand the controller
+its :class:`~vs_lines.geometry.LineFeatures`.
+
+Per frame: find the laser spot near its last position, search each edge along the normals of its predicted
+line (constant velocity from the last two frames; :mod:`vs_lines.vision.edges`), intersect the three lines at
+the junction, check the image is still a fork in the x → y → z order, and compute h̲_i (eq 16), u̲_i (§4.4),
+u̲_l and s (§4.2). A line that is not found, or a picture that is no longer a consistent fork, triggers a
+detection in the same frame (after a check for black, saturated or featureless images); detected edges get
+their identity from the plates' shades (:mod:`vs_lines.vision.identity`), tracked ones keep it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from vs_lines.geometry import LaserLine
+from vs_lines.geometry.vectors import Array
+from vs_lines.vision.config import VisionConfig
+from vs_lines.vision.detect import Junction, detect_forks
+from vs_lines.vision.edges import Rays, rays_between, track_rays, visible_lengths
+from vs_lines.vision.features import line_features
+from vs_lines.vision.identity import DEFAULT_SHADES, PlateShades, identify, sector_shades, taught_shades
+from vs_lines.vision.image import check_image, image_problem
+from vs_lines.vision.lines2d import cross2, directions_of, junction_point, perpendicular
+from vs_lines.vision.orientation import INSIDE_OCTANT
+from vs_lines.vision.result import EDGE_NAMES, Status, VisionResult, failure
+from vs_lines.vision.spot import NO_SPOT, detect_spot, track_spot
+
+_MAX_REFINED = 3  # most forks refined per detection, best matching first
+_GROW_PX = 24.0  # how much farther than last frame each edge is searched [px]
+_REFINE_PASSES = 2  # moving-edges passes that refine a detection
+_COLLINEAR = 0.05  # sine of the angle by which two edges may seem out of order when nearly collinear
+
+
+class Tracker:
+    """Detects and tracks the trihedron and the laser spot in the images of one camera.
+
+    Args:
+        K: (3, 3) camera intrinsics [px].
+        config: detection, tracking and spot settings.
+        shades: the plates' shades that fix which edge is x, y, z (see :meth:`teach`).
+        laser_line: the learned laser image line (s is NaN until one is set).
+        epsilon: the §4.4 sign, −1 for a concave corner seen from inside the octant.
+    """
+
+    def __init__(self, K: Array, config: VisionConfig | None = None, shades: PlateShades = DEFAULT_SHADES,
+                 laser_line: LaserLine | None = None, epsilon: float = INSIDE_OCTANT) -> None:
+        self.K = np.asarray(K, dtype=float)
+        self._K_inv = np.linalg.inv(self.K)
+        self.config = config or VisionConfig()
+        self.shades = shades
+        self.laser_line = laser_line
+        self.epsilon = epsilon
+        self._rays: Rays | None = None
+        self._previous: Rays | None = None  # the rays one frame earlier, for a constant-velocity prediction
+        self._spot: Array = NO_SPOT.pixel
+
+    def reset(self) -> None:
+        """Forget the tracked lines and spot: the next frame runs a detection."""
+        self._rays, self._previous, self._spot = None, None, NO_SPOT.pixel
+
+    def teach(self, image: np.ndarray, result: VisionResult) -> PlateShades:
+        """Take the plate shades of ``image`` at ``result`` (its x, y, z identities) as the reference."""
+        directions = directions_of(result.lines_px)
+        self.shades = taught_shades(check_image(image), result.junction_px, directions, self.shades.max_mismatch)
+        return self.shades
+
+    def track(self, image: np.ndarray) -> VisionResult:
+        """One frame: track from the last frame, or detect when there is nothing to track or it was lost."""
+        image = check_image(image)
+        try:
+            return self._track(image)
+        except cv2.error as err:  # OpenCV never gets to raise through the pipeline
+            self.reset()
+            return failure(Status.BAD_IMAGE, f"image analysis failed: {err}", ("trihedron", "laser spot"))
+
+    def detect(self, image: np.ndarray) -> VisionResult:
+        """Detect in the whole image, ignoring what was tracked."""
+        self.reset()
+        return self.track(image)
+
+    def _track(self, image: np.ndarray) -> VisionResult:
+        spot = self._find_spot(image)
+        lost: tuple[str, ...] = ()
+        if self._rays is not None:
+            fit = track_rays(image, self._predicted(image.shape[:2]), self.config.edges, spot)
+            lost = tuple(name for name, found in zip(EDGE_NAMES, fit.found, strict=True) if not found)
+            if not lost:
+                rays = _at_junction(fit.rays)
+                if self._consistent(rays, image.shape[:2]):
+                    return self._result(rays, spot, Status.TRACKED)
+                lost = ("junction",)
+        return self._detect(image, spot, lost)
+
+    def _detect(self, image: np.ndarray, spot: Array, lost: tuple[str, ...]) -> VisionResult:
+        problem = image_problem(image, self.config.image)  # checked only here: tracking fails on such images
+        if problem is not None:
+            self.reset()
+            return failure(Status.BAD_IMAGE, f"{problem}: nothing can be seen", ("trihedron", "laser spot"))
+        forks, most_rays = detect_forks(image, self.config.detect)
+        # forks whose faces match the plates, best first: checked before the costly refinement
+        candidates: list[tuple[float, int, Junction]] = []
+        for fork in forks:
+            identity = identify(sector_shades(image, fork.point, fork.directions), self.shades)
+            if identity.mismatch <= self.shades.max_mismatch:
+                candidates.append((identity.mismatch, len(candidates), fork))
+        for _, _, fork in sorted(candidates)[:_MAX_REFINED]:
+            rays = self._refine(image, fork, spot)
+            if rays is None:
+                continue
+            identity = identify(sector_shades(image, rays.start, directions_of(rays.lines)), self.shades)
+            if identity.mismatch <= self.shades.max_mismatch:
+                order = [(edge - identity.shift) % 3 for edge in range(3)]
+                return self._result(rays.take(order), spot, Status.DETECTED)
+        self._rays = self._previous = None
+        return self._missing(lost, most_rays, len(forks), spot)
+
+    def _missing(self, lost: tuple[str, ...], most_rays: int, forks: int, spot: Array) -> VisionResult:
+        """PARTIAL when tracked edges were lost or only two edges meet at a junction, else NO_TRIHEDRON."""
+        spot_seen = bool(np.all(np.isfinite(spot)))
+        missing = (lost or ("trihedron",)) + (() if spot_seen else ("laser spot",))
+        notes = [f"{', '.join(lost)} lost"] if lost else []
+        if forks:
+            notes.append(f"{forks} junction(s) of 3 edges rejected: their faces do not match the plates' shades")
+        elif most_rays == 2:
+            notes.append("only 2 edges meet at a junction in view (the third is hidden or out of view)")
+        else:
+            notes.append("no junction of 3 edges in view")
+        if not spot_seen:
+            notes.append("laser spot not seen")
+        status = Status.PARTIAL if lost or (most_rays == 2 and not forks) else Status.NO_TRIHEDRON
+        return failure(status, "; ".join(notes), missing, spot)
+
+    def _refine(self, image: np.ndarray, fork: Junction, spot: Array) -> Rays | None:
+        rays = rays_between(image, fork.point, fork.point + np.maximum(fork.reach, 20.0)[:, None] * fork.directions)
+        for _ in range(_REFINE_PASSES):
+            fit = track_rays(image, rays, self.config.edges, spot)
+            if not fit.found.all():
+                return None
+            rays = _at_junction(fit.rays)
+        return rays if self._consistent(rays, image.shape[:2], cyclic=False) else None
+
+    def _predicted(self, shape: tuple[int, int]) -> Rays:
+        """The rays extrapolated at constant velocity (junction position and edge angles) from the last two
+        frames, searched ``_GROW_PX`` farther than last seen."""
+        assert self._rays is not None
+        previous = self._previous or self._rays
+        start = 2.0 * self._rays.start - previous.start  # (2,), shared by the three rays
+        now, then = directions_of(self._rays.lines), directions_of(previous.lines)
+        turn = np.arctan2(cross2(then, now), (then * now).sum(1))  # (3,) [rad] per frame
+        direction = np.cos(turn)[:, None] * now + np.sin(turn)[:, None] * perpendicular(now)  # (3, 2) turned
+        normal = -perpendicular(direction)  # (d_y, −d_x)
+        lengths = np.minimum(self._rays.lengths + _GROW_PX, visible_lengths(start, direction, shape))
+        return Rays(np.column_stack([normal, -(normal @ start)]), start, lengths, self._rays.steps)
+
+    def _consistent(self, rays: Rays, shape: tuple[int, int], cyclic: bool = True) -> bool:
+        """A fork (every angle > 90° less a margin) inside the image and, once identified, in x → y → z
+        order: counter-clockwise on screen (a_x b_y − a_y b_x < 0 with image y down), allowing nearly
+        collinear edges (a view close to a plate's plane) a small margin."""
+        d = directions_of(rays.lines)
+        following = d[[1, 2, 0]]
+        height, width = shape
+        x, y = rays.start
+        inside = -0.5 <= x <= width - 0.5 and -0.5 <= y <= height - 0.5
+        fork = bool(((d * following).sum(1) < math.cos(math.radians(self.config.detect.min_angle_deg - 10.0))).all())
+        return inside and fork and (not cyclic or bool((cross2(d, following) < _COLLINEAR).all()))
+
+    def _find_spot(self, image: np.ndarray) -> Array:
+        spot = (track_spot(image, self._spot, self.config.spot) if np.all(np.isfinite(self._spot))
+                else detect_spot(image, self.config.spot))
+        self._spot = spot.pixel
+        return spot.pixel
+
+    def _result(self, rays: Rays, spot: Array, status: Status) -> VisionResult:
+        self._previous = self._rays if status is Status.TRACKED else None
+        self._rays = rays
+        lines, junction = rays.lines, rays.start
+        features = line_features(lines, junction, spot, self.K, self.laser_line, self.epsilon, self._K_inv)
+        seen = np.all(np.isfinite(spot))
+        missing = () if seen else ("laser spot",)
+        message = f"{status.value}: 3 edges, junction" + (", laser spot" if seen else "; laser spot not seen")
+        return VisionResult(status, message, missing, features, lines.copy(), junction.copy(), spot,
+                            rays.lengths.copy())
+
+
+def _at_junction(rays: Rays) -> Rays:
+    """The rays restarted at the least-squares junction of their lines."""
+    return rays._replace(start=junction_point(rays.lines))
