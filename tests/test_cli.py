@@ -32,7 +32,7 @@ def test_run_converges_and_writes_the_summary(tmp_path, capsys):
 
 def test_run_out_of_steps_exits_1(capsys):
     """A run that stops on its step budget exits 1 with status max_steps."""
-    assert main(["run", "--scenario", "complex", "--max-steps", "5"]) == 1
+    assert main(["run", "--sim", "kinematic", "--scenario", "complex", "--max-steps", "5"]) == 1
     assert json.loads(capsys.readouterr().out)["status"] == "max_steps"
 
 
@@ -40,8 +40,10 @@ def test_run_out_of_steps_exits_1(capsys):
     "argv, message",
     [
         (["run", "--scenario", "nope"], "neither a built-in name"),
-        (["run", "--sim", "mujoco"], "not available yet"),
+        (["run", "--sim", "kinematic", "--summary", "/nonexistent-dir/s.json"], "--summary"),
         (["run", "--summary", "/nonexistent-dir/s.json"], "--summary"),
+        (["run", "--record", "/nonexistent-dir/r.rrd"], "--record"),
+        (["run", "--controller", "pbvs"], "only the paper's law"),
     ],
 )
 def test_bad_input_exits_2_with_a_message(argv, message, capsys):
@@ -88,7 +90,8 @@ def test_snapshot_refuses_a_file_as_folder(tmp_path, capsys):
 @pytest.mark.parametrize("controller, code", [("point-ibvs", 0), ("pbvs", 0), ("line-ibvs", 1)])
 def test_baseline_controllers_run_from_the_command_line(controller, code, capsys):
     """--controller picks the law; (ρ, θ) line IBVS never fixes the depth along the junction's line of sight."""
-    assert main(["run", "--scenario", "translation", "--controller", controller, "--max-steps", "3000"]) == code
+    assert main(["run", "--sim", "kinematic", "--scenario", "translation", "--controller", controller,
+                 "--max-steps", "3000"]) == code
     summary = json.loads(capsys.readouterr().out)
     assert summary["controller"] == controller
     assert summary["status"] == ("converged" if code == 0 else "max_steps")

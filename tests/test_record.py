@@ -23,7 +23,7 @@ def entity_rows(path) -> dict[str, int]:
 def test_kinematic_run_records_every_stage(tmp_path, capsys):
     """`run --record F.rrd` logs camera poses, image lines, spot, beam and the paper's plots at every step."""
     target = tmp_path / "run.rrd"
-    assert main(["run", "--scenario", "translation", "--record", str(target)]) == 0
+    assert main(["run", "--sim", "kinematic", "--scenario", "translation", "--record", str(target)]) == 0
     steps = int(capsys.readouterr().out.split('"steps": ')[1].split(",")[0])
     rows = entity_rows(target)
     for path in (paths.CAMERA, paths.IMAGE_LINES, paths.LASER_SPOT, paths.LASER_BEAM, paths.JUNCTION,
@@ -35,5 +35,5 @@ def test_kinematic_run_records_every_stage(tmp_path, capsys):
 @pytest.mark.parametrize("name", ["run.txt", "missing-dir/run.rrd"])
 def test_bad_recording_path_exits_2_before_running(tmp_path, capsys, name):
     """A recording path without .rrd or in a missing folder is refused before any work."""
-    assert main(["run", "--scenario", "translation", "--record", str(tmp_path / name)]) == 2
+    assert main(["run", "--sim", "kinematic", "--scenario", "translation", "--record", str(tmp_path / name)]) == 2
     assert "--record" in capsys.readouterr().err

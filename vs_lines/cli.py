@@ -33,12 +33,16 @@ def _parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(required=True, metavar="COMMAND")
     run = commands.add_parser("run", help="servo one scenario and print its JSON summary")
     run.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
-    run.add_argument("--sim", choices=SIMULATORS, default="kinematic", help="simulator (default: %(default)s)")
+    run.add_argument("--sim", choices=SIMULATORS, default="mujoco", help="simulator (default: %(default)s)")
+    run.add_argument("--render", choices=("quality", "fast"), help="render profile in the cell (default: the "
+                     "scenario's [cell] render)")
     run.add_argument("--controller", choices=CONTROLLERS, default="plucker", help="control law")
     run.add_argument("--activation", choices=("sequential", "simultaneous", "smooth"),
                      help="override the scenario's activation schedule")
-    run.add_argument("--summary", type=Path, help="also write the JSON summary to this file")
-    run.add_argument("--record", type=Path, help="write a rerun recording (.rrd) of the run")
+    run.add_argument("--summary", type=Path, default=None,
+                     help="also write the JSON summary to this file (default in the cell: vs-lines-run.json)")
+    run.add_argument("--record", type=Path, default=None,
+                     help="write a rerun recording (.rrd) of the run (default in the cell: vs-lines-run.rrd)")
     run.add_argument("--max-steps", type=_positive_int, help="override the scenario's step budget")
     run.add_argument("--seed", type=int, default=0, help="random seed, recorded in the summary (the built-in "
                      "scenarios are deterministic)")
@@ -84,6 +88,8 @@ def _check_writable(path: Path | None, option: str) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.sim == "mujoco":
+        return _run_in_cell(args)
     _check_writable(args.summary, "--summary")
     _check_writable(args.record, "--record")
     if args.record is not None and args.record.suffix != ".rrd":
@@ -103,6 +109,30 @@ def _run(args: argparse.Namespace) -> int:
         write_json_atomically(args.summary, outcome.summary)
     print(json.dumps(outcome.summary))
     return EXIT_CONVERGED if outcome.summary["converged"] else EXIT_NOT_CONVERGED
+
+
+def _run_in_cell(args: argparse.Namespace) -> int:
+    from vs_lines.servo.run import run_in_cell
+
+    if args.controller != "plucker":
+        raise VsLinesError(f"--controller {args.controller}: in the cell only the paper's law (plucker) runs so "
+                           "far; use --sim kinematic for the baselines")
+    summary_path = args.summary or Path("vs-lines-run.json")
+    record_path = args.record or Path("vs-lines-run.rrd")
+    _check_writable(summary_path, "--summary")
+    _check_writable(record_path, "--record")
+    if record_path.suffix != ".rrd":
+        raise VsLinesError(f"--record {record_path}: a rerun recording file must end in .rrd")
+    scenario = load_scenario(args.scenario)
+    bar = ProgressBar(f"{scenario.name} (mujoco)")
+    try:
+        summary = run_in_cell(scenario, args.activation, args.max_steps, args.render, args.seed, record_path,
+                              progress=bar)
+    finally:
+        bar.close()
+    write_json_atomically(summary_path, summary)
+    print(json.dumps(summary))
+    return EXIT_CONVERGED if summary["converged"] else EXIT_NOT_CONVERGED
 
 
 def _scenarios(args: argparse.Namespace) -> int:

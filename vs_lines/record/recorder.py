@@ -68,7 +68,7 @@ def log_trajectory(
         translation=T_part_camera[:, :3, 3], mat3x3=T_part_camera[:, :3, :3]))
     for path, values in series.items():
         stream.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=values))
-    stream.log(paths.CAMERA_PATH, rr.LineStrips3D([T_part_camera[:, :3, 3]], colors=[250, 200, 40]), static=True)
+    log_camera_path(stream, T_part_camera[:, :3, 3])
     colors = _edge_colors(segments_px.shape[1])
     for i, t in enumerate(times):
         stream.set_time(paths.TIMELINE, duration=float(t))
@@ -86,3 +86,24 @@ def log_series_styles(stream: rr.RecordingStream) -> None:
 
 def _edge_colors(n: int) -> list[list[int]]:
     return [paths.EDGE_COLORS[i % len(paths.EDGE_COLORS)] for i in range(n)]
+
+
+def log_cycle(stream: rr.RecordingStream, t: float, T_part_camera: Array, jpeg: bytes | None, segments_px: Array,
+              junction_px: Array, spot_px: Array, beam: Array, values: dict[str, Array | float]) -> None:
+    """One servo cycle at sim time ``t`` [s]: camera pose, the image (JPEG), the lines seen (n, 2, 2) [px], the
+    junction and spot (2,) [px], the laser beam (2, 3) in the part frame and the plotted values by path."""
+    stream.set_time(paths.TIMELINE, duration=float(t))
+    stream.log(paths.CAMERA, rr.Transform3D(translation=T_part_camera[:3, 3], mat3x3=T_part_camera[:3, :3]))
+    if jpeg is not None:
+        stream.log(paths.IMAGE, rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
+    stream.log(paths.IMAGE_LINES, rr.LineStrips2D(segments_px, colors=_edge_colors(len(segments_px)), radii=1.5))
+    stream.log(paths.JUNCTION, rr.Points2D([junction_px], colors=[255, 255, 255], radii=4.0))
+    stream.log(paths.LASER_SPOT, rr.Points2D([spot_px], colors=[255, 30, 30], radii=4.0))
+    stream.log(paths.LASER_BEAM, rr.LineStrips3D([beam], colors=[255, 30, 30], radii=0.002))
+    for path, value in values.items():
+        stream.log(path, rr.Scalars(np.atleast_1d(np.asarray(value, dtype=float))))
+
+
+def log_camera_path(stream: rr.RecordingStream, positions: Array) -> None:
+    """The camera trajectory (S, 3) [m], part frame, as one static strip."""
+    stream.log(paths.CAMERA_PATH, rr.LineStrips3D([positions], colors=[250, 200, 40]), static=True)

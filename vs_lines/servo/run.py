@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, NamedTuple
 
 from vs_lines.errors import ScenarioError
@@ -38,11 +39,9 @@ def run_scenario(
     Raises:
         ScenarioError: an unknown simulator or controller, or one not available yet.
     """
-    if sim not in SIMULATORS:
-        raise ScenarioError(f"--sim {sim!r}: choose one of {', '.join(SIMULATORS)}")
-    if sim == "mujoco":
-        raise ScenarioError("--sim mujoco: the MuJoCo welding cell's closed loop is not available yet; "
-                            "use --sim kinematic")
+    if sim != "kinematic":
+        raise ScenarioError(f"--sim {sim!r}: run_scenario runs the kinematic simulator; use run_in_cell for "
+                            "the MuJoCo cell")
     if controller not in CONTROLLERS:
         raise ScenarioError(f"--controller {controller!r}: available: {', '.join(CONTROLLERS)}")
     setup = scenario.kinematic_setup(activation=activation, max_steps=max_steps, controller=controller)
@@ -74,4 +73,44 @@ def _summary(scenario: Scenario, sim: str, controller: str, activation: str, see
         ),
         "timing_ms": timing,
         "lines_lost": int(result.lines_lost[0]),
+    }
+
+
+def run_in_cell(
+    scenario: Scenario,
+    activation: str | None = None,
+    max_steps: int | None = None,
+    render: str | None = None,
+    seed: int = 0,
+    record: Path | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> dict[str, Any]:
+    """Servo ``scenario`` in the MuJoCo cell from rendered images; return the summary (ARCHITECTURE.md)."""
+    from vs_lines.servo import cell_run  # MuJoCo, Pinocchio and OpenCV: only for this simulator
+    from vs_lines.servo.recording import CellRecorder
+
+    config, loop = scenario.cell_config(), scenario.cell_loop(activation, max_steps, render)
+    session = cell_run.open_session(config, loop.profile)
+    recorder = None
+    try:
+        T_world_part = config.part.T_world_part
+        teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())
+        recorder = CellRecorder(record, session, teaching) if record is not None else None
+        result = cell_run.servo(session, loop, teaching, T_world_part @ scenario.initial_pose(),
+                                on_step=recorder, progress=progress)
+    finally:
+        if recorder is not None:
+            recorder.close()
+        session.renderer.close()
+    errors = result.errors
+    return {
+        "scenario": scenario.name, "sim": "mujoco", "controller": "plucker",
+        "activation": loop.schedule.mode.value, "seed": seed, "render": loop.profile,
+        "status": result.status, "converged": result.status == "converged", "steps": result.steps,
+        "sim_time_s": round(result.steps * loop.dt, 6),
+        "final": final_errors(float(errors.orientation), float(errors.image), float(errors.laser_px),
+                              result.translation_error_m, result.rotation_error_rad),
+        "timing_ms": {key: round(value, 4) for key, value in result.timing_ms.items()},
+        "lines_lost": result.lines_lost, "max_abs_omega_rad_s": result.max_abs_omega,
+        "message": result.message,
     }

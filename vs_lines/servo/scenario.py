@@ -12,9 +12,10 @@ from typing import Any
 
 import numpy as np
 
+from vs_lines.cell.config import CameraConfig, CellConfig, LaserConfig
 from vs_lines.control.activation import Activation, ScheduleConfig
 from vs_lines.control.gains import Gains
-from vs_lines.errors import GeometryError, ScenarioError
+from vs_lines.errors import GeometryError, ScenarioError, VsLinesError
 from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.se3 import look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
@@ -23,6 +24,7 @@ from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import DEFAULT_LASER_BASELINE_M, DEFAULT_LASER_TILT_DEG, IdealCamera, LaserPointer
 from vs_lines.kinematic.simulator import KinematicSetup, Tolerances
 from vs_lines.resources import data_dir
+from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.schema import Key, validate
 
 _SCHEDULE = ScheduleConfig()
@@ -77,6 +79,19 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "gain": Key("float", BaselineConfig.gain, 0.0, None, True, unit="1/s", doc="λ of the baseline laws"),
         "interaction_at": Key("choice", BaselineConfig.interaction_at, choices=INTERACTION_AT,
                               doc="IBVS interaction matrix at the current, desired or mean features"),
+    },
+    "cell": {
+        "render": Key("choice", "quality", choices=("quality", "fast"),
+                      doc="render profile: anti-aliased, or no multisampling and no shadows"),
+        "driving": Key("choice", "physics", choices=("physics", "kinematic"),
+                       doc="joint velocities through actuators and physics, or integrated directly"),
+        "max_steps": Key("int", 1500, 1, 1_000_000, doc="step budget in the cell"),
+        "tol_orientation": Key("float", 2e-4, 0.0, None, True, doc="converged in the cell: Σ‖u−u*‖ below"),
+        "tol_image": Key("float", 1e-4, 0.0, None, True, doc="converged in the cell: Σ‖h−h*‖ below"),
+        "tol_laser_px": Key("float", 0.02, 0.0, None, True, unit="px", doc="converged in the cell: |s−s*| below"),
+        "translation_threshold": Key("float", 0.01, 0.0, None, True,
+                                     doc="the cell's T_Ω threshold (image noise sets a floor on Σ‖u−u*‖)"),
+        "depth_threshold": Key("float", 0.01, 0.0, None, True, doc="the cell's partial-pose threshold"),
     },
     "part": {
         "plate_size": Key("float", 0.4, 0.0, 10.0, True, unit="m", doc="side of the trihedron's plates"),
@@ -139,6 +154,31 @@ class Scenario:
             )
         except GeometryError as exc:
             raise ScenarioError(f"{self.source}: {exc}") from None
+
+
+    def cell_config(self, driving: str | None = None) -> CellConfig:
+        """The MuJoCo cell: the scenario's camera and laser, the default part pose and arm rig."""
+        cam, las, cell = self.values["camera"], self.values["laser"], self.values["cell"]
+        try:
+            return CellConfig(camera=CameraConfig(cam["fovy"], cam["width"], cam["height"]),
+                              laser=LaserConfig(baseline_m=las["baseline"], tilt_deg=las["tilt_deg"]),
+                              driving=driving or cell["driving"],
+                              offscreen=(max(640, cam["width"]), max(480, cam["height"])))
+        except VsLinesError as exc:
+            raise ScenarioError(f"{self.source}: {exc}") from None
+
+    def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
+                  render: str | None = None) -> CellLoopConfig:
+        """The closed loop's settings in the cell, with optional overrides from the command line."""
+        c, cell, run = self.values["control"], self.values["cell"], self.values["run"]
+        return CellLoopConfig(
+            gains=Gains(c["mu_u"], c["mu_h"], c["mu_l"]),
+            schedule=ScheduleConfig(Activation(activation or c["activation"]), cell["translation_threshold"],
+                                    cell["depth_threshold"], c["ramp_time"]),
+            dt=run["dt"], max_steps=max_steps if max_steps is not None else cell["max_steps"],
+            tol_orientation=cell["tol_orientation"], tol_image=cell["tol_image"],
+            tol_laser_px=cell["tol_laser_px"], profile=render or cell["render"],
+        )
 
 
 def builtin_scenarios() -> dict[str, Path]:

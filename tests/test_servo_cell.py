@@ -1,0 +1,78 @@
+"""The closed loop in the MuJoCo cell, from rendered images: the built-in scenarios converge to the taught
+pose, translation does not rotate, depth control moves on a straight line, and `vs-lines run` as users run it."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from vs_lines.cli import main
+from vs_lines.servo import cell_run
+from vs_lines.servo.scenario import load_scenario
+
+POSITION_TOL_M, ANGLE_TOL_DEG, LASER_TOL_PX = 0.5e-3, 0.05, 0.2
+
+
+def servo_in_cell(name: str, render: str = "quality"):
+    """Run scenario ``name`` in the cell; return the result and the camera positions of every cycle."""
+    scenario = load_scenario(name)
+    config, loop = scenario.cell_config(), scenario.cell_loop(render=render)
+    session = cell_run.open_session(config, loop.profile)
+    positions, omegas = [], []
+
+    def log(step: cell_run.CellStep) -> None:
+        positions.append(step.T_world_camera[:3, 3])
+        omegas.append(np.abs(step.command.screw[3:]).max())
+
+    try:
+        T_world_part = config.part.T_world_part
+        teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())
+        result = cell_run.servo(session, loop, teaching, T_world_part @ scenario.initial_pose(), on_step=log)
+    finally:
+        session.renderer.close()
+    return result, np.array(positions), np.array(omegas)
+
+
+@pytest.mark.parametrize("name", ["translation", "rotation"])
+def test_scenarios_converge_from_rendered_images(name):
+    """translation and rotation reach the taught pose within 0.5 mm and 0.05°, no line lost."""
+    result, _, _ = servo_in_cell(name)
+    assert result.status == "converged", result.message
+    assert result.translation_error_m < POSITION_TOL_M
+    assert np.degrees(result.rotation_error_rad) < ANGLE_TOL_DEG
+    assert result.errors.laser_px < LASER_TOL_PX and result.lines_lost == 0
+
+
+def test_pure_translation_keeps_rotation_at_image_noise():
+    """Partial decoupling in the cell: pure translation commands |ω| ≤ 0.02 rad/s (image noise only)."""
+    result, _, omegas = servo_in_cell("translation", render="fast")
+    assert result.status == "converged"
+    assert omegas.max() < 0.02
+
+
+def test_depth_control_alone_moves_on_a_straight_line():
+    """From the right partial pose 5 cm too far, the camera moves along the line of sight (deviation < 1 mm)."""
+    result, positions, _ = servo_in_cell("depth", render="fast")
+    axis = (positions[-1] - positions[0]) / np.linalg.norm(positions[-1] - positions[0])
+    offsets = positions - positions[0]
+    deviation = np.linalg.norm(offsets - np.outer(offsets @ axis, axis), axis=1)
+    assert result.status == "converged"
+    assert np.linalg.norm(positions[-1] - positions[0]) > 0.04
+    assert deviation.max() < 1e-3
+
+
+def test_default_run_as_users_run_it(tmp_path, monkeypatch, capsys):
+    """`vs-lines run` with no arguments servoes `complex` in the cell, writes vs-lines-run.rrd and
+    vs-lines-run.json, and exits 0 within 0.5 mm and 0.05° of the taught pose."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["run"]) == 0
+    summary = json.loads((tmp_path / "vs-lines-run.json").read_text())
+    assert summary == json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["scenario"] == "complex" and summary["sim"] == "mujoco" and summary["status"] == "converged"
+    assert summary["final"]["translation_error_m"] < POSITION_TOL_M
+    assert summary["final"]["rotation_error_deg"] < ANGLE_TOL_DEG
+    assert summary["final"]["laser_error_px"] < LASER_TOL_PX and summary["lines_lost"] == 0
+    assert all(summary["timing_ms"][k] > 0 for k in ("render", "vision", "control", "robot", "physics", "cycle"))
+    assert (tmp_path / "vs-lines-run.rrd").stat().st_size > 100_000
