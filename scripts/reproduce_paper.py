@@ -1,17 +1,18 @@
 """Reproduce the paper's figures and a results table from the built-in scenarios.
 
-Simulation (§4.5, Figures 8-13): the `simulation` scenario with sequential and with simultaneous activation.
-Experiments (§4.6, Figures 15-22): `translation`, `rotation` and `complex`. Each run gives three PNG figures:
-the controls (Ω and V), the errors (orientation, image lines, laser) and the trajectories (the trihedron in the
-image, the camera in 3D), plus a row of ``results.md``. Needs matplotlib (``pip install ".[figures]"``).
-
-Runs in the ideal-camera simulator (``--sim kinematic``), as the paper's own simulation did.
+Simulation (§4.5, Figures 8-13): the `simulation` scenario with sequential and with simultaneous activation, in
+the ideal-camera simulator as the paper's own simulation. Experiments (§4.6, Figures 15-22): `translation`,
+`rotation`, `complex` and `complex_equal_gains`, from rendered images in the MuJoCo cell (``--sim mujoco``, the
+default; ``--sim kinematic`` runs them ideally). Each run gives three PNG figures — the controls (Ω and V), the
+errors (orientation, image lines, laser) and the trajectories (the trihedron in the image, the camera in 3D) —
+and a row of ``results.md``. Needs matplotlib (``pip install ".[figures]"``).
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import NamedTuple
 
 import matplotlib
 
@@ -19,28 +20,98 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from vs_lines.kinematic import KinematicSetup, SimulationResult, simulate  # noqa: E402
+from vs_lines.geometry.se3 import inverse  # noqa: E402
+from vs_lines.kinematic import orthogonal_trihedron, simulate  # noqa: E402
 from vs_lines.kinematic.observe import image_segments, junction_pixels  # noqa: E402
-from vs_lines.servo.scenario import load_scenario  # noqa: E402
+from vs_lines.servo.scenario import Scenario, load_scenario  # noqa: E402
 
-#: (scenario, activation, the paper's figures for controls, errors, trajectories)
-RUNS = [
-    ("simulation", "sequential", "Figures 8, 9, 10"),
-    ("simulation", "simultaneous", "Figures 11, 12, 13"),
-    ("translation", None, "Figures 16, 17"),
-    ("rotation", None, "Figures 18, 19"),
-    ("complex", None, "Figures 21, 22"),
-]
+SIMULATION = [("simulation", "sequential", "Figures 8, 9, 10"), ("simulation", "simultaneous", "Figures 11, 12, 13")]
+EXPERIMENTS = [("translation", None, "Figures 15, 16, 17"), ("rotation", None, "Figures 18, 19"),
+               ("complex", None, "Figures 20, 21, 22"), ("complex_equal_gains", None, "§4.6, equal gains")]
 AXES = ("x", "y", "z")
 
 
-def plot_controls(result: SimulationResult, title: str, path: Path) -> None:
+class Trace(NamedTuple):
+    """What the figures show of one run, S samples."""
+
+    time: np.ndarray  #: (S,) [s]
+    Omega: np.ndarray  #: (S, 3) [rad/s]
+    V: np.ndarray  #: (S, 3) [m/s]
+    orientation: np.ndarray  #: (S,)
+    image: np.ndarray  #: (S,)
+    laser_px: np.ndarray  #: (S,)
+    junction_px: np.ndarray  #: (S, 2)
+    positions: np.ndarray  #: (S, 3) camera centre, part frame [m]
+    start_segments: np.ndarray  #: (n, 2, 2) the lines in the first image [px]
+    taught_segments: np.ndarray  #: (n, 2, 2) the taught lines [px]
+    width: int
+    height: int
+
+
+class Row(NamedTuple):
+    status: str
+    steps: int
+    sim_time_s: float
+    translation_error_m: float
+    rotation_error_deg: float
+    laser_error_px: float
+    max_omega: float
+
+
+def kinematic_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, Row]:
+    """Run in the ideal-camera simulator."""
+    setup = scenario.kinematic_setup(activation=activation)
+    desired = scenario.desired_pose()
+    result = simulate(setup, desired, scenario.initial_pose())
+    h, T = result.history, result.history.T_part_camera[:, 0]
+    trace = Trace(h.time, h.Omega[:, 0], h.V_h[:, 0] + h.V_l[:, 0], h.errors.orientation[:, 0],
+                  h.errors.image[:, 0], h.errors.laser_px[:, 0], junction_pixels(T, setup.lines, setup.camera),
+                  T[:, :3, 3], image_segments(T[0], setup.lines, setup.camera),
+                  image_segments(desired, setup.lines, setup.camera), setup.camera.width, setup.camera.height)
+    row = Row(str(result.status[0]), int(result.steps[0]), int(result.steps[0]) * setup.dt,
+              float(result.translation_error_m[0]), float(np.degrees(result.rotation_error_rad[0])),
+              float(result.errors.laser_px[0]), float(np.abs(h.screw[:, 0, 3:]).max()))
+    return trace, row
+
+
+def cell_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, Row]:
+    """Run in the MuJoCo cell from rendered images."""
+    from vs_lines.servo import cell_run
+    from vs_lines.servo.recording import vision_segments
+
+    config, loop = scenario.cell_config(), scenario.cell_loop(activation=activation)
+    session = cell_run.open_session(config, loop.profile)
+    steps: list = []
+    try:
+        T_world_part = config.part.T_world_part
+        teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())
+        result = cell_run.servo(session, loop, teaching, T_world_part @ scenario.initial_pose(),
+                                on_step=steps.append)
+    finally:
+        session.renderer.close()
+    T_part_world = inverse(T_world_part)
+    taught = teaching.vision
+    first = steps[0].vision
+    trace = Trace(
+        np.array([s.time for s in steps]), np.array([s.command.Omega for s in steps]),
+        np.array([s.command.V_h + s.command.V_l for s in steps]),
+        np.array([float(s.errors.orientation) for s in steps]), np.array([float(s.errors.image) for s in steps]),
+        np.array([float(s.errors.laser_px) for s in steps]), np.array([s.vision.junction_px for s in steps]),
+        np.array([(T_part_world @ s.T_world_camera)[:3, 3] for s in steps]),
+        vision_segments(first.lines_px, first.junction_px, first.lengths_px),
+        vision_segments(taught.lines_px, taught.junction_px, taught.lengths_px),
+        config.camera.width, config.camera.height)
+    row = Row(result.status, result.steps, result.steps * loop.dt, result.translation_error_m,
+              float(np.degrees(result.rotation_error_rad)), float(result.errors.laser_px), result.max_abs_omega)
+    return trace, row
+
+
+def plot_controls(trace: Trace, title: str, path: Path) -> None:
     """Ω (eq 43) and V = V_h + V_l (eqs 49, 53) over time, as Figures 8, 11, 16, 18, 21."""
-    history = result.history
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.6), constrained_layout=True)
     for i, axis in enumerate(AXES):
-        left.plot(history.time, history.Omega[:, 0, i], label=f"Ω_{axis}")
-        right.plot(history.time, history.V_h[:, 0, i] + history.V_l[:, 0, i], label=f"V_{axis}")
+        left.plot(trace.time, trace.Omega[:, i], label=f"Ω_{axis}")
+        right.plot(trace.time, trace.V[:, i], label=f"V_{axis}")
     left.set(title="rotation control Ω [rad/s]", xlabel="t [s]")
     right.set(title="translation control V [m/s]", xlabel="t [s]")
     for ax in (left, right):
@@ -50,41 +121,38 @@ def plot_controls(result: SimulationResult, title: str, path: Path) -> None:
     plt.close(fig)
 
 
-def plot_errors(result: SimulationResult, title: str, path: Path) -> None:
+def plot_errors(trace: Trace, title: str, path: Path) -> None:
     """Σ‖u−u*‖ (solid), Σ‖h−h*‖ (dotted) and |s−s*| (dashed, px), as Figures 9, 12, 17, 19, 22."""
-    history, errors = result.history, result.history.errors
     fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
-    ax.semilogy(history.time, errors.orientation[:, 0], "-", label="orientation Σ‖u−u*‖")
-    ax.semilogy(history.time, errors.image[:, 0], ":", label="image Σ‖h−h*‖")
-    ax.semilogy(history.time, errors.laser_px[:, 0], "--", label="laser |s−s*| [px]")
-    ax.set(xlabel="t [s]", ylim=(1e-10, None))
+    ax.semilogy(trace.time, trace.orientation, "-", label="orientation Σ‖u−u*‖")
+    ax.semilogy(trace.time, trace.image, ":", label="image Σ‖h−h*‖")
+    ax.semilogy(trace.time, trace.laser_px, "--", label="laser |s−s*| [px]")
+    floor = min(np.nanmin(values[values > 0]) for values in (trace.orientation, trace.image, trace.laser_px))
+    ax.set(xlabel="t [s]", ylim=(max(1e-10, floor / 3), None))
     fig.suptitle(title, fontsize=9)
     ax.legend(), ax.grid(alpha=0.3, which="both")
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
-def plot_trajectories(setup: KinematicSetup, result: SimulationResult, T_desired: np.ndarray, title: str,
-                      path: Path) -> None:
+def plot_trajectories(trace: Trace, title: str, path: Path) -> None:
     """The trihedron in the image (start, taught, junction path) and the camera in 3D, as Figures 10, 13, 17,
     19, 22."""
-    T = result.history.T_part_camera[:, 0]
     fig = plt.figure(figsize=(10, 4.2), constrained_layout=True)
     image = fig.add_subplot(1, 2, 1)
-    for segments, style, label in ((image_segments(T[0], setup.lines, setup.camera), ":", "start"),
-                                   (image_segments(T_desired, setup.lines, setup.camera), "-", "taught")):
+    for segments, style, label in ((trace.start_segments, ":", "start"), (trace.taught_segments, "-", "taught")):
         for i, segment in enumerate(segments):
             image.plot(segment[:, 0], segment[:, 1], style, color=f"C{i}", label=label if i == 0 else None)
-    junction = junction_pixels(T, setup.lines, setup.camera)
-    image.plot(junction[:, 0], junction[:, 1], "k-", lw=1, label="junction path")
-    image.set(xlim=(0, setup.camera.width), ylim=(setup.camera.height, 0), aspect="equal", title="image [px]")
+    image.plot(trace.junction_px[:, 0], trace.junction_px[:, 1], "k-", lw=1, label="junction path")
+    image.set(xlim=(0, trace.width), ylim=(trace.height, 0), aspect="equal", title="image [px]")
     image.legend(loc="lower right", fontsize=8)
     space = fig.add_subplot(1, 2, 2, projection="3d")
-    for i, (start, end) in enumerate(zip(setup.lines.starts, setup.lines.ends, strict=True)):
+    part = orthogonal_trihedron()
+    for i, (start, end) in enumerate(zip(part.starts, part.ends, strict=True)):
         space.plot(*np.stack([start, end]).T, color=f"C{i}", lw=3)
-    space.plot(*T[:, :3, 3].T, "k-", lw=1)
-    space.scatter(*T[0, :3, 3], color="k", marker="o", label="start")
-    space.scatter(*T_desired[:3, 3], color="r", marker="*", s=80, label="taught")
+    space.plot(*trace.positions.T, "k-", lw=1)
+    space.scatter(*trace.positions[0], color="k", marker="o", label="start")
+    space.scatter(*trace.positions[-1], color="r", marker="*", s=80, label="end")
     space.set(title="camera path, part frame [m]", xlabel="x", ylabel="y", zlabel="z")
     space.legend(fontsize=8)
     fig.suptitle(title, fontsize=10)
@@ -95,26 +163,27 @@ def plot_trajectories(setup: KinematicSetup, result: SimulationResult, T_desired
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("docs/figures"), help="output folder")
+    parser.add_argument("--sim", choices=("mujoco", "kinematic"), default="mujoco",
+                        help="simulator of the experiments (the simulation figures are always kinematic)")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    rows = ["| scenario | activation | paper | status | steps | sim time [s] | translation error [m] | "
-            "rotation error [°] | laser error [px] | max ‖ω‖ [rad/s] |", "|---|---|---|---|---|---|---|---|---|---|"]
-    for name, activation, figures in RUNS:
+    rows = ["| scenario | simulator | activation | paper | status | steps | sim time [s] | translation error [m] | "
+            "rotation error [°] | laser error [px] | max ‖ω‖∞ [rad/s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    runs = [(name, act, figs, "kinematic") for name, act, figs in SIMULATION]
+    runs += [(name, act, figs, args.sim) for name, act, figs in EXPERIMENTS]
+    for name, activation, figures, sim in runs:
         scenario = load_scenario(name)
-        setup = scenario.kinematic_setup(activation=activation)
-        desired = scenario.desired_pose()
-        result = simulate(setup, desired, scenario.initial_pose())
-        label = f"{name}-{setup.schedule.mode.value}"
-        title = f"{name}, {setup.schedule.mode.value} activation (kinematic) — cf. the paper's {figures}"
-        plot_controls(result, title, args.out / f"{label}-controls.png")
-        plot_errors(result, title, args.out / f"{label}-errors.png")
-        plot_trajectories(setup, result, desired, title, args.out / f"{label}-trajectories.png")
-        max_omega = float(np.linalg.norm(result.history.screw[:, 0, 3:], axis=-1).max())
-        rows.append(f"| {name} | {setup.schedule.mode.value} | {figures} | {result.status[0]} | {result.steps[0]} | "
-                    f"{result.steps[0] * setup.dt:.2f} | {result.translation_error_m[0]:.1e} | "
-                    f"{np.degrees(result.rotation_error_rad[0]):.1e} | {result.errors.laser_px[0]:.1e} | "
-                    f"{max_omega:.3g} |")
-        print(rows[-1])
+        trace, row = (cell_trace if sim == "mujoco" else kinematic_trace)(scenario, activation)
+        mode = activation or scenario.values["control"]["activation"]
+        label = f"{name}-{mode}-{sim}"
+        title = f"{name}, {mode} activation ({sim}) — cf. the paper's {figures}"
+        plot_controls(trace, title, args.out / f"{label}-controls.png")
+        plot_errors(trace, title, args.out / f"{label}-errors.png")
+        plot_trajectories(trace, title, args.out / f"{label}-trajectories.png")
+        rows.append(f"| {name} | {sim} | {mode} | {figures} | {row.status} | {row.steps} | {row.sim_time_s:.2f} | "
+                    f"{row.translation_error_m:.1e} | {row.rotation_error_deg:.1e} | {row.laser_error_px:.1e} | "
+                    f"{row.max_omega:.3g} |")
+        print(rows[-1], flush=True)
     (args.out / "results.md").write_text("\n".join(rows) + "\n", encoding="utf-8")
 
 
