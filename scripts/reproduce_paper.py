@@ -168,7 +168,7 @@ def main() -> None:
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     rows = ["| scenario | simulator | activation | paper | status | steps | sim time [s] | translation error [m] | "
-            "rotation error [°] | laser error [px] | max ‖ω‖∞ [rad/s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+            "rotation error [°] | laser error [px] | max ‖ω‖∞ [rad/s] |", "|" + "---|" * 11]
     runs = [(name, act, figs, "kinematic") for name, act, figs in SIMULATION]
     runs += [(name, act, figs, args.sim) for name, act, figs in EXPERIMENTS]
     for name, activation, figures, sim in runs:

@@ -70,3 +70,13 @@ def test_interaction_matrix_null_space(rng):
         lam, mu = rng.normal(size=2)
         V, Omega = mu * line.u + lam * line.moment, lam * line.u
         assert np.allclose(line.interaction_matrix() @ camera_screw(V, Omega), 0.0, atol=1e-12)
+
+
+def test_propagated_directions_match_a_real_camera_rotation(rng):
+    """Eq (20) integrated over a step: exp(−[ω] dt) u is the static line's direction after the camera turned."""
+    from vs_lines.geometry.motion import propagate_directions
+
+    for _ in range(100):
+        line, screw = random_line(rng), rng.normal(size=6)
+        assert np.allclose(propagate_directions(line.u[None], screw, 0.05)[0], line_seen_after(line, screw, 0.05).u,
+                           atol=1e-12)

@@ -6,6 +6,9 @@ All functions broadcast over leading dimensions; vectors are in the camera frame
 
 from __future__ import annotations
 
+import numpy as np
+
+from vs_lines.geometry.se3 import so3_exp
 from vs_lines.geometry.vectors import Array, cross, dot
 
 
@@ -30,3 +33,10 @@ def normal_rate(u: Array, h: Array, depth: Array, V: Array, Omega: Array) -> Arr
     ḣ = Ω × h − (Vᵀh / depth) (u × h), with depth (...,) in metres.
     """
     return cross(Omega, h) - (dot(V, h) / depth)[..., None] * cross(u, h)
+
+
+def propagate_directions(u: Array, camera_screw: Array, dt: float) -> Array:
+    """Eq (20) integrated over ``dt`` [s] for a static scene: the directions (..., n, 3) seen after the camera
+    turned at ω (the angular part of ``camera_screw`` (..., 6)), u(t + dt) = exp(−[ω]× dt) u(t)."""
+    R = so3_exp(-np.asarray(camera_screw)[..., 3:] * dt)  # (..., 3, 3)
+    return u @ np.swapaxes(R, -1, -2)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 from vs_lines.control.activation import ScheduleConfig
 from vs_lines.control.gains import Gains
@@ -21,6 +22,7 @@ class CellLoopConfig:
     tol_orientation: float = 2e-4
     tol_image: float = 2e-4
     tol_laser_px: float = 0.05
-    profile: str = "fast"
+    profile: Literal["quality", "fast"] = "quality"
     min_scale: float = 0.05
     unreachable_steps: int = 25
+    max_orientation_hold: int = 25  #: cycles the edge directions may be predicted (§4.4 singular view)

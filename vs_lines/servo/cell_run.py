@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numpy as np
 
@@ -25,6 +25,7 @@ from vs_lines.control.law import PluckerCommand, plucker_law
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry.features import FeatureErrors, LineFeatures, feature_errors
 from vs_lines.geometry.laser import LaserLine
+from vs_lines.geometry.motion import propagate_directions
 from vs_lines.geometry.se3 import make_pose, pose_error
 from vs_lines.geometry.vectors import Array
 from vs_lines.servo.cell_loop import CellLoopConfig
@@ -77,9 +78,10 @@ class CellResult(NamedTuple):
     timing_ms: dict[str, float]
     max_abs_omega: float
     message: str
+    orientation_held: int  #: cycles whose u̲_i were predicted by eq (20): §4.4 is singular near a plate's plane
 
 
-def open_session(config: vc.CellConfig, profile: str) -> CellSession:
+def open_session(config: vc.CellConfig, profile: Literal["quality", "fast"]) -> CellSession:
     """Build the cell, the robot model, a renderer of the eye camera and a tracker with the cell's K."""
     cell = vc.make_cell(config)
     renderer = vc.make_renderer(cell, profile=profile)
@@ -137,17 +139,31 @@ def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, 
     schedule = initial_schedule(config.schedule)
     timing: dict[str, list[float]] = {k: [] for k in ("render", "vision", "control", "robot", "physics", "cycle")}
     status, message, struggling, max_omega = "max_steps", "", 0, 0.0
-    errors = None
+    errors: FeatureErrors = feature_errors(teaching.desired, teaching.desired)
+    previous, held, held_total = None, 0, 0
     for i in range(config.max_steps + 1):
         t = i * config.dt
         t0 = time.perf_counter()
         image = session.renderer.render()
         t1 = time.perf_counter()
         result = session.tracker.track(image)
+        features = result.features
+        if result.ok and not np.all(np.isfinite(features.u)) and previous is not None:
+            if held >= config.max_orientation_hold:
+                status, message = "lost_features", f"edge orientations not computable for {held} cycles (§4.4)"
+                break
+            features = LineFeatures(features.h, propagate_directions(previous[0], previous[1], config.dt),
+                                    features.junction, features.laser)
+            held, held_total = held + 1, held_total + 1
+        else:
+            held = 0
         t2 = time.perf_counter()
-        errors = feature_errors(result.features, teaching.desired)
-        if not result.ok or not bool(result.features.lines_finite()):
-            status, message = "lost_features", result.message or "the edge orientations could not be computed"
+        errors = feature_errors(features, teaching.desired)
+        if not result.ok:
+            status, message = "lost_features", result.message
+            break
+        if not bool(features.lines_finite()):
+            status, message = "diverged", f"non-finite features at step {i}: {result.message}"
             break
         if _converged(errors, config):
             status = "converged"
@@ -155,8 +171,9 @@ def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, 
         if i == config.max_steps:
             break
         schedule = update_schedule(schedule, config.schedule, t, errors.orientation, errors.image)
-        command = plucker_law(result.features, teaching.desired, config.gains, teaching.k,
+        command = plucker_law(features, teaching.desired, config.gains, teaching.k,
                               activation_weights(schedule, config.schedule, t))
+        previous = (features.u, command.screw)
         t3 = time.perf_counter()
         if not np.all(np.isfinite(command.screw)):
             status, message = "diverged", f"non-finite screw at step {i}"
@@ -179,7 +196,8 @@ def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, 
     translation, rotation = pose_error(vc.camera_pose(session.cell), teaching.T_world_camera)
     lost = sum(1 for name in result.missing if name.startswith("edge"))
     medians = {key: float(np.median(values)) if values else 0.0 for key, values in timing.items()}
-    return CellResult(status, i, errors, float(translation), float(rotation), lost, medians, max_omega, message)
+    return CellResult(status, i, errors, float(translation), float(rotation), lost, medians, max_omega, message,
+                      held_total)
 
 
 def _converged(errors: FeatureErrors, config: CellLoopConfig) -> bool:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.vectors import Array
@@ -80,7 +80,7 @@ def run_in_cell(
     scenario: Scenario,
     activation: str | None = None,
     max_steps: int | None = None,
-    render: str | None = None,
+    render: Literal["quality", "fast"] | None = None,
     seed: int = 0,
     record: Path | None = None,
     progress: Callable[[int, int], None] | None = None,
@@ -112,5 +112,6 @@ def run_in_cell(
                               result.translation_error_m, result.rotation_error_rad),
         "timing_ms": {key: round(value, 4) for key, value in result.timing_ms.items()},
         "lines_lost": result.lines_lost, "max_abs_omega_rad_s": result.max_abs_omega,
+        "orientation_predicted_cycles": result.orientation_held,
         "message": result.message,
     }

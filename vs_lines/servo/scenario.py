@@ -8,7 +8,7 @@ from __future__ import annotations
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -156,7 +156,7 @@ class Scenario:
             raise ScenarioError(f"{self.source}: {exc}") from None
 
 
-    def cell_config(self, driving: str | None = None) -> CellConfig:
+    def cell_config(self, driving: Literal["physics", "kinematic"] | None = None) -> CellConfig:
         """The MuJoCo cell: the scenario's camera and laser, the default part pose and arm rig."""
         cam, las, cell = self.values["camera"], self.values["laser"], self.values["cell"]
         try:
@@ -168,7 +168,7 @@ class Scenario:
             raise ScenarioError(f"{self.source}: {exc}") from None
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
-                  render: str | None = None) -> CellLoopConfig:
+                  render: Literal["quality", "fast"] | None = None) -> CellLoopConfig:
         """The closed loop's settings in the cell, with optional overrides from the command line."""
         c, cell, run = self.values["control"], self.values["cell"], self.values["run"]
         return CellLoopConfig(

@@ -25,6 +25,9 @@ from vs_lines.geometry.vectors import Array, cross, normalize
 
 #: ε of §4.4 for a concave corner seen from inside the octant: the edges point towards the camera.
 INSIDE_OCTANT = -1.0
+#: Image noise near a singular view (a plate's plane through the optical centre, two image lines nearly
+#: collinear) can push cos² θ_i or sin² θ_i slightly below 0; within this margin they are clipped to 0.
+NOISE_MARGIN = 0.02
 
 
 _PREVIOUS, _NEXT = np.array([2, 0, 1]), np.array([1, 2, 0])  # i − 1 and i + 1 modulo 3
@@ -33,8 +36,8 @@ _LINES = np.arange(3)
 
 def edge_orientations(h: Array, junction: Array, epsilon: float = INSIDE_OCTANT) -> Array:
     """Unit edge directions u̲_i (..., 3, 3) from the normals h̲_i (..., 3, 3) (eq 55 orientation) and the
-    junction view line u̲_l (..., 3); NaN where the three image lines do not form a valid junction (some
-    d_ij of the wrong sign)."""
+    junction view line u̲_l (..., 3); NaN where the three image lines do not form a valid junction (cos² θ_i
+    or sin² θ_i below −``NOISE_MARGIN``: some image angle clearly under 90°)."""
     u_l = normalize(junction)[..., None, :]  # (..., 1, 3)
     v = normalize(cross(h, u_l))  # (..., 3, 3)
     d = v @ np.swapaxes(v, -1, -2)  # (..., 3, 3) d_ij = v̲_iᵀv̲_j
@@ -45,7 +48,7 @@ def edge_orientations(h: Array, junction: Array, epsilon: float = INSIDE_OCTANT)
     denominator = d_across - product
     safe = np.where(denominator == 0.0, 1.0, denominator)
     cos2, sin2 = -product / safe, d_across / safe
-    valid = (denominator != 0.0) & (cos2 >= 0.0) & (sin2 >= 0.0)
+    valid = (denominator != 0.0) & (cos2 >= -NOISE_MARGIN) & (sin2 >= -NOISE_MARGIN)
     cos = epsilon * np.sqrt(np.clip(cos2, 0.0, 1.0))
     sin = np.sqrt(np.clip(sin2, 0.0, 1.0))
     u = normalize(cos[..., None] * u_l + sin[..., None] * v)
