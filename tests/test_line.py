@@ -42,8 +42,9 @@ def test_transformed_keeps_constraints_and_moves_points(p, q, rotation_vector, t
         return
     R = so3_exp(rotation_vector)
     p_new, q_new = R @ p + t, R @ q + t
-    if min(np.linalg.norm(np.cross(x, q - p)) / np.linalg.norm(q - p) for x in (p, p_new)) < 1e-3:
-        return  # through the origin in either frame
+    distances = (np.linalg.norm(np.cross(p, q - p)), np.linalg.norm(np.cross(p_new, q_new - p_new)))
+    if min(distances) / np.linalg.norm(q - p) < 1e-3:
+        return  # (nearly) through the origin in either frame
     moved = BinormalizedLine.from_points(p, q).transformed(R, t)
     assert_constraints(moved)
     direct = BinormalizedLine.from_points(p_new, q_new)

@@ -28,7 +28,7 @@ from vs_lines.kinematic.part import LineSet, orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.kinematic.teach import Teaching, teach
 
-STATUSES = ("running", "converged", "max_steps", "lost_features", "diverged")
+STATUSES = ("running", "converged", "max_steps", "lost_features", "diverged", "interrupted")
 
 
 @dataclass(frozen=True)
@@ -131,57 +131,61 @@ def simulate(
     plane_distance = np.abs(T[:, :3, 3]).min(-1)
     offset = np.zeros(batch)
     centre = setup.camera.K[:2, 2]
-    for i in range(setup.max_steps + 1):
-        t0 = time.perf_counter()
-        t = i * setup.dt
-        obs = observe(T, setup.lines, setup.camera, laser, teaching.laser_line)
-        t1 = time.perf_counter()
-        with np.errstate(invalid="ignore", divide="ignore"):  # the junction's view line projects to its pixel
-            junction_px = project(setup.camera.K, obs.features.junction)
-        offset = np.fmax(offset, np.linalg.norm(junction_px - centre, axis=-1))
-        errors = feature_errors(obs.features, teaching.desired)
-        running = status == "running"
-        steps[running] = i  # control steps applied so far
-        converged = (errors.orientation < setup.tolerances.orientation) & (errors.image < setup.tolerances.image)
-        if use_laser:
-            converged &= errors.laser_px < setup.tolerances.laser_px
-        _stop(status, running & ~obs.features.lines_finite(), "lost_features")
-        _stop(status, running & ~obs.in_view, "lost_features")
-        if setup.controller == "pbvs":  # its depth comes from the laser spot
-            _stop(status, running & ~np.isfinite(obs.spot_px).all(-1), "lost_features")
-        _stop(status, running & converged, "converged")
-        running = status == "running"
-        if i == setup.max_steps:
-            _stop(status, running, "max_steps")
-            running[:] = False
-        screw = np.zeros((batch, 6))
-        command = None
-        if running.any():
-            schedule = update_schedule(schedule, setup.schedule, t, errors.orientation, errors.image)
-            w_h, w_l = activation_weights(schedule, setup.schedule, t)
-            weights = (w_h, w_l if use_laser else 0.0)
-            if setup.controller == "plucker":
-                command = plucker_law(obs.features, teaching.desired, setup.gains, teaching.k, weights, depths)
-            else:
-                command = baseline_command(setup.controller, setup.baseline, obs, teaching.observation,
-                                           setup.camera, setup.laser)
-            screw = np.where(running[:, None], command.screw, 0.0)
-            _stop(status, running & ~np.isfinite(screw).all(-1), "diverged")
-            screw = np.where((status == "running")[:, None], screw, 0.0)
-        t2 = time.perf_counter()
-        if keep_history:
-            rows.append(_row(T, obs, errors, screw, command, zero))
-        if not running.any():
-            break
-        T_next = T @ se3_exp(screw * setup.dt)
-        path_length += np.linalg.norm(T_next[:, :3, 3] - T[:, :3, 3], axis=-1)
-        T = T_next
-        plane_distance = np.minimum(plane_distance, np.abs(T[:, :3, 3]).min(-1))
-        t3 = time.perf_counter()
-        for key, seconds in zip(timing, (t1 - t0, t2 - t1, t3 - t2, t3 - t0), strict=True):
-            timing[key].append(seconds * 1e3)
-        if progress is not None:
-            progress(i + 1, setup.max_steps)
+    try:
+        for i in range(setup.max_steps + 1):
+            t0 = time.perf_counter()
+            t = i * setup.dt
+            obs = observe(T, setup.lines, setup.camera, laser, teaching.laser_line)
+            t1 = time.perf_counter()
+            with np.errstate(invalid="ignore", divide="ignore"):  # the junction's view line projects to its pixel
+                junction_px = project(setup.camera.K, obs.features.junction)
+            offset = np.fmax(offset, np.linalg.norm(junction_px - centre, axis=-1))
+            errors = feature_errors(obs.features, teaching.desired)
+            running = status == "running"
+            steps[running] = i  # control steps applied so far
+            converged = (errors.orientation < setup.tolerances.orientation) & (errors.image < setup.tolerances.image)
+            if use_laser:
+                converged &= errors.laser_px < setup.tolerances.laser_px
+            _stop(status, running & ~obs.features.lines_finite(), "lost_features")
+            _stop(status, running & ~obs.in_view, "lost_features")
+            if setup.controller == "pbvs":  # its depth comes from the laser spot
+                _stop(status, running & ~np.isfinite(obs.spot_px).all(-1), "lost_features")
+            _stop(status, running & converged, "converged")
+            running = status == "running"
+            if i == setup.max_steps:
+                _stop(status, running, "max_steps")
+                running[:] = False
+            screw = np.zeros((batch, 6))
+            command = None
+            if running.any():
+                schedule = update_schedule(schedule, setup.schedule, t, errors.orientation, errors.image)
+                w_h, w_l = activation_weights(schedule, setup.schedule, t)
+                weights = (w_h, w_l if use_laser else 0.0)
+                if setup.controller == "plucker":
+                    command = plucker_law(obs.features, teaching.desired, setup.gains, teaching.k, weights, depths)
+                else:
+                    command = baseline_command(setup.controller, setup.baseline, obs, teaching.observation,
+                                               setup.camera, setup.laser)
+                screw = np.where(running[:, None], command.screw, 0.0)
+                _stop(status, running & ~np.isfinite(screw).all(-1), "diverged")
+                screw = np.where((status == "running")[:, None], screw, 0.0)
+            t2 = time.perf_counter()
+            if keep_history:
+                rows.append(_row(T, obs, errors, screw, command, zero))
+            if not running.any():
+                break
+            T_next = T @ se3_exp(screw * setup.dt)
+            path_length += np.linalg.norm(T_next[:, :3, 3] - T[:, :3, 3], axis=-1)
+            T = T_next
+            plane_distance = np.minimum(plane_distance, np.abs(T[:, :3, 3]).min(-1))
+            t3 = time.perf_counter()
+            for key, seconds in zip(timing, (t1 - t0, t2 - t1, t3 - t2, t3 - t0), strict=True):
+                timing[key].append(seconds * 1e3)
+            if progress is not None:
+                progress(i + 1, setup.max_steps)
+    except KeyboardInterrupt:  # Ctrl-C: the runs still going end as interrupted, with what they reached
+        _stop(status, status == "running", "interrupted")
+
     final_obs = observe(T, setup.lines, setup.camera, laser, teaching.laser_line)
     final = feature_errors(final_obs.features, teaching.desired)
     translation, rotation = pose_error(T, T_part_desired)

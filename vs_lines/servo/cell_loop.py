@@ -26,3 +26,4 @@ class CellLoopConfig:
     min_scale: float = 0.05
     unreachable_steps: int = 25
     max_orientation_hold: int = 25  #: cycles the edge directions may be predicted (§4.4 singular view)
+    lost_cycles: int = 0  #: cycles a lost edge is waited for (arm still, tracker re-detecting) before stopping

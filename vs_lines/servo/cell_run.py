@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
 import numpy as np
@@ -79,6 +80,8 @@ class CellResult(NamedTuple):
     max_abs_omega: float
     message: str
     orientation_held: int  #: cycles whose u̲_i were predicted by eq (20): §4.4 is singular near a plate's plane
+    lost_cycles: int  #: cycles without the three edges (held still while re-detecting)
+    laser_missing_cycles: int  #: cycles without the laser spot (depth control paused)
 
 
 def open_session(config: vc.CellConfig, profile: Literal["quality", "fast"]) -> CellSession:
@@ -130,74 +133,113 @@ def teach(session: CellSession, T_world_desired: Array) -> CellTeaching:
     return CellTeaching(desired.features, laser_line, k, q, T_world_desired, desired)
 
 
+@dataclass
+class _Counters:
+    """What a run counts while it goes (mutable, local to :func:`servo`)."""
+
+    lost: int = 0  #: consecutive cycles without the three edges
+    lost_total: int = 0
+    held: int = 0  #: consecutive cycles with u predicted by eq (20)
+    held_total: int = 0
+    laser_missing: int = 0  #: cycles without the laser spot (depth control paused)
+    struggling: int = 0  #: consecutive cycles the arm could not follow the screw
+    max_omega: float = 0.0
+
+
 def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, T_world_initial: Array,
           on_step: Callable[[CellStep], None] | None = None,
           progress: Callable[[int, int], None] | None = None) -> CellResult:
-    """Servo from ``T_world_initial`` back to the taught pose from rendered images."""
+    """Servo from ``T_world_initial`` back to the taught pose from rendered images.
+
+    Stops on convergence, the step budget, lost features (after ``config.lost_cycles`` cycles held still while
+    the tracker re-detects), a non-finite value (diverged), an arm that cannot follow (unreachable), or Ctrl-C
+    (interrupted, the result still returned).
+    """
     go_to(session, T_world_initial, teaching.q)
     session.tracker.reset()
     schedule = initial_schedule(config.schedule)
     timing: dict[str, list[float]] = {k: [] for k in ("render", "vision", "control", "robot", "physics", "cycle")}
-    status, message, struggling, max_omega = "max_steps", "", 0, 0.0
-    errors: FeatureErrors = feature_errors(teaching.desired, teaching.desired)
-    previous, held, held_total = None, 0, 0
-    for i in range(config.max_steps + 1):
-        t = i * config.dt
-        t0 = time.perf_counter()
-        image = session.renderer.render()
-        t1 = time.perf_counter()
-        result = session.tracker.track(image)
-        features = result.features
-        if result.ok and not np.all(np.isfinite(features.u)) and previous is not None:
-            if held >= config.max_orientation_hold:
-                status, message = "lost_features", f"edge orientations not computable for {held} cycles (§4.4)"
+    counters, previous = _Counters(), None
+    status, message, i = "max_steps", "", 0
+    errors, result = feature_errors(teaching.desired, teaching.desired), teaching.vision
+    try:
+        for i in range(config.max_steps + 1):
+            t = i * config.dt
+            t0 = time.perf_counter()
+            image = session.renderer.render()
+            t1 = time.perf_counter()
+            result = session.tracker.track(image)
+            features = _usable(result, previous, counters, config)
+            t2 = time.perf_counter()
+            if features is None:  # lost: hold still while the tracker re-detects, up to lost_cycles
+                if counters.lost > config.lost_cycles or counters.held > config.max_orientation_hold:
+                    status, message = "lost_features", result.message or "edge orientations not computable (§4.4)"
+                    break
+                vc.apply_joint_velocity(session.cell, np.zeros(6), config.dt)
+                continue
+            errors = feature_errors(features, teaching.desired)
+            if not bool(features.lines_finite()):
+                status, message = "diverged", f"non-finite features at step {i}"
                 break
-            features = LineFeatures(features.h, propagate_directions(previous[0], previous[1], config.dt),
-                                    features.junction, features.laser)
-            held, held_total = held + 1, held_total + 1
-        else:
-            held = 0
-        t2 = time.perf_counter()
-        errors = feature_errors(features, teaching.desired)
-        if not result.ok:
-            status, message = "lost_features", result.message
-            break
-        if not bool(features.lines_finite()):
-            status, message = "diverged", f"non-finite features at step {i}: {result.message}"
-            break
-        if _converged(errors, config):
-            status = "converged"
-            break
-        if i == config.max_steps:
-            break
-        schedule = update_schedule(schedule, config.schedule, t, errors.orientation, errors.image)
-        command = plucker_law(features, teaching.desired, config.gains, teaching.k,
-                              activation_weights(schedule, config.schedule, t))
-        previous = (features.u, command.screw)
-        t3 = time.perf_counter()
-        if not np.all(np.isfinite(command.screw)):
-            status, message = "diverged", f"non-finite screw at step {i}"
-            break
-        solution = vr.screw_to_qdot(session.robot, vc.joint_positions(session.cell), command.screw)
-        struggling = struggling + 1 if solution.scale < config.min_scale else 0
-        if struggling >= config.unreachable_steps:
-            status, message = "unreachable", "; ".join(solution.reasons)
-            break
-        t4 = time.perf_counter()
-        vc.apply_joint_velocity(session.cell, solution.qdot, config.dt)
-        t5 = time.perf_counter()
-        max_omega = max(max_omega, float(np.abs(command.screw[3:]).max()))
-        if on_step is not None:
-            on_step(CellStep(t, vc.camera_pose(session.cell), image, result, errors, command))
-        for key, seconds in zip(timing, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t5 - t0), strict=True):
-            timing[key].append(seconds * 1e3)
-        if progress is not None:
-            progress(i + 1, config.max_steps)
+            if _converged(errors, config):
+                status = "converged"
+                break
+            if i == config.max_steps:
+                break
+            schedule = update_schedule(schedule, config.schedule, t, errors.orientation, errors.image)
+            command = plucker_law(features, teaching.desired, config.gains, teaching.k,
+                                  activation_weights(schedule, config.schedule, t))
+            previous = (features.u, command.screw)
+            t3 = time.perf_counter()
+            if not np.all(np.isfinite(command.screw)):
+                status, message = "diverged", f"non-finite screw at step {i}"
+                break
+            solution = vr.screw_to_qdot(session.robot, vc.joint_positions(session.cell), command.screw)
+            counters.struggling = counters.struggling + 1 if solution.scale < config.min_scale else 0
+            if counters.struggling >= config.unreachable_steps:
+                status, message = "unreachable", "; ".join(solution.reasons) or "the arm cannot follow the screw"
+                break
+            t4 = time.perf_counter()
+            vc.apply_joint_velocity(session.cell, solution.qdot, config.dt)
+            t5 = time.perf_counter()
+            counters.max_omega = max(counters.max_omega, float(np.abs(command.screw[3:]).max()))
+            if on_step is not None:
+                on_step(CellStep(t, vc.camera_pose(session.cell), image, result, errors, command))
+            for key, seconds in zip(timing, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t5 - t0), strict=True):
+                timing[key].append(seconds * 1e3)
+            if progress is not None:
+                progress(i + 1, config.max_steps)
+    except KeyboardInterrupt:
+        status, message = "interrupted", f"interrupted (Ctrl-C) at step {i}"
     translation, rotation = pose_error(vc.camera_pose(session.cell), teaching.T_world_camera)
     lost = sum(1 for name in result.missing if name.startswith("edge"))
     medians = {key: float(np.median(values)) if values else 0.0 for key, values in timing.items()}
-    return CellResult(status, i, errors, float(translation), float(rotation), lost, medians, max_omega, message,
-                      held_total)
+    return CellResult(status, i, errors, float(translation), float(rotation), lost, medians, counters.max_omega,
+                      message, counters.held_total, counters.lost_total, counters.laser_missing)
+
+
+def _usable(result: VisionResult, previous: tuple[Array, Array] | None, counters: _Counters,
+            config: CellLoopConfig) -> LineFeatures | None:
+    """The frame's features for the law, or None when the edges are lost; u̲_i predicted by eq (20) from the
+    previous cycle where §4.4 is singular (a plate's plane through the optical centre)."""
+    if not result.ok:
+        counters.lost, counters.lost_total = counters.lost + 1, counters.lost_total + 1
+        return None
+    counters.lost = 0
+    features = result.features
+    if np.isnan(features.laser):
+        counters.laser_missing += 1
+    if np.all(np.isfinite(features.u)):
+        counters.held = 0
+        return features
+    if previous is None:
+        counters.held = config.max_orientation_hold + 1
+        return None
+    counters.held, counters.held_total = counters.held + 1, counters.held_total + 1
+    if counters.held > config.max_orientation_hold:
+        return None
+    u = propagate_directions(previous[0], previous[1], config.dt)
+    return LineFeatures(features.h, u, features.junction, features.laser)
 
 
 def _converged(errors: FeatureErrors, config: CellLoopConfig) -> bool:

@@ -112,6 +112,7 @@ def run_in_cell(
                               result.translation_error_m, result.rotation_error_rad),
         "timing_ms": {key: round(value, 4) for key, value in result.timing_ms.items()},
         "lines_lost": result.lines_lost, "max_abs_omega_rad_s": result.max_abs_omega,
-        "orientation_predicted_cycles": result.orientation_held,
+        "orientation_predicted_cycles": result.orientation_held, "lost_cycles": result.lost_cycles,
+        "laser_missing_cycles": result.laser_missing_cycles,
         "message": result.message,
     }

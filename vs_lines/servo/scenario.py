@@ -92,6 +92,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "translation_threshold": Key("float", 0.01, 0.0, None, True,
                                      doc="the cell's T_Ω threshold (image noise sets a floor on Σ‖u−u*‖)"),
         "depth_threshold": Key("float", 0.01, 0.0, None, True, doc="the cell's partial-pose threshold"),
+        "lost_cycles": Key("int", 0, 0, 100_000, doc="cycles a lost edge is waited for (arm still) before stopping"),
     },
     "part": {
         "plate_size": Key("float", 0.4, 0.0, 10.0, True, unit="m", doc="side of the trihedron's plates"),
@@ -177,7 +178,7 @@ class Scenario:
                                     cell["depth_threshold"], c["ramp_time"]),
             dt=run["dt"], max_steps=max_steps if max_steps is not None else cell["max_steps"],
             tol_orientation=cell["tol_orientation"], tol_image=cell["tol_image"],
-            tol_laser_px=cell["tol_laser_px"], profile=render or cell["render"],
+            tol_laser_px=cell["tol_laser_px"], profile=render or cell["render"], lost_cycles=cell["lost_cycles"],
         )
 
 

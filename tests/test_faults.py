@@ -1,0 +1,235 @@
+"""Faults end cleanly: malformed scenarios, lost edges, a missing laser spot, an arm that cannot follow,
+non-finite values and Ctrl-C each give their status, message and files — never a traceback."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import string
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rerun.chunk
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from vs_lines.cli import main
+from vs_lines.errors import ScenarioError
+from vs_lines.kinematic import simulate
+from vs_lines.robot.dls import ScrewSolution
+from vs_lines.servo import cell_run
+from vs_lines.servo.scenario import SCHEMA, load_scenario
+from vs_lines.servo.summary import write_json_atomically
+
+# --- scenario files -------------------------------------------------------------------------------------------
+
+names = st.sampled_from([k for keys in SCHEMA.values() for k in keys] + ["bogus", "distanse", ""])
+values = st.one_of(st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True), st.booleans(),
+                   st.text(string.printable, max_size=8),
+                   st.lists(st.one_of(st.floats(-5, 5), st.integers(-3, 3), st.text(max_size=2)), max_size=4))
+tables = st.dictionaries(names, values, max_size=6)
+documents = st.dictionaries(st.sampled_from(list(SCHEMA) + ["extra"]), tables, max_size=6)
+
+
+def toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return {float("inf"): "inf", float("-inf"): "-inf"}.get(value, "nan" if value != value else repr(value))
+    if isinstance(value, list):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    return json.dumps(value) if isinstance(value, str) else str(value)
+
+
+def render_toml(document: dict) -> str:
+    lines = []
+    for section, table in document.items():
+        if section:
+            lines.append(f"[{section}]")
+        lines += [f"{json.dumps(k)} = {toml_value(v)}" for k, v in table.items()]
+    return "\n".join(lines) + "\n"
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(documents)
+def test_random_scenarios_load_or_fail_cleanly(tmp_path, document):
+    """Random documents, right and wrong keys and types: a Scenario, or a ScenarioError naming the file."""
+    path = tmp_path / "random.toml"
+    path.write_text(render_toml(document), encoding="utf-8")
+    try:
+        scenario = load_scenario(path)
+        scenario.desired_pose(), scenario.initial_pose(), scenario.kinematic_setup(), scenario.cell_loop()
+    except ScenarioError as error:
+        assert str(path) in str(error)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.binary(max_size=200))
+def test_malformed_files_exit_2_from_the_command_line(tmp_path, capsys, blob):
+    """Arbitrary bytes as a scenario file: exit 2 with a message, or a valid run (exit 0/1), never a traceback."""
+    path = tmp_path / "blob.toml"
+    path.write_bytes(blob)
+    code = main(["run", "--sim", "kinematic", "--scenario", str(path), "--max-steps", "2"])
+    assert code in (0, 1, 2)
+    if code == 2:
+        assert "vs-lines: error:" in capsys.readouterr().err
+
+
+def test_summary_write_is_atomic(tmp_path, monkeypatch):
+    """A failure while writing leaves the previous summary intact and no temporary file behind."""
+    path = tmp_path / "summary.json"
+    write_json_atomically(path, {"status": "converged"})
+
+    def broken_dump(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(json, "dump", broken_dump)
+    with pytest.raises(OSError):
+        write_json_atomically(path, {"status": "max_steps"})
+    assert json.loads(path.read_text()) == {"status": "converged"} and len(list(tmp_path.iterdir())) == 1
+
+
+def test_ctrl_c_in_the_kinematic_simulator_ends_as_interrupted():
+    """Ctrl-C during a kinematic run returns the run as interrupted, with its errors so far."""
+    scenario = load_scenario("complex")
+
+    def interrupt(done: int, total: int) -> None:
+        if done == 10:
+            raise KeyboardInterrupt
+
+    result = simulate(scenario.kinematic_setup(), scenario.desired_pose(), scenario.initial_pose(), progress=interrupt)
+    assert result.status[0] == "interrupted" and result.steps[0] in (9, 10)  # the step under way may not count
+
+
+# --- the closed loop in the cell ------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def taught():
+    """A cell session taught at the translation scenario's pose (fast profile), shared by the fault tests."""
+    scenario = load_scenario("translation")
+    config, loop = scenario.cell_config(), scenario.cell_loop(render="fast", max_steps=600)
+    session = cell_run.open_session(config, "fast")
+    T_world_part = config.part.T_world_part
+    teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())
+    yield session, loop, teaching, T_world_part @ scenario.initial_pose()
+    session.renderer.close()
+
+
+def painted(session, box, frames):
+    """Make the renderer paint ``box`` (x0, y0, x1, y1) grey on the frames whose index is in ``frames``."""
+    render, count = session.renderer.render, [0]
+
+    def render_with_occluder():
+        image = render().copy()
+        if count[0] in frames:
+            x0, y0, x1, y1 = box
+            image[y0:y1, x0:x1] = 128
+        count[0] += 1
+        return image
+
+    return render_with_occluder
+
+
+def above_junction(teaching) -> tuple[int, int, int, int]:
+    """A box over the vertical (z) edge, from the top of the image to just above the taught junction [px]."""
+    x, y = teaching.vision.junction_px.astype(int)
+    return x - 80, 0, x + 80, y - 3
+
+
+def test_an_occluded_edge_stops_the_run_as_lost_features(taught, monkeypatch):
+    """The vertical edge hidden from frame 3 on: lost_features naming the edge, the edge counted as lost."""
+    session, loop, teaching, initial = taught
+    monkeypatch.setattr(session.renderer, "render", painted(session, above_junction(teaching), range(3, 10**6)))
+    result = cell_run.servo(session, loop, teaching, initial)
+    assert result.status == "lost_features" and result.steps in (3, 4)  # within a frame of the occlusion
+    assert "edge z" in result.message and result.lines_lost == 1
+
+
+def test_an_edge_that_comes_back_is_redetected_when_configured(taught, monkeypatch):
+    """With lost_cycles = 20, an edge hidden for 5 frames is waited for, re-detected, and the run converges."""
+    session, loop, teaching, initial = taught
+    monkeypatch.setattr(session.renderer, "render", painted(session, above_junction(teaching), range(3, 8)))
+    result = cell_run.servo(session, dataclasses.replace(loop, lost_cycles=20), teaching, initial)
+    assert result.status == "converged" and result.lost_cycles in (4, 5)  # the first hidden frame may track
+
+
+def test_a_missing_laser_spot_pauses_depth_control_only(taught, monkeypatch):
+    """Without the spot for 40 frames the lines still servo; depth resumes after; the summary counts them."""
+    session, loop, teaching, initial = taught
+    track, count = session.tracker.track, [0]
+
+    def track_without_spot(image):
+        result = track(image)
+        count[0] += 1
+        if count[0] <= 40:
+            features = dataclasses.replace(result.features, laser=np.array(np.nan))
+            return result._replace(features=features, spot_px=np.full(2, np.nan))
+        return result
+
+    monkeypatch.setattr(session.tracker, "track", track_without_spot)
+    result = cell_run.servo(session, loop, teaching, initial)
+    assert result.status == "converged" and result.laser_missing_cycles == 40
+
+
+def test_an_arm_that_cannot_follow_ends_as_unreachable(taught, monkeypatch):
+    """A screw scaled to 1 % for 25 cycles (a joint at its limit) ends as unreachable, with the reason."""
+    session, loop, teaching, initial = taught
+
+    def blocked(robot, q, screw, config=None):
+        return ScrewSolution(np.zeros(6), np.zeros(6), 0.01, 0.1, 0.0, ("position limit: elbow_joint at 3.12 rad",))
+
+    monkeypatch.setattr(cell_run.vr, "screw_to_qdot", blocked)
+    result = cell_run.servo(session, loop, teaching, initial)
+    assert result.status == "unreachable" and result.steps == 24 and "elbow_joint" in result.message
+
+
+def test_a_non_finite_screw_ends_as_diverged_with_its_step(taught, monkeypatch):
+    """A NaN in the law's output at step 4 ends the run as diverged at step 4."""
+    session, loop, teaching, initial = taught
+    law, count = cell_run.plucker_law, [0]
+
+    def law_with_nan(*args, **kwargs):
+        command = law(*args, **kwargs)
+        count[0] += 1
+        return command._replace(screw=np.full(6, np.nan)) if count[0] == 5 else command
+
+    monkeypatch.setattr(cell_run, "plucker_law", law_with_nan)
+    result = cell_run.servo(session, loop, teaching, initial)
+    assert result.status == "diverged" and "step 4" in result.message
+
+
+def test_ctrl_c_in_the_cell_writes_the_summary_and_closes_the_recording(tmp_path, monkeypatch, capsys):
+    """Ctrl-C during `vs-lines run`: exit 1, summary status interrupted, a readable recording."""
+    open_session = cell_run.open_session
+
+    def session_interrupted_at_frame_20(config, profile):
+        session = open_session(config, profile)
+        render, count = session.renderer.render, [0]
+
+        def render_then_interrupt():
+            count[0] += 1
+            if count[0] == 20 + 8:  # the teaching phase renders 8 frames
+                raise KeyboardInterrupt
+            return render()
+
+        session.renderer.render = render_then_interrupt
+        return session
+
+    monkeypatch.setattr(cell_run, "open_session", session_interrupted_at_frame_20)
+    summary_path, record_path = tmp_path / "s.json", tmp_path / "r.rrd"
+    assert main(["run", "--scenario", "translation", "--render", "fast", "--summary", str(summary_path),
+                 "--record", str(record_path)]) == 1
+    summary = json.loads(summary_path.read_text())
+    assert summary["status"] == "interrupted" and "Ctrl-C" in summary["message"]
+    assert "/world/camera" in str(rerun.chunk.RrdReader(record_path).store().summary())
+
+
+def test_unreachable_taught_pose_exits_2(tmp_path, capsys):
+    """A taught pose out of the arm's reach is bad input: exit 2 with a message, before servoing."""
+    path = tmp_path / "far.toml"
+    path.write_text(Path(load_scenario("translation").source).read_text().replace("distance = 0.5", "distance = 3.0"))
+    assert main(["run", "--scenario", str(path), "--summary", str(tmp_path / "s.json"),
+                 "--record", str(tmp_path / "r.rrd")]) == 2
+    assert "reach" in capsys.readouterr().err
