@@ -19,10 +19,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from vs_lines.kinematic.controllers import CONTROLLERS  # noqa: E402
+from vs_lines.servo.conditions import CONDITIONS  # noqa: E402
 from vs_lines.servo.scenario import load_scenario  # noqa: E402
 from vs_lines.servo.sweep import SweepSpec, read_results, sweep  # noqa: E402
 
 CASE_SETS = {"nominal": (0.3, 60.0), "hard": (0.3, 170.0)}
+CONDITION_RUNS = 50  #: runs per controller and robustness condition
 HEADER = ("| controller | converged | median steps | median sim time [s] | median final error [m] | "
           "median junction excursion [px] | lost view | median path [m] | median closest plane [m] |")
 
@@ -61,6 +63,32 @@ def plot(results: dict[str, list[dict]], controllers: tuple[str, ...], path: Pat
     plt.close(fig)
 
 
+def conditions_section(scenario, seed: int, out: Path, runs: int) -> list[str]:
+    """Converged fraction and median final pose error per controller under each robustness condition."""
+    header = "| condition | " + " | ".join(CONTROLLERS) + " |"
+    rows = ["## Robustness conditions (nominal set, "
+            f"{runs} runs each; cell: converged fraction, median final error mm / °)", "", header,
+            "|---|" + "---|" * len(CONTROLLERS)]
+    for name in CONDITIONS:
+        spec = SweepSpec(scenario, CONTROLLERS, runs, seed, *CASE_SETS["nominal"], condition=name)
+        path = out / f"condition-{name}.jsonl"
+        sweep(spec, path)
+        records = [r for r in read_results(path) if r.get("condition") == name]
+        cells = []
+        for controller in CONTROLLERS:
+            mine = [r for r in records if r["controller"] == controller]
+            done = np.mean([r["converged"] for r in mine])
+            mm = 1e3 * np.median([r["translation_error_m"] for r in mine])
+            deg = np.median([r["rotation_error_deg"] for r in mine])
+            cells.append(f"{100 * done:.0f} %, {mm:.2g} / {deg:.2g}")
+        rows.append(f"| {name} | " + " | ".join(cells) + " |")
+        print(rows[-1], flush=True)
+    return rows + ["", "Noise on the pixels (σ) limits the depth most: the laser spot's coordinate moves by "
+                   "k ≈ 85 px per metre of depth here, so the depth error is about σ/k. Calibration, hand-eye, "
+                   "laser-line, drop and latency errors leave the taught pose exact: the desired features are "
+                   "measured by the same camera.", ""]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=500, help="runs per controller and case set")
@@ -81,6 +109,7 @@ def main() -> None:
         lines += [f"## {name}: translation ≤ {translation} m, rotation ≤ {rotation}° "
                   f"({summary['runs_per_s']} runs/s)", ""] + table(results[name], CONTROLLERS, dt) + [""]
         print("\n".join(lines[-len(CONTROLLERS) - 3:]))
+    lines += conditions_section(scenario, args.seed, args.out, min(args.runs, CONDITION_RUNS))
     plot(results, CONTROLLERS, args.out / "comparison.png")
     lines += ["![comparison](comparison.png)", ""]
     (args.out / "report.md").write_text("\n".join(lines), encoding="utf-8")

@@ -59,6 +59,8 @@ def _parser() -> argparse.ArgumentParser:
                        help="law to sweep; repeat for several (default: plucker)")
     sweep.add_argument("--sim", choices=SIMULATORS, default="kinematic", help="simulator (default: %(default)s)")
     sweep.add_argument("--unbounded", action="store_true", help="no image borders (for very large rotations)")
+    sweep.add_argument("--condition", default="nominal", help="robustness condition (noise-0.5px, noise-1px, "
+                       "focal+5%%, principal-point-10px, hand-eye-5deg-2cm, laser-line-5deg, drop-30%%, latency-1)")
     sweep.add_argument("--workers", type=_positive_int, help="parallel processes (default: one per CPU)")
     sweep.add_argument("--results", type=Path, default=Path("vs-lines-sweep.jsonl"),
                        help="JSON-lines results, appended; an interrupted sweep resumes (default: %(default)s)")
@@ -145,12 +147,10 @@ def _scenarios(args: argparse.Namespace) -> int:
 def _sweep(args: argparse.Namespace) -> int:
     from vs_lines.servo.sweep import SweepSpec, sweep
 
-    if args.sim != "kinematic":
-        raise VsLinesError("--sim mujoco: sweeps in the cell need its closed loop, not available yet; use "
-                           "--sim kinematic")
     _check_writable(args.results, "--results")
     spec = SweepSpec(load_scenario(args.scenario), tuple(args.controller or ("plucker",)), args.runs, args.seed,
-                     args.max_translation, args.max_rotation_deg, args.unbounded)
+                     args.max_translation, args.max_rotation_deg, args.unbounded,
+                     chunk=50 if args.sim == "kinematic" else 10, sim=args.sim, condition=args.condition)
     bar = ProgressBar(f"sweep {spec.scenario.name}")
     try:
         summary = sweep(spec, args.results, args.workers, progress=bar)

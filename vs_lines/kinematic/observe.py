@@ -26,6 +26,10 @@ class Observation(NamedTuple):
     spot_px: Array  #: (..., 2) laser spot in the image [px], NaN when it misses the part or the image
     points_xy: Array  #: (..., m, 2) the line set's end points in normalized image coordinates (point IBVS)
     points_depth: Array  #: (..., m) their depths Z [m]
+    starts_camera: Array  #: (..., n, 3) segment starts in the camera frame [m] (to re-measure from pixels)
+    ends_camera: Array  #: (..., n, 3) segment ends in the camera frame [m]
+    junction_camera: Array  #: (..., 3) the junction in the camera frame [m] (NaN without one)
+    spot_camera: Array  #: (..., 3) the laser spot in the camera frame [m] (NaN when it misses)
 
 
 def observe(
@@ -47,23 +51,17 @@ def observe(
         junction = normalize(junction_c)
         in_view = np.asarray(in_view & camera.sees(junction_c))
     else:
-        junction = np.full(T_part_camera.shape[:-2] + (3,), np.nan)
-    spot_px = _laser_spot(T_part_camera, T_camera_part, lines, camera, laser)
+        junction_c = junction = np.full(T_part_camera.shape[:-2] + (3,), np.nan)
+    spot_c = transform_points(T_camera_part, laser.cast(T_part_camera, lines.faces))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        spot_px = np.where(camera.sees(spot_c)[..., None], project(camera.K, spot_c), np.nan)
     s = laser_line.coordinate(spot_px) if laser_line is not None else np.full(spot_px.shape[:-1], np.nan)
     points = transform_points(T_camera_part[..., None, :, :], lines.points)  # (..., m, 3)
     with np.errstate(invalid="ignore", divide="ignore"):
         points_xy = points[..., :2] / points[..., 2:3]
     features = LineFeatures(h=h, u=u, junction=junction, laser=s)
-    return Observation(features, depth, lines_in_view, in_view, spot_px, points_xy, points[..., 2])
-
-
-def _laser_spot(
-    T_part_camera: Array, T_camera_part: Array, lines: LineSet, camera: IdealCamera, laser: LaserPointer
-) -> Array:
-    spot_c = transform_points(T_camera_part, laser.cast(T_part_camera, lines.faces))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        pixels = project(camera.K, spot_c)
-    return np.where(camera.sees(spot_c)[..., None], pixels, np.nan)
+    return Observation(features, depth, lines_in_view, in_view, spot_px, points_xy, points[..., 2], starts, ends,
+                       junction_c, spot_c)
 
 
 def image_segments(T_part_camera: Array, lines: LineSet, camera: IdealCamera) -> Array:

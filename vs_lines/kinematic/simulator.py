@@ -25,6 +25,7 @@ from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.controllers import CONTROLLERS, BaselineConfig, baseline_command
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.part import LineSet, orthogonal_trihedron
+from vs_lines.kinematic.perturb import Measurer, Perturbation, adjoint
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.kinematic.teach import Teaching, teach
 
@@ -51,6 +52,8 @@ class KinematicSetup:
     schedule: ScheduleConfig = field(default_factory=ScheduleConfig)
     translation_law: str = "trihedron"  #: "trihedron" (eq 49) or "depth_weighted" (eq 47, desired depths)
     controller: str = "plucker"  #: one of CONTROLLERS: the paper's law or a baseline
+    perturbation: Perturbation = field(default_factory=Perturbation)  #: robustness conditions (none by default)
+    seed: int = 0  #: seeds the perturbation's noise and drops
     baseline: BaselineConfig = field(default_factory=BaselineConfig)
     dt: float = 0.02  #: control period [s]
     max_steps: int = 5000
@@ -118,6 +121,12 @@ def simulate(
     teaching = teach(T_part_desired, setup.lines, setup.camera, setup.laser)
     use_laser = teaching.laser_line is not None
     laser = setup.laser or LaserPointer()
+    measure = Measurer(setup.perturbation, setup.camera.K, teaching.laser_line, batch, setup.seed)
+    if setup.perturbation.measures_from_pixels:  # the taught image is measured by the same imperfect camera
+        taught = Measurer(setup.perturbation, setup.camera.K, teaching.laser_line, 1, setup.seed + 1)(
+            observe(T_part_desired, setup.lines, setup.camera, laser, teaching.laser_line))
+        teaching = teaching._replace(desired=taught.features, observation=taught)
+    command_to_camera = adjoint(setup.perturbation.T_camera_command())
     depths = None
     if setup.translation_law == "depth_weighted":
         depths = observe(T_part_desired, setup.lines, setup.camera, laser, None).depth
@@ -135,7 +144,7 @@ def simulate(
         for i in range(setup.max_steps + 1):
             t0 = time.perf_counter()
             t = i * setup.dt
-            obs = observe(T, setup.lines, setup.camera, laser, teaching.laser_line)
+            obs = measure(observe(T, setup.lines, setup.camera, laser, teaching.laser_line))
             t1 = time.perf_counter()
             with np.errstate(invalid="ignore", divide="ignore"):  # the junction's view line projects to its pixel
                 junction_px = project(setup.camera.K, obs.features.junction)
@@ -174,7 +183,7 @@ def simulate(
                 rows.append(_row(T, obs, errors, screw, command, zero))
             if not running.any():
                 break
-            T_next = T @ se3_exp(screw * setup.dt)
+            T_next = T @ se3_exp(screw @ command_to_camera.T * setup.dt)  # hand-eye: the camera moves as Ad ξ
             path_length += np.linalg.norm(T_next[:, :3, 3] - T[:, :3, 3], axis=-1)
             T = T_next
             plane_distance = np.minimum(plane_distance, np.abs(T[:, :3, 3]).min(-1))

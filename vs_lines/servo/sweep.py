@@ -30,6 +30,7 @@ from vs_lines.kinematic.controllers import CONTROLLERS
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.sensors import LaserPointer
 from vs_lines.kinematic.simulator import KinematicSetup, simulate
+from vs_lines.servo.conditions import CONDITIONS, apply_condition
 from vs_lines.servo.scenario import Scenario
 
 MAX_DRAWS = 10_000  #: redraws per run before giving up on finding a start with the lines in view
@@ -46,7 +47,9 @@ class SweepSpec:
     max_translation_m: float = 0.3
     max_rotation_deg: float = 60.0
     unbounded: bool = False  #: an infinite image plane (for starts from which the part cannot be seen)
-    chunk: int = 50  #: runs simulated together in one batch
+    chunk: int = 50  #: runs simulated together in one batch (kinematic) or by one worker in turn (mujoco)
+    sim: str = "kinematic"  #: or "mujoco": from rendered images in the cell, the paper's law only
+    condition: str = "nominal"  #: a robustness condition of :data:`vs_lines.servo.conditions.CONDITIONS`
 
     def __post_init__(self) -> None:
         unknown = [c for c in self.controllers if c not in CONTROLLERS]
@@ -58,18 +61,26 @@ class SweepSpec:
             raise ScenarioError(f"--max-translation {self.max_translation_m}: must be ≥ 0 [m]")
         if not 0 <= self.max_rotation_deg <= 180:
             raise ScenarioError(f"--max-rotation-deg {self.max_rotation_deg}: must be in [0, 180] [deg]")
+        if self.sim not in ("kinematic", "mujoco"):
+            raise ScenarioError(f"--sim {self.sim!r}: choose kinematic or mujoco")
+        if self.condition not in CONDITIONS:
+            raise ScenarioError(f"--condition {self.condition!r}: choose one of {', '.join(CONDITIONS)}")
+        if self.sim == "mujoco" and (self.controllers != ("plucker",) or self.unbounded
+                                     or self.condition != "nominal"):
+            raise ScenarioError("--sim mujoco sweeps run the paper's law (--controller plucker) with image borders")
 
     def setup(self, controller: str) -> KinematicSetup:
         """The kinematic setup of ``controller`` (with the image borders removed if ``unbounded``)."""
-        setup = self.scenario.kinematic_setup(controller=controller)
+        setup = apply_condition(self.scenario.kinematic_setup(controller=controller), self.condition, self.seed)
         if self.unbounded:
             setup = dataclasses.replace(setup, camera=dataclasses.replace(setup.camera, unbounded=True))
         return setup
 
 
-def initial_offset(spec: SweepSpec, setup: KinematicSetup, T_part_desired: Array,
-                   run: int) -> tuple[Array, float, float]:
-    """T_desired_initial (4, 4) of run ``run``, with its translation [m] and rotation angle [deg]."""
+def initial_offset(spec: SweepSpec, setup: KinematicSetup, T_part_desired: Array, run: int,
+                   accept: Callable[[Array], bool] | None = None) -> tuple[Array, float, float]:
+    """T_desired_initial (4, 4) of run ``run``, with its translation [m] and rotation angle [deg]; ``accept``
+    (T_part_camera → bool) can refuse more starts (e.g. those the arm cannot reach)."""
     rng = np.random.default_rng([spec.seed, run])
     laser = setup.laser or LaserPointer()
     for _ in range(MAX_DRAWS):
@@ -78,7 +89,8 @@ def initial_offset(spec: SweepSpec, setup: KinematicSetup, T_part_desired: Array
         angle = math.radians(spec.max_rotation_deg) * rng.uniform()
         offset = make_pose(so3_exp(axis / np.linalg.norm(axis) * angle), translation)
         T = T_part_desired @ offset
-        if np.all(T[:3, 3] > 0) and bool(observe(T, setup.lines, setup.camera, laser, None).in_view):
+        if np.all(T[:3, 3] > 0) and bool(observe(T, setup.lines, setup.camera, laser, None).in_view) and (
+                accept is None or accept(T)):
             return offset, float(np.linalg.norm(translation)), math.degrees(angle)
     raise VsLinesError(f"run {run}: no start with the lines in view after {MAX_DRAWS} draws; lower "
                        "--max-translation / --max-rotation-deg or use --unbounded")
@@ -86,14 +98,14 @@ def initial_offset(spec: SweepSpec, setup: KinematicSetup, T_part_desired: Array
 
 def run_chunk(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[str, Any]]:
     """Simulate ``runs`` of ``controller`` as one batch; one result record per run."""
+    if spec.sim == "mujoco":
+        return run_chunk_in_cell(spec, runs)
     setup = spec.setup(controller)
     desired = spec.scenario.desired_pose()
     drawn = [initial_offset(spec, setup, desired, run) for run in runs]
     result = simulate(setup, desired, desired @ np.stack([d[0] for d in drawn]), keep_history=False)
     return [{
-        "run": run, "controller": controller, "scenario": spec.scenario.name, "sim": "kinematic",
-        "seed": spec.seed, "max_translation_m": spec.max_translation_m, "max_rotation_deg": spec.max_rotation_deg,
-        "unbounded": spec.unbounded, "status": str(result.status[i]),
+        **_identity(spec, controller, run), "status": str(result.status[i]),
         "converged": bool(result.status[i] == "converged"),
         "steps": int(result.steps[i]), "sim_time_s": round(float(result.steps[i]) * setup.dt, 6),
         "translation_error_m": float(result.translation_error_m[i]),
@@ -104,6 +116,50 @@ def run_chunk(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[st
         "max_junction_offset_px": float(result.max_junction_offset_px[i]),
         "lines_lost": int(result.lines_lost[i]),
     } for i, run in enumerate(runs)]
+
+
+def run_chunk_in_cell(spec: SweepSpec, runs: list[int]) -> list[dict[str, Any]]:
+    """Servo ``runs`` one after the other in one MuJoCo cell, taught once, from rendered images."""
+    from vs_lines import robot as vr
+    from vs_lines.servo import cell_run
+
+    config, loop = spec.scenario.cell_config(), spec.scenario.cell_loop()
+    session = cell_run.open_session(config, loop.profile)
+    try:
+        T_world_part = config.part.T_world_part
+        desired = spec.scenario.desired_pose()
+        teaching = cell_run.teach(session, T_world_part @ desired)
+
+        def reachable(T_part_camera: Array) -> bool:
+            try:
+                vr.solve_ik(session.robot, T_world_part @ T_part_camera, teaching.q)
+            except vr.UnreachableError:
+                return False
+            return True
+
+        records = []
+        setup = spec.setup("plucker")
+        for run in runs:
+            offset, translation, rotation = initial_offset(spec, setup, desired, run, accept=reachable)
+            result = cell_run.servo(session, loop, teaching, T_world_part @ desired @ offset)
+            records.append({**_identity(spec, "plucker", run), "status": result.status,
+                            "converged": result.status == "converged", "steps": result.steps,
+                            "sim_time_s": round(result.steps * loop.dt, 6),
+                            "translation_error_m": result.translation_error_m,
+                            "rotation_error_deg": math.degrees(result.rotation_error_rad),
+                            "initial_translation_m": translation, "initial_rotation_deg": rotation,
+                            "lines_lost": result.lines_lost, "message": result.message,
+                            "cycle_ms": result.timing_ms["cycle"]})
+        return records
+    finally:
+        session.renderer.close()
+
+
+def _identity(spec: SweepSpec, controller: str, run: int) -> dict[str, Any]:
+    """The keys that tie a record to its sweep (for resuming)."""
+    return {"run": run, "controller": controller, "scenario": spec.scenario.name, "sim": spec.sim,
+            "seed": spec.seed, "max_translation_m": spec.max_translation_m,
+            "max_rotation_deg": spec.max_rotation_deg, "unbounded": spec.unbounded, "condition": spec.condition}
 
 
 def read_results(path: Path) -> list[dict[str, Any]]:
@@ -159,16 +215,16 @@ def summarise(records: list[dict[str, Any]], spec: SweepSpec, runs_per_s: float,
             "median_steps": float(np.median([r["steps"] for r in converged])) if converged else None,
         }
     return {
-        "scenario": spec.scenario.name, "sim": "kinematic", "seed": spec.seed, "runs": len(records),
+        "scenario": spec.scenario.name, "sim": spec.sim, "condition": spec.condition, "seed": spec.seed,
+        "runs": len(records),
         "converged_fraction": sum(r["converged"] for r in records) / len(records) if records else 0.0,
         "runs_per_s": round(runs_per_s, 1), "by_controller": by_controller, "results": str(path),
     }
 
 
 def _belongs(record: dict[str, Any], spec: SweepSpec) -> bool:
-    same = (record.get("scenario"), record.get("seed"), record.get("max_translation_m"),
-            record.get("max_rotation_deg"), record.get("unbounded"))
-    return (same == (spec.scenario.name, spec.seed, spec.max_translation_m, spec.max_rotation_deg, spec.unbounded)
+    identity = _identity(spec, record.get("controller", ""), record.get("run", -1))
+    return (all(record.get(key) == value for key, value in identity.items() if key not in ("run", "controller"))
             and record.get("controller") in spec.controllers and 0 <= record.get("run", -1) < spec.runs)
 
 

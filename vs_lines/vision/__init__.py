@@ -14,6 +14,7 @@ Typical use::
     result = tracker.track(image)          # each cycle; result.features when result.ok
 """
 
+from vs_lines.geometry.orientation import INSIDE_OCTANT, edge_orientations
 from vs_lines.vision.config import (
     DetectConfig,
     EdgeConfig,
@@ -24,7 +25,6 @@ from vs_lines.vision.config import (
 )
 from vs_lines.vision.identity import DEFAULT_SHADES, PlateShades
 from vs_lines.vision.laser import LaserLineLearner
-from vs_lines.vision.orientation import INSIDE_OCTANT, edge_orientations
 from vs_lines.vision.result import EDGE_NAMES, Status, VisionResult
 from vs_lines.vision.tracker import Tracker
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from vs_lines.geometry import LaserLine, LineFeatures, normal_from_pixel_line
+from vs_lines.geometry.orientation import INSIDE_OCTANT, edge_orientations
 from vs_lines.geometry.vectors import Array, normalize
-from vs_lines.vision.orientation import INSIDE_OCTANT, edge_orientations
 
 
 def view_line(K_inv: Array, pixel: Array) -> Array:

@@ -17,6 +17,7 @@ import cv2
 import numpy as np
 
 from vs_lines.geometry import LaserLine
+from vs_lines.geometry.orientation import INSIDE_OCTANT
 from vs_lines.geometry.vectors import Array
 from vs_lines.vision.config import VisionConfig
 from vs_lines.vision.detect import Junction, detect_forks
@@ -25,7 +26,6 @@ from vs_lines.vision.features import line_features
 from vs_lines.vision.identity import DEFAULT_SHADES, PlateShades, identify, sector_shades, taught_shades
 from vs_lines.vision.image import check_image, image_problem
 from vs_lines.vision.lines2d import cross2, directions_of, junction_point, perpendicular
-from vs_lines.vision.orientation import INSIDE_OCTANT
 from vs_lines.vision.result import EDGE_NAMES, Status, VisionResult, failure
 from vs_lines.vision.spot import NO_SPOT, detect_spot, track_spot
 
