@@ -17,3 +17,13 @@ def random_line(rng: np.random.Generator) -> BinormalizedLine:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20260113)
+
+
+@pytest.fixture(scope="module")
+def scene():
+    """A rendered cell with its renderer (quality profile), for the vision tests of one module."""
+    from test_vision_scenes import make_scene
+
+    rendered = make_scene()
+    yield rendered
+    rendered.renderer.close()

@@ -4,13 +4,10 @@ image sequences (tracking), including the complex scenario's start close to a pl
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from test_vision_scenes import (
-    Scene,
     Truth,
     angle_deg,
     line_distance_px,
-    make_scene,
     random_configurations,
     render,
     smooth_path,
@@ -21,13 +18,6 @@ from vs_lines import robot as vr
 from vs_lines.cell.snapshot import READY_Q
 from vs_lines.geometry import make_pose, so3_exp
 from vs_lines.vision import DEFAULT_SHADES, PlateShades, Status, Tracker, VisionResult
-
-
-@pytest.fixture(scope="module")
-def scene() -> Scene:
-    scene = make_scene()
-    yield scene
-    scene.renderer.close()
 
 
 def errors(result: VisionResult, truth: Truth) -> dict[str, np.ndarray]:

@@ -7,11 +7,9 @@ import cv2
 import numpy as np
 import pytest
 from test_vision_scenes import (
-    Scene,
     Truth,
     angle_deg,
     line_distance_px,
-    make_scene,
     random_configurations,
     render,
     smooth_path,
@@ -22,13 +20,6 @@ from vs_lines import robot as vr
 from vs_lines.cell.snapshot import READY_Q
 from vs_lines.geometry import make_pose, so3_exp
 from vs_lines.vision import Status, Tracker
-
-
-@pytest.fixture(scope="module")
-def scene() -> Scene:
-    scene = make_scene()
-    yield scene
-    scene.renderer.close()
 
 
 def degrade(image: np.ndarray, sigma: float, gain: float, rng: np.random.Generator) -> np.ndarray:
