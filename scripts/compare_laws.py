@@ -105,7 +105,8 @@ def main() -> None:
         spec = SweepSpec(scenario, CONTROLLERS, args.runs, args.seed, translation, rotation)
         path = args.out / f"{name}.jsonl"
         summary = sweep(spec, path)
-        results[name] = [r for r in read_results(path) if r["max_rotation_deg"] == rotation]
+        results[name] = [r for r in read_results(path)
+                         if r["max_rotation_deg"] == rotation and r.get("condition") == "nominal"]
         lines += [f"## {name}: translation ≤ {translation} m, rotation ≤ {rotation}° "
                   f"({summary['runs_per_s']} runs/s)", ""] + table(results[name], CONTROLLERS, dt) + [""]
         print("\n".join(lines[-len(CONTROLLERS) - 3:]))

@@ -82,3 +82,19 @@ def test_killed_sweep_counts_every_run_exactly_once(tmp_path):
     subprocess.run(command, env=env, check=True, capture_output=True)
     runs = [r["run"] for r in read_results(path)]
     assert sorted(runs) == list(range(150))
+
+
+def test_ray_backend_gives_the_same_results_as_local_workers(tmp_path):
+    """--backend ray on a local Ray instance: the same runs, statuses and steps as the local process pool."""
+    import ray
+
+    spec = SweepSpec(load_scenario("complex"), runs=6, seed=2, chunk=3)
+    sweep(spec, tmp_path / "local.jsonl", workers=2)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        summary = sweep(spec, tmp_path / "ray.jsonl", backend="ray")
+    finally:
+        ray.shutdown()
+    def key(path: Path) -> list[tuple]:
+        return sorted((r["run"], r["status"], r["steps"]) for r in read_results(path))
+    assert summary["runs"] == 6 and key(tmp_path / "ray.jsonl") == key(tmp_path / "local.jsonl")

@@ -62,6 +62,8 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--condition", default="nominal", help="robustness condition (noise-0.5px, noise-1px, "
                        "focal+5%%, principal-point-10px, hand-eye-5deg-2cm, laser-line-5deg, drop-30%%, latency-1)")
     sweep.add_argument("--workers", type=_positive_int, help="parallel processes (default: one per CPU)")
+    sweep.add_argument("--backend", choices=("local", "ray"), default="local",
+                       help="local worker processes, or Ray tasks (RAY_ADDRESS or a local Ray instance)")
     sweep.add_argument("--results", type=Path, default=Path("vs-lines-sweep.jsonl"),
                        help="JSON-lines results, appended; an interrupted sweep resumes (default: %(default)s)")
     sweep.set_defaults(command=_sweep)
@@ -153,7 +155,7 @@ def _sweep(args: argparse.Namespace) -> int:
                      chunk=50 if args.sim == "kinematic" else 10, sim=args.sim, condition=args.condition)
     bar = ProgressBar(f"sweep {spec.scenario.name}")
     try:
-        summary = sweep(spec, args.results, args.workers, progress=bar)
+        summary = sweep(spec, args.results, args.workers, progress=bar, backend=args.backend)
     finally:
         bar.close()
     print(json.dumps(summary))

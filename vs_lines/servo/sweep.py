@@ -15,8 +15,8 @@ import json
 import math
 import os
 import time
-from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -175,10 +175,18 @@ def read_results(path: Path) -> list[dict[str, Any]]:
     return records
 
 
+BACKENDS = ("local", "ray")
+
+
 def sweep(spec: SweepSpec, results_path: Path, workers: int | None = None,
-          progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
+          progress: Callable[[int, int], None] | None = None, backend: str = "local") -> dict[str, Any]:
     """Run every (controller, run) not yet in ``results_path``, appending one JSON line each; return the
-    summary of all the records of this sweep."""
+    summary of all the records of this sweep.
+
+    ``backend`` ``local`` runs chunks in worker processes on this machine; ``ray`` submits them as Ray tasks,
+    to the cluster at ``RAY_ADDRESS`` or to a local Ray instance (``pip install "vs-lines[ray]"``)."""
+    if backend not in BACKENDS:
+        raise ScenarioError(f"--backend {backend!r}: choose one of {', '.join(BACKENDS)}")
     existing = [r for r in read_results(results_path) if _belongs(r, spec)]
     done = {(r["controller"], r["run"]) for r in existing}
     todo = [(c, [r for r in chunk if (c, r) not in done]) for c in spec.controllers
@@ -187,11 +195,9 @@ def sweep(spec: SweepSpec, results_path: Path, workers: int | None = None,
     _rewrite_complete(results_path, read_results(results_path))
     start, finished, total = time.perf_counter(), 0, sum(len(runs) for _, runs in todo)
     records = list(existing)
-    pool = ProcessPoolExecutor(max_workers=workers or os.cpu_count())
-    with results_path.open("a", encoding="utf-8") as out, pool:
-        futures = [pool.submit(run_chunk, spec, c, runs) for c, runs in todo]
-        for future in futures:
-            for record in future.result():
+    with results_path.open("a", encoding="utf-8") as out:
+        for chunk_records in _completed_chunks(backend, workers, spec, todo):
+            for record in chunk_records:
                 out.write(json.dumps(record) + "\n")
                 records.append(record)
             out.flush()
@@ -201,6 +207,29 @@ def sweep(spec: SweepSpec, results_path: Path, workers: int | None = None,
                 progress(finished, total)
     elapsed = time.perf_counter() - start
     return summarise(records, spec, finished / elapsed if finished and elapsed > 0 else 0.0, results_path)
+
+
+def _completed_chunks(backend: str, workers: int | None, spec: SweepSpec,
+                      todo: list[tuple[str, list[int]]]) -> Iterator[list[dict[str, Any]]]:
+    """The records of each chunk, as the chunks finish, from local processes or Ray tasks."""
+    if backend == "local":
+        with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
+            futures = [pool.submit(run_chunk, spec, c, runs) for c, runs in todo]
+            for future in as_completed(futures):
+                yield future.result()
+        return
+    try:
+        import ray
+    except ImportError:
+        raise ScenarioError('--backend ray needs Ray: pip install "vs-lines[ray]"') from None
+    if not ray.is_initialized():
+        ray.init(address=os.environ.get("RAY_ADDRESS"), num_cpus=None if os.environ.get("RAY_ADDRESS") else workers,
+                 include_dashboard=False, log_to_driver=False)
+    task = ray.remote(run_chunk)
+    pending = [task.remote(spec, c, runs) for c, runs in todo]
+    while pending:
+        ready, pending = ray.wait(pending, num_returns=1)
+        yield ray.get(ready[0])
 
 
 def summarise(records: list[dict[str, Any]], spec: SweepSpec, runs_per_s: float, path: Path) -> dict[str, Any]:
