@@ -107,8 +107,9 @@ def main() -> None:
         summary = sweep(spec, path)
         results[name] = [r for r in read_results(path)
                          if r["max_rotation_deg"] == rotation and r.get("condition") == "nominal"]
-        lines += [f"## {name}: translation ≤ {translation} m, rotation ≤ {rotation}° "
-                  f"({summary['runs_per_s']} runs/s)", ""] + table(results[name], CONTROLLERS, dt) + [""]
+        speed = f" ({summary['runs_per_s']} runs/s, all laws)" if summary["runs_per_s"] else ""
+        lines += [f"## {name}: translation ≤ {translation} m, rotation ≤ {rotation}°{speed}", ""]
+        lines += table(results[name], CONTROLLERS, dt) + [""]
         print("\n".join(lines[-len(CONTROLLERS) - 3:]))
     lines += conditions_section(scenario, args.seed, args.out, min(args.runs, CONDITION_RUNS))
     plot(results, CONTROLLERS, args.out / "comparison.png")
