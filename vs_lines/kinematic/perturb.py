@@ -6,6 +6,7 @@ law sees what a real camera would give it."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -74,11 +75,20 @@ class Perturbation:
         return LaserLine(line.origin, np.array([[c, -s], [s, c]]) @ line.direction)
 
 
+class Measured(NamedTuple):
+    """What the imperfect camera gives: the features, the spot [px] and the end points (normalized, believed K)."""
+
+    features: LineFeatures
+    spot_px: Array
+    points_xy: Array
+
+
 def measured_features(segments_camera: tuple[Array, Array], junction_camera: Array, spot_camera: Array, K: Array,
                       perturbation: Perturbation, laser_line: LaserLine | None,
-                      rng: np.random.Generator) -> LineFeatures:
+                      rng: np.random.Generator, points_camera: Array | None = None) -> Measured:
     """Features from the pixels of each line's two end points, the junction and the spot (camera-frame points,
-    batched (B, n, 3), (B, 3), (B, 3)), with noise and the believed intrinsics; u from §4.4."""
+    batched (B, n, 3), (B, 3), (B, 3)), with noise and the believed intrinsics; u from §4.4. ``points_camera``
+    (B, m, 3), the point IBVS's points, are measured the same way."""
     starts, ends = segments_camera
     believed_inverse = np.linalg.inv(perturbation.believed_K(K))
     sigma = perturbation.pixel_noise_px
@@ -97,7 +107,11 @@ def measured_features(segments_camera: tuple[Array, Array], junction_camera: Arr
     junction = normalize(junction_ray)
     u = edge_orientations(h, junction, INSIDE_OCTANT)
     laser = laser_line.coordinate(spot_px) if laser_line is not None else np.full(spot_px.shape[:-1], np.nan)
-    return LineFeatures(h=h, u=u, junction=junction, laser=laser)
+    points_xy = np.full(junction.shape[:-1] + (0, 2), np.nan)
+    if points_camera is not None:
+        rays, _ = seen(points_camera)
+        points_xy = rays[..., :2] / rays[..., 2:3]
+    return Measured(LineFeatures(h=h, u=u, junction=junction, laser=laser), spot_px, points_xy)
 
 
 def adjoint(T: Array) -> Array:
@@ -134,10 +148,14 @@ class Measurer:
         """The observation the controller acts on this cycle."""
         p = self.perturbation
         if p.measures_from_pixels or p.laser_line_error_deg:
-            features = measured_features((observation.starts_camera, observation.ends_camera),
+            depth = observation.points_depth[..., None]
+            points = np.concatenate([observation.points_xy * depth, depth], axis=-1)  # back to the camera frame
+            measured = measured_features((observation.starts_camera, observation.ends_camera),
                                          observation.junction_camera, observation.spot_camera, self.K, p,
-                                         self.laser_line, self.rng)
-            observation = observation._replace(features=features)
+                                         self.laser_line, self.rng, points)
+            seen_spot = np.where(np.isnan(observation.spot_px), np.nan, measured.spot_px)  # unseen stays unseen
+            observation = observation._replace(features=measured.features, spot_px=seen_spot,
+                                               points_xy=measured.points_xy)
         if p.drop_rate > 0 and self.last is not None:
             dropped = self.rng.uniform(size=self.batch) < p.drop_rate
             observation = _where(dropped, self.last, observation)

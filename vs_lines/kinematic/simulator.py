@@ -34,11 +34,13 @@ STATUSES = ("running", "converged", "max_steps", "lost_features", "diverged", "i
 
 @dataclass(frozen=True)
 class Tolerances:
-    """Convergence thresholds on the measured errors: Σ‖u̲−u̲*‖, Σ‖h̲−h̲*‖ and |s − s*| [px]."""
+    """Convergence thresholds on the measured errors: Σ‖u̲−u̲*‖, Σ‖h̲−h̲*‖ and |s − s*| [px], to hold for
+    ``settle_steps`` consecutive cycles (more than one for noisy features, which dip below by chance)."""
 
     orientation: float = 1e-9
     image: float = 1e-9
     laser_px: float = 1e-6
+    settle_steps: int = 1
 
 
 @dataclass(frozen=True)
@@ -137,6 +139,7 @@ def simulate(
     timing: dict[str, list[float]] = {"vision": [], "control": [], "physics": [], "cycle": []}
     zero = np.zeros((batch, 3))
     path_length = np.zeros(batch)
+    settled = np.zeros(batch, dtype=int)  # consecutive cycles within the tolerances
     plane_distance = np.abs(T[:, :3, 3]).min(-1)
     offset = np.zeros(batch)
     centre = setup.camera.K[:2, 2]
@@ -155,6 +158,8 @@ def simulate(
             converged = (errors.orientation < setup.tolerances.orientation) & (errors.image < setup.tolerances.image)
             if use_laser:
                 converged &= errors.laser_px < setup.tolerances.laser_px
+            settled = np.where(converged, settled + 1, 0)
+            converged = settled >= setup.tolerances.settle_steps
             _stop(status, running & ~obs.features.lines_finite(), "lost_features")
             _stop(status, running & ~obs.in_view, "lost_features")
             if setup.controller == "pbvs":  # its depth comes from the laser spot

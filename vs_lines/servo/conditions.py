@@ -20,11 +20,11 @@ class Condition(NamedTuple):
     thresholds: float | None = None  #: translation and depth activation thresholds; None: the scenario's
 
 
-_NOISY = Tolerances(orientation=0.03, image=0.03, laser_px=2.0)
+_NOISY = Tolerances(orientation=0.03, image=0.03, laser_px=2.0, settle_steps=50)
 CONDITIONS: dict[str, Condition] = {
     "nominal": Condition(Perturbation()),
     "noise-0.5px": Condition(Perturbation(pixel_noise_px=0.5), _NOISY, 0.05),
-    "noise-1px": Condition(Perturbation(pixel_noise_px=1.0), Tolerances(0.06, 0.06, 4.0), 0.1),
+    "noise-1px": Condition(Perturbation(pixel_noise_px=1.0), Tolerances(0.06, 0.06, 4.0, settle_steps=50), 0.1),
     "focal+5%": Condition(Perturbation(focal_error=0.05)),
     "principal-point-10px": Condition(Perturbation(principal_point_error_px=(10.0, -10.0))),
     "hand-eye-5deg-2cm": Condition(Perturbation(hand_eye_rotation_deg=5.0, hand_eye_translation_m=0.02)),
