@@ -141,7 +141,12 @@ def run_chunk_in_cell(spec: SweepSpec, runs: list[int]) -> list[dict[str, Any]]:
         setup = spec.setup("plucker")
         for run in runs:
             offset, translation, rotation = initial_offset(spec, setup, desired, run, accept=reachable)
-            result = cell_run.servo(session, loop, teaching, T_world_part @ desired @ offset)
+            try:
+                result = cell_run.servo(session, loop, teaching, T_world_part @ desired @ offset)
+            except vr.UnreachableError as error:  # one bad run must not cost the sweep the others
+                records.append({**_identity(spec, "plucker", run), "status": "unreachable", "converged": False,
+                                "steps": 0, "message": str(error)})
+                continue
             records.append({**_identity(spec, "plucker", run), "status": result.status,
                             "converged": result.status == "converged", "steps": result.steps,
                             "sim_time_s": round(result.steps * loop.dt, 6),
