@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
-import numpy as np
-import pytest
+import os
 
-from vs_lines.geometry import BinormalizedLine
+os.environ.setdefault("MUJOCO_GL", "egl")  # before any test module imports MuJoCo: offscreen rendering, no display
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from vs_lines.geometry import BinormalizedLine  # noqa: E402
 
 
 def random_line(rng: np.random.Generator) -> BinormalizedLine:
