@@ -35,9 +35,10 @@ def servo_in_cell(name: str, render: str = "quality"):
     return result, np.array(positions), np.array(omegas)
 
 
-@pytest.mark.parametrize("name", ["translation", "rotation"])
+@pytest.mark.parametrize("name", ["translation", "rotation", "simulation", "complex_equal_gains"])
 def test_scenarios_converge_from_rendered_images(name):
-    """translation and rotation reach the taught pose within 0.5 mm and 0.05°, no line lost."""
+    """Each built-in scenario (complex: see the default run below) reaches the taught pose within 0.5 mm and
+    0.05° within its step budget, no line lost."""
     result, _, _ = servo_in_cell(name)
     assert result.status == "converged", result.message
     assert result.translation_error_m < POSITION_TOL_M
