@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 from helpers import octant_view
 
-from vs_lines.control.pbvs import estimate_pose, pbvs_control, rotation_from_directions, spot_ray, triangulate
+from vs_lines.control.pbvs import estimate_pose, pbvs_control, rotation_from_directions, triangulate
 from vs_lines.control.point_ibvs import point_ibvs_control, point_interaction_matrix, stacked_point_interaction
 from vs_lines.geometry import inverse, make_pose, pose_error, se3_exp, so3_exp, transform_points
+from vs_lines.geometry.camera import view_line
 from vs_lines.kinematic import IdealCamera, LaserPointer, observe, orthogonal_trihedron
 
 
@@ -50,7 +51,7 @@ def test_pose_estimate_from_the_trihedron_and_a_calibrated_laser(rng):
         obs = observe(T, lines, camera, laser, None)
         if not np.all(np.isfinite(obs.spot_px)):
             continue
-        estimate = estimate_pose(obs.features.u, obs.features.junction, spot_ray(obs.spot_px, camera.K),
+        estimate = estimate_pose(obs.features.u, obs.features.junction, view_line(np.linalg.inv(camera.K), obs.spot_px),
                                  laser.origin, laser.direction)
         translation, rotation = pose_error(estimate, inverse(T))
         assert translation < 1e-9 and rotation < 1e-9

@@ -13,6 +13,7 @@ import numpy as np
 from vs_lines.geometry.image_line import rho_theta
 from vs_lines.geometry.vectors import Array, cross
 
+#: Where an IBVS interaction matrix is taken: at the current, the desired, or the mean of both.
 INTERACTION_AT = ("current", "desired", "mean")
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from vs_lines.geometry.se3 import inverse, make_pose, so3_log
-from vs_lines.geometry.vectors import Array, dot, normalize
+from vs_lines.geometry.vectors import Array, dot
 
 
 def rotation_from_directions(u: Array) -> Array:
@@ -65,9 +65,3 @@ def pbvs_control(T_camera_part: Array, T_camera_part_star: Array, gain: float | 
     theta_u = so3_log(T[..., :3, :3])
     v = -(np.swapaxes(T[..., :3, :3], -1, -2) @ T[..., :3, 3:4])[..., 0]
     return np.asarray(gain)[..., None] * np.concatenate([v, -theta_u], axis=-1)
-
-
-def spot_ray(spot_px: Array, K: Array) -> Array:
-    """The unit camera-frame ray (..., 3) through pixels (..., 2)."""
-    return normalize(np.concatenate([spot_px, np.ones(spot_px.shape[:-1] + (1,))], -1) @ np.linalg.inv(K).T)
-

@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from vs_lines.errors import GeometryError
-from vs_lines.geometry.vectors import Array
+from vs_lines.geometry.vectors import Array, normalize
 
 
 def intrinsics(fovy_deg: float, width: int, height: int) -> Array:
@@ -32,6 +32,11 @@ def project(K: Array, points_camera: Array) -> Array:
     """Pixels (..., 2) of camera-frame points (..., 3) [m]; points must have z > 0 to be meaningful."""
     homogeneous = points_camera @ K.T
     return homogeneous[..., :2] / homogeneous[..., 2:3]
+
+
+def view_line(K_inv: Array, pixel: Array) -> Array:
+    """Unit view-line directions K⁻¹(x, y, 1) / ‖·‖ (..., 3) of pixels (..., 2) [px], given K⁻¹ (3, 3)."""
+    return normalize(pixel @ K_inv[:, :2].T + K_inv[:, 2])
 
 
 def in_image(pixels: Array, width: int, height: int) -> Array:

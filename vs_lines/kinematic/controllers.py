@@ -8,16 +8,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from vs_lines.control.law import PluckerCommand
-from vs_lines.control.line_ibvs import line_ibvs_control, stacked_interaction, supporting_plane
-from vs_lines.control.pbvs import estimate_pose, pbvs_control, spot_ray
+from vs_lines.control.line_ibvs import INTERACTION_AT, line_ibvs_control, stacked_interaction, supporting_plane
+from vs_lines.control.pbvs import estimate_pose, pbvs_control
 from vs_lines.control.point_ibvs import point_ibvs_control, stacked_point_interaction
 from vs_lines.errors import ScenarioError
+from vs_lines.geometry.camera import view_line
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.observe import Observation
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 
 CONTROLLERS = ("plucker", "line-ibvs", "point-ibvs", "pbvs")
-INTERACTION_AT = ("current", "desired", "mean")
 
 
 @dataclass(frozen=True)
@@ -76,4 +76,5 @@ def _point_ibvs(config: BaselineConfig, current: Observation, desired: Observati
 def _pose(obs: Observation, camera: IdealCamera, laser: LaserPointer) -> Array:
     """T_camera_part estimated from the image and the calibrated laser (PBVS's measurement)."""
     f = obs.features
-    return estimate_pose(f.u, f.junction, spot_ray(obs.spot_px, camera.K), laser.origin, laser.direction)
+    spot_ray = view_line(np.linalg.inv(camera.K), obs.spot_px)
+    return estimate_pose(f.u, f.junction, spot_ray, laser.origin, laser.direction)

@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from vs_lines.errors import ScenarioError
-from vs_lines.geometry.camera import project
+from vs_lines.geometry.camera import project, view_line
 from vs_lines.geometry.features import LineFeatures
 from vs_lines.geometry.laser import LaserLine
 from vs_lines.geometry.orientation import INSIDE_OCTANT, edge_orientations
@@ -93,18 +93,18 @@ def measured_features(segments_camera: tuple[Array, Array], junction_camera: Arr
     believed_inverse = np.linalg.inv(perturbation.believed_K(K))
     sigma = perturbation.pixel_noise_px
 
-    def seen(points: Array) -> tuple[Array, Array]:  # pixels → noisy pixels → believed normalized rays
+    def seen(points: Array) -> tuple[Array, Array]:  # pixels → noisy pixels → believed unit view lines
         with np.errstate(invalid="ignore", divide="ignore"):
             pixels = project(K, points)
         pixels = pixels + rng.normal(scale=sigma, size=pixels.shape) if sigma > 0 else pixels
-        return np.concatenate([pixels, np.ones(pixels.shape[:-1] + (1,))], -1) @ believed_inverse.T, pixels
+        return view_line(believed_inverse, pixels), pixels
 
     start_rays, _ = seen(starts)
     end_rays, _ = seen(ends)
     junction_ray, _ = seen(junction_camera)
     _, spot_px = seen(spot_camera)
     h = normalize(cross(start_rays, end_rays))  # oriented as P × u: start × (end − start) ∝ start × end
-    junction = normalize(junction_ray)
+    junction = junction_ray
     u = edge_orientations(h, junction, INSIDE_OCTANT)
     laser = laser_line.coordinate(spot_px) if laser_line is not None else np.full(spot_px.shape[:-1], np.nan)
     points_xy = np.full(junction.shape[:-1] + (0, 2), np.nan)

@@ -29,11 +29,9 @@ from vs_lines.geometry.laser import LaserLine
 from vs_lines.geometry.motion import propagate_directions
 from vs_lines.geometry.se3 import make_pose, pose_error
 from vs_lines.geometry.vectors import Array
+from vs_lines.kinematic.teach import TEACH_STEPS_M
 from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.vision import LaserLineLearner, Tracker, VisionResult
-
-#: Camera displacements along u_l while learning the laser line [m] (the kinematic simulator's, too).
-TEACH_STEPS_M = np.linspace(-0.01, 0.01, 5)
 
 
 class CellSession(NamedTuple):

@@ -5,13 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from vs_lines.geometry import LaserLine, LineFeatures, normal_from_pixel_line
+from vs_lines.geometry.camera import view_line
 from vs_lines.geometry.orientation import INSIDE_OCTANT, edge_orientations
-from vs_lines.geometry.vectors import Array, normalize
-
-
-def view_line(K_inv: Array, pixel: Array) -> Array:
-    """Unit view-line directions K⁻¹(x, y, 1) / ‖·‖ (..., 3) of pixels (..., 2) [px], given K⁻¹ (3, 3)."""
-    return normalize(pixel @ K_inv[:, :2].T + K_inv[:, 2])
+from vs_lines.geometry.vectors import Array
 
 
 def oriented_normals(lines_px: Array, K: Array) -> Array:
