@@ -76,20 +76,13 @@ def kinematic_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, 
 
 def cell_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, Row]:
     """Run in the MuJoCo cell from rendered images."""
-    from vs_lines.servo import cell_run
-    from vs_lines.servo.recording import vision_segments
+    from vs_lines.servo.cell_recording import vision_segments
+    from vs_lines.servo.run import teach_and_servo
 
-    config, loop = scenario.cell_config(), scenario.cell_loop(activation=activation)
-    session = cell_run.open_session(config, loop.profile)
+    loop = scenario.cell_loop(activation=activation)
     steps: list = []
-    try:
-        T_world_part = config.part.T_world_part
-        teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())
-        result = cell_run.servo(session, loop, teaching, T_world_part @ scenario.initial_pose(),
-                                on_step=steps.append)
-    finally:
-        session.renderer.close()
-    T_part_world = inverse(T_world_part)
+    result, teaching, config = teach_and_servo(scenario, loop, on_step=steps.append)
+    T_part_world = inverse(config.part.T_world_part)
     taught = teaching.vision
     first = steps[0].vision
     trace = Trace(

@@ -10,6 +10,7 @@ import pytest
 
 from vs_lines.cli import main
 from vs_lines.servo import cell_run
+from vs_lines.servo.run import teach_and_servo
 from vs_lines.servo.scenario import load_scenario
 
 POSITION_TOL_M, ANGLE_TOL_DEG, LASER_TOL_PX = 0.5e-3, 0.05, 0.2
@@ -18,20 +19,13 @@ POSITION_TOL_M, ANGLE_TOL_DEG, LASER_TOL_PX = 0.5e-3, 0.05, 0.2
 def servo_in_cell(name: str, render: str = "quality"):
     """Run scenario ``name`` in the cell; return the result and the camera positions of every cycle."""
     scenario = load_scenario(name)
-    config, loop = scenario.cell_config(), scenario.cell_loop(render=render)
-    session = cell_run.open_session(config, loop.profile)
     positions, omegas = [], []
 
     def log(step: cell_run.CellStep) -> None:
         positions.append(step.T_world_camera[:3, 3])
         omegas.append(np.abs(step.command.screw[3:]).max())
 
-    try:
-        T_world_part = config.part.T_world_part
-        teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())
-        result = cell_run.servo(session, loop, teaching, T_world_part @ scenario.initial_pose(), on_step=log)
-    finally:
-        session.renderer.close()
+    result = teach_and_servo(scenario, scenario.cell_loop(render=render), on_step=log).result
     return result, np.array(positions), np.array(omegas)
 
 

@@ -82,6 +82,14 @@ class CellResult(NamedTuple):
     laser_missing_cycles: int  #: cycles without the laser spot (depth control paused)
 
 
+class CellRun(NamedTuple):
+    """A whole run in the cell: its result, what the taught pose taught, and the cell it ran in."""
+
+    result: CellResult
+    teaching: CellTeaching
+    config: vc.CellConfig
+
+
 def open_session(config: vc.CellConfig, profile: Literal["quality", "fast"]) -> CellSession:
     """Build the cell, the robot model, a renderer of the eye camera and a tracker with the cell's K."""
     cell = vc.make_cell(config)

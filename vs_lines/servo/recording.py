@@ -1,23 +1,17 @@
-"""Write a run to a rerun recording (.rrd): the glue between a simulator's history and :mod:`vs_lines.record`."""
+"""Write a kinematic run to a rerun recording (.rrd): the glue between its history and :mod:`vs_lines.record`."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import cv2
 import numpy as np
 
-from vs_lines import cell as vc
-from vs_lines.cell.truth import EDGE_LENGTH
 from vs_lines.errors import VsLinesError
-from vs_lines.geometry.se3 import inverse, transform_points
+from vs_lines.geometry.se3 import transform_points
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.observe import image_segments, junction_pixels
-from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.simulator import KinematicSetup, SimulationResult
 from vs_lines.record import (
-    log_camera_path,
-    log_cycle,
     log_desired_lines,
     log_scene,
     log_series_styles,
@@ -25,7 +19,6 @@ from vs_lines.record import (
     open_recording,
     paths,
 )
-from vs_lines.servo.cell_run import CellSession, CellStep, CellTeaching
 
 
 def record_kinematic_run(path: Path, setup: KinematicSetup, result: SimulationResult, T_part_desired: Array,
@@ -60,58 +53,3 @@ def record_kinematic_run(path: Path, setup: KinematicSetup, result: SimulationRe
     finally:
         stream.flush()
         stream.disconnect()
-
-
-
-def vision_segments(lines_px: Array, junction_px: Array, lengths_px: Array) -> Array:
-    """The edges as the vision sees them: from the junction outward along each line's direction (−b, a) by its
-    visible length; (n, 2, 2) [px], NaN for lost edges."""
-    directions = np.stack([-lines_px[:, 1], lines_px[:, 0]], axis=-1)
-    ends = junction_px + lengths_px[:, None] * directions
-    return np.stack([np.broadcast_to(junction_px, ends.shape), ends], axis=1)
-
-
-class CellRecorder:
-    """Records every cycle of a closed loop in the cell (``on_step`` of :func:`vs_lines.servo.cell_run.servo`):
-    the JPEG image, the detected and taught lines, the junction, the spot, the beam, the paper's plots."""
-
-    def __init__(self, path: Path, session: CellSession, teaching: CellTeaching, jpeg_quality: int = 80) -> None:
-        self.session, self.quality = session, jpeg_quality
-        self.T_part_world = inverse(session.cell.config.part.T_world_part)
-        self.stream = open_recording(path)
-        lines = orthogonal_trihedron(EDGE_LENGTH)
-        K, config = vc.camera_intrinsics(session.cell), session.cell.config.camera
-        log_scene(self.stream, lines.starts, lines.ends, lines.faces, K, config.width, config.height)
-        log_series_styles(self.stream)
-        taught = teaching.vision
-        log_desired_lines(self.stream, vision_segments(taught.lines_px, taught.junction_px, taught.lengths_px))
-        self.positions: list[Array] = []
-
-    def __call__(self, step: CellStep) -> None:
-        """Log one cycle."""
-        T = self.T_part_world @ step.T_world_camera
-        self.positions.append(T[:3, 3])
-        ok, encoded = cv2.imencode(".jpg", np.ascontiguousarray(step.image[..., ::-1]),
-                                   [cv2.IMWRITE_JPEG_QUALITY, self.quality])
-        origin, _ = vc.laser_ray_world(self.session.cell)
-        hit = vc.cast_laser(self.session.cell)
-        beam = np.stack([origin, hit.point if hit is not None else np.full(3, np.nan)])
-        vision, command, errors = step.vision, step.command, step.errors
-        values: dict[str, Array | float] = {
-            paths.ORIENTATION_ERROR: errors.orientation, paths.IMAGE_ERROR: errors.image,
-            paths.LASER_ERROR: errors.laser_px, paths.LYAPUNOV_U: errors.lyapunov_u,
-            paths.LYAPUNOV_H: errors.lyapunov_h,
-        }
-        if command is not None:
-            values[paths.ROTATION_CONTROL] = command.Omega
-            values[paths.TRANSLATION_CONTROL] = command.V_h + command.V_l
-        log_cycle(self.stream, step.time, T, encoded.tobytes() if ok else None,
-                  vision_segments(vision.lines_px, vision.junction_px, vision.lengths_px), vision.junction_px,
-                  vision.spot_px, transform_points(self.T_part_world, beam), values)
-
-    def close(self) -> None:
-        """Write the camera path and close the file."""
-        if self.positions:
-            log_camera_path(self.stream, np.array(self.positions))
-        self.stream.flush()
-        self.stream.disconnect()

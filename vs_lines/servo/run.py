@@ -10,8 +10,9 @@ from vs_lines.errors import ScenarioError
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.controllers import CONTROLLERS
 from vs_lines.kinematic.simulator import KinematicSetup, SimulationResult, simulate
+from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.scenario import Scenario
-from vs_lines.servo.summary import final_errors
+from vs_lines.servo.summary import build_summary, final_errors
 
 SIMULATORS = ("kinematic", "mujoco")
 
@@ -53,27 +54,11 @@ def run_scenario(
 
 def _summary(scenario: Scenario, sim: str, controller: str, activation: str, seed: int, dt: float,
              result: SimulationResult) -> dict[str, Any]:
-    status = str(result.status[0])
-    steps = int(result.steps[0])
-    timing: dict[str, float | None] = dict.fromkeys(("render", "vision", "control", "robot", "physics", "cycle"))
-    timing.update({key: round(value, 4) for key, value in result.timing_ms.items()})
-    return {
-        "scenario": scenario.name,
-        "sim": sim,
-        "controller": controller,
-        "activation": activation,
-        "seed": seed,
-        "status": status,
-        "converged": status == "converged",
-        "steps": steps,
-        "sim_time_s": round(steps * dt, 6),
-        "final": final_errors(
-            float(result.errors.orientation[0]), float(result.errors.image[0]), float(result.errors.laser_px[0]),
-            float(result.translation_error_m[0]), float(result.rotation_error_rad[0]),
-        ),
-        "timing_ms": timing,
-        "lines_lost": int(result.lines_lost[0]),
-    }
+    errors = result.errors
+    final = final_errors(float(errors.orientation[0]), float(errors.image[0]), float(errors.laser_px[0]),
+                         float(result.translation_error_m[0]), float(result.rotation_error_rad[0]))
+    return build_summary(scenario.name, sim, controller, activation, seed, str(result.status[0]),
+                         int(result.steps[0]), dt, final, result.timing_ms, int(result.lines_lost[0]))
 
 
 def run_in_cell(
@@ -86,33 +71,47 @@ def run_in_cell(
     progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, Any]:
     """Servo ``scenario`` in the MuJoCo cell from rendered images; return the summary (ARCHITECTURE.md)."""
-    from vs_lines.servo import cell_run  # MuJoCo, Pinocchio and OpenCV: only for this simulator
-    from vs_lines.servo.recording import CellRecorder
+    loop = scenario.cell_loop(activation, max_steps, render)
+    result = teach_and_servo(scenario, loop, record=record, progress=progress).result
+    errors = result.errors
+    final = final_errors(float(errors.orientation), float(errors.image), float(errors.laser_px),
+                         result.translation_error_m, result.rotation_error_rad)
+    return build_summary(scenario.name, "mujoco", "plucker", loop.schedule.mode.value, seed, result.status,
+                         result.steps, loop.dt, final, result.timing_ms, result.lines_lost, render=loop.profile,
+                         max_abs_omega_rad_s=result.max_abs_omega,
+                         orientation_predicted_cycles=result.orientation_held, lost_cycles=result.lost_cycles,
+                         laser_missing_cycles=result.laser_missing_cycles, message=result.message)
 
-    config, loop = scenario.cell_config(), scenario.cell_loop(activation, max_steps, render)
+
+def teach_and_servo(
+    scenario: Scenario,
+    loop: CellLoopConfig,
+    on_step: Callable[[Any], None] | None = None,
+    record: Path | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> Any:
+    """Build the cell, teach the scenario's desired pose, servo from its initial pose; ``on_step`` sees every
+    cycle, ``record`` writes them to a rerun file. Returns the loop's ``CellRun`` (result, teaching, config)."""
+    from vs_lines.servo import cell_run  # MuJoCo, Pinocchio and OpenCV: only for this simulator
+    from vs_lines.servo.cell_recording import CellRecorder
+
+    config = scenario.cell_config()
     session = cell_run.open_session(config, loop.profile)
     recorder = None
     try:
         T_world_part = config.part.T_world_part
         teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())
         recorder = CellRecorder(record, session, teaching) if record is not None else None
+        observers = [f for f in (recorder, on_step) if f is not None]
+
+        def observe_step(step: cell_run.CellStep) -> None:
+            for observer in observers:
+                observer(step)
+
         result = cell_run.servo(session, loop, teaching, T_world_part @ scenario.initial_pose(),
-                                on_step=recorder, progress=progress)
+                                on_step=observe_step if observers else None, progress=progress)
     finally:
         if recorder is not None:
             recorder.close()
         session.renderer.close()
-    errors = result.errors
-    return {
-        "scenario": scenario.name, "sim": "mujoco", "controller": "plucker",
-        "activation": loop.schedule.mode.value, "seed": seed, "render": loop.profile,
-        "status": result.status, "converged": result.status == "converged", "steps": result.steps,
-        "sim_time_s": round(result.steps * loop.dt, 6),
-        "final": final_errors(float(errors.orientation), float(errors.image), float(errors.laser_px),
-                              result.translation_error_m, result.rotation_error_rad),
-        "timing_ms": {key: round(value, 4) for key, value in result.timing_ms.items()},
-        "lines_lost": result.lines_lost, "max_abs_omega_rad_s": result.max_abs_omega,
-        "orientation_predicted_cycles": result.orientation_held, "lost_cycles": result.lost_cycles,
-        "laser_missing_cycles": result.laser_missing_cycles,
-        "message": result.message,
-    }
+    return cell_run.CellRun(result, teaching, config)

@@ -23,6 +23,23 @@ def final_errors(orientation: float, image: float, laser_px: float, translation_
     return {key: (float(v) if math.isfinite(v) else None) for key, v in values.items()}
 
 
+TIMING_KEYS = ("render", "vision", "control", "robot", "physics", "cycle")
+
+
+def build_summary(scenario: str, sim: str, controller: str, activation: str, seed: int, status: str, steps: int,
+                  dt: float, final: dict[str, float | None], timing_ms: dict[str, float], lines_lost: int,
+                  **extra: Any) -> dict[str, Any]:
+    """The summary of ARCHITECTURE.md, in its key order; stages a simulator does not have time as null,
+    ``extra`` keys follow."""
+    timing: dict[str, float | None] = dict.fromkeys(TIMING_KEYS)
+    timing.update({key: round(value, 4) for key, value in timing_ms.items()})
+    return {
+        "scenario": scenario, "sim": sim, "controller": controller, "activation": activation, "seed": seed,
+        "status": status, "converged": status == "converged", "steps": steps, "sim_time_s": round(steps * dt, 6),
+        "final": final, "timing_ms": timing, "lines_lost": lines_lost, **extra,
+    }
+
+
 def write_json_atomically(path: Path, data: dict[str, Any]) -> None:
     """Write ``data`` to ``path`` so that a reader never sees half a file (temp file + rename)."""
     path = Path(path)
