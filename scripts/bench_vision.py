@@ -104,13 +104,13 @@ def run_sequences(frames: list[tuple[np.ndarray, dict]], starts: set[int], K: np
     """Track the frames (a new tracker at each index in ``starts``): error records, wall and CPU (thread)
     times [ms] of TRACKED frames (the others were detected), and the number of frames not measured."""
     rng = np.random.default_rng(seed)
+    degraded = [degrade(image, sigma, gain, rng) for image, _ in frames]  # first: degrading floods the caches
     records, times, cpu, lost, tracker = [], [], [], 0, Tracker(K)
-    for index, (image, truth) in enumerate(frames):
+    for index, ((image, truth), frame) in enumerate(zip(frames, degraded, strict=True)):
         if index in starts:
             tracker = Tracker(K)
-        degraded = degrade(image, sigma, gain, rng)
         start, start_cpu = time.perf_counter_ns(), time.thread_time_ns()
-        result = tracker.track(degraded)
+        result = tracker.track(frame)
         elapsed, elapsed_cpu = (time.perf_counter_ns() - start) * 1e-6, (time.thread_time_ns() - start_cpu) * 1e-6
         if result.status is Status.TRACKED:
             times.append(elapsed)

@@ -4,6 +4,7 @@ junction, the spot centroid, laser-line learning, plate identities, detection of
 from __future__ import annotations
 
 import math
+import warnings
 
 import cv2
 import numpy as np
@@ -13,10 +14,10 @@ from vs_lines.errors import VsLinesError
 from vs_lines.vision import DEFAULT_SHADES, DetectConfig, EdgeConfig, LaserLineLearner, PlateShades, VisionError
 from vs_lines.vision.config import SpotConfig
 from vs_lines.vision.detect import detect_forks
-from vs_lines.vision.edges import edge_offsets
+from vs_lines.vision.edges import edge_offsets, robust_fit_offsets
 from vs_lines.vision.identity import identify
 from vs_lines.vision.image import check_image
-from vs_lines.vision.lines2d import junction_point, line_through, robust_fit_lines
+from vs_lines.vision.lines2d import junction_point, line_through
 from vs_lines.vision.spot import detect_spot, track_spot
 
 
@@ -30,7 +31,7 @@ def blurred_step(edges: np.ndarray, low: float, high: float, sigma: float, half:
     return low + (high - low) * 0.5 * (1.0 + erf.mean(axis=2))
 
 
-@pytest.mark.parametrize("polarity", [1.0, -1.0])
+@pytest.mark.parametrize("polarity", [1, -1])
 def test_edge_offsets_locate_blurred_steps_to_a_hundredth_of_a_pixel(rng, polarity) -> None:
     """Steps at random sub-pixel positions in ±5 px, blur σ = 0.3–0.8 px: offsets within 0.01 px."""
     edges = rng.uniform(-5.0, 5.0, 200)
@@ -38,37 +39,38 @@ def test_edge_offsets_locate_blurred_steps_to_a_hundredth_of_a_pixel(rng, polari
     blurs = (0.3, 0.5, 0.65, 0.8)
     profiles = np.concatenate([blurred_step(edges[i::4], low, high, s, 11) for i, s in enumerate(blurs)])
     expected = np.concatenate([edges[i::4] for i in range(4)])
-    offsets, valid, step = edge_offsets(profiles, np.full(200, polarity), np.full(200, 60.0))
-    assert valid.all() and np.allclose(step, high - low, atol=1.0)
+    offsets, valid, step = edge_offsets(profiles[:, ::polarity], 60.0)  # a falling step rises backwards
+    offsets *= polarity
+    assert valid.all() and np.allclose(step, abs(high - low), atol=1.0)
     assert np.max(np.abs(offsets - expected)) < 0.01
 
 
 def test_edge_offsets_reject_steps_of_the_other_polarity_or_too_weak(rng) -> None:
     """A falling step searched as rising, or a step below the minimum, is not an edge."""
     profiles = blurred_step(rng.uniform(-2, 2, 10), 200.0, 40.0, 0.7, 11)
-    assert not edge_offsets(profiles, np.ones(10), np.full(10, 60.0))[1].any()
+    assert not edge_offsets(profiles, np.full(10, 60.0))[1].any()
     weak = blurred_step(rng.uniform(-2, 2, 10), 100.0, 130.0, 0.7, 11)
-    assert not edge_offsets(weak, np.ones(10), np.full(10, 60.0))[1].any()
+    assert not edge_offsets(weak, np.full(10, 60.0))[1].any()
 
 
 def test_robust_fit_recovers_lines_despite_a_quarter_of_outliers(rng) -> None:
-    """Two point sets, σ = 0.05 px noise, 25 % outliers 3–20 px off: lines within 0.02 px, outliers out."""
-    truth = [line_through(np.array([100.0, 200.0]), np.array([0.6, 0.8])),
-             line_through(np.array([300.0, 50.0]), np.array([1.0, 0.0]))]
-    points, outlier = [], []
-    for line in truth:
-        s = rng.uniform(0.0, 300.0, 48)
-        base = -line[2] * line[:2] + s[:, None] * np.array([-line[1], line[0]])
-        off = rng.normal(scale=0.05, size=48)
-        bad = rng.random(48) < 0.25
-        off[bad] += rng.choice([-1, 1], bad.sum()) * rng.uniform(3.0, 20.0, bad.sum())
-        points.append(base + off[:, None] * line[:2])
-        outlier.append(bad)
-    lines, inliers = robust_fit_lines(np.array(points), np.ones((2, 48), dtype=bool), 3.0)
-    for k, line in enumerate(truth):
-        ends = -line[2] * line[:2] + np.array([[0.0], [300.0]]) * np.array([-line[1], line[0]])
-        assert np.max(np.abs(ends @ lines[k, :2] + lines[k, 2])) < 0.02
-        assert not np.any(inliers[k] & outlier[k])
+    """Three offset profiles o = α + β s at shared abscissae, σ = 0.05 px noise, 25 % outliers 3–20 px off:
+    lines within 0.05 px over 300 px (3 standard errors), no outlier kept; one valid point gives NaN."""
+    alpha, beta = np.array([1.5, -4.0, 0.2]), np.array([0.02, -0.05, 0.0])
+    s = np.sort(rng.uniform(10.0, 300.0, 48))
+    offsets = alpha[:, None] + beta[:, None] * s + rng.normal(scale=0.05, size=(3, 48))
+    bad = rng.random((3, 48)) < 0.25
+    offsets[bad] += rng.choice([-1, 1], bad.sum()) * rng.uniform(3.0, 20.0, bad.sum())
+    intercept, slope, inliers = robust_fit_offsets(s, offsets, np.ones((3, 48), dtype=bool), 3.0)
+    ends = np.array([0.0, 300.0])
+    assert np.max(np.abs((intercept[:, None] + slope[:, None] * ends) - (alpha[:, None] + beta[:, None] * ends))) < 0.05
+    assert not np.any(inliers & bad)
+    single = np.zeros((3, 48), dtype=bool)
+    single[:, 0] = True
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        intercept, slope, _ = robust_fit_offsets(s, offsets, single, 3.0)
+    assert np.all(np.isnan(slope))
 
 
 def test_junction_point_is_the_common_point_of_three_lines() -> None:

@@ -39,8 +39,11 @@ class LineFeatures:
         h, u = np.asarray(self.h, dtype=float), np.asarray(self.u, dtype=float)
         if h.ndim < 2 or h.shape[-1] != 3 or u.shape != h.shape:
             raise GeometryError(f"h and u must both have shape (..., n, 3), got {h.shape} and {u.shape}")
-        junction = np.broadcast_to(np.asarray(self.junction, dtype=float), h.shape[:-2] + (3,))
-        laser = np.broadcast_to(np.asarray(self.laser, dtype=float), h.shape[:-2])
+        junction, laser = np.asarray(self.junction, dtype=float), np.asarray(self.laser, dtype=float)
+        if junction.shape != h.shape[:-2] + (3,):  # broadcasting is costly: only when needed
+            junction = np.broadcast_to(junction, h.shape[:-2] + (3,))
+        if laser.shape != h.shape[:-2]:
+            laser = np.broadcast_to(laser, h.shape[:-2])
         for name, value in (("h", h), ("u", u), ("junction", junction), ("laser", laser)):
             object.__setattr__(self, name, value)
 

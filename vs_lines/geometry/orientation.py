@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vs_lines.geometry.vectors import Array, cross, normalize
+from vs_lines.geometry.vectors import Array, cross, dot, normalize
 
 #: ε of §4.4 for a concave corner seen from inside the octant: the edges point towards the camera.
 INSIDE_OCTANT = -1.0
@@ -31,25 +31,22 @@ NOISE_MARGIN = 0.02
 
 
 _PREVIOUS, _NEXT = np.array([2, 0, 1]), np.array([1, 2, 0])  # i − 1 and i + 1 modulo 3
-_LINES = np.arange(3)
 
 
 def edge_orientations(h: Array, junction: Array, epsilon: float = INSIDE_OCTANT) -> Array:
     """Unit edge directions u̲_i (..., 3, 3) from the normals h̲_i (..., 3, 3) (eq 55 orientation) and the
     junction view line u̲_l (..., 3); NaN where the three image lines do not form a valid junction (cos² θ_i
-    or sin² θ_i below −``NOISE_MARGIN``: some image angle clearly under 90°)."""
+    or sin² θ_i below −``NOISE_MARGIN``: some image angle clearly under 90°).
+
+    With c_i = d_{i,i+1}, the three products are d_{i,i+1} = c_i, d_{i−1,i} = c_{i−1}, d_{i−1,i+1} = c_{i+1};
+    sin² θ_i = 1 − cos² θ_i, so u̲_i is unit once cos² θ_i is clipped to [0, 1]."""
     u_l = normalize(junction)[..., None, :]  # (..., 1, 3)
     v = normalize(cross(h, u_l))  # (..., 3, 3)
-    d = v @ np.swapaxes(v, -1, -2)  # (..., 3, 3) d_ij = v̲_iᵀv̲_j
-    d_prev = d[..., _LINES, _PREVIOUS]  # d_{i−1,i}
-    d_next = d[..., _LINES, _NEXT]  # d_{i,i+1}
-    d_across = d[..., _PREVIOUS, _NEXT]  # d_{i−1,i+1}
-    product = d_prev * d_next
-    denominator = d_across - product
-    safe = np.where(denominator == 0.0, 1.0, denominator)
-    cos2, sin2 = -product / safe, d_across / safe
-    valid = (denominator != 0.0) & (cos2 >= -NOISE_MARGIN) & (sin2 >= -NOISE_MARGIN)
-    cos = epsilon * np.sqrt(np.clip(cos2, 0.0, 1.0))
-    sin = np.sqrt(np.clip(sin2, 0.0, 1.0))
-    u = normalize(cos[..., None] * u_l + sin[..., None] * v)
+    c = dot(v, v[..., _NEXT, :])  # (..., 3) c_i = v̲_iᵀv̲_{i+1}
+    product = c[..., _PREVIOUS] * c  # d_{i−1,i} d_{i,i+1}
+    denominator = c[..., _NEXT] - product  # d_{i−1,i+1} − d_{i−1,i} d_{i,i+1}
+    cos2 = -product / np.where(denominator == 0.0, np.nan, denominator)  # NaN: no junction, and no warning
+    valid = (cos2 >= -NOISE_MARGIN) & (cos2 <= 1.0 + NOISE_MARGIN)  # sin² θ_i = 1 − cos² θ_i ≥ −margin
+    cos2 = np.minimum(np.maximum(cos2, 0.0), 1.0)
+    u = (epsilon * np.sqrt(cos2))[..., None] * u_l + np.sqrt(1.0 - cos2)[..., None] * v
     return np.where(valid.all(-1)[..., None, None], u, np.nan)

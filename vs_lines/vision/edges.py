@@ -19,7 +19,7 @@ import numpy as np
 from vs_lines.geometry.vectors import Array
 from vs_lines.vision.config import EdgeConfig
 from vs_lines.vision.image import grey_at
-from vs_lines.vision.lines2d import directions_of, perpendicular, robust_fit_lines
+from vs_lines.vision.lines2d import perpendicular
 
 _WINDOW = 3  # half-width of the sub-pixel window around the strongest gradient [samples]
 
@@ -46,8 +46,8 @@ class Rays(NamedTuple):
 
 
 class EdgeFit(NamedTuple):
-    """The result of one moving-edges search: the refitted rays (a lost ray keeps its predicted line), which
-    were found (n,) and their inlier counts (n,)."""
+    """The result of one moving-edges search: the refitted rays (NaN for a lost ray), which were found (n,)
+    and their inlier counts (n,)."""
 
     rays: Rays
     found: Array
@@ -55,8 +55,8 @@ class EdgeFit(NamedTuple):
 
 
 @functools.cache
-def _unit_steps(count: int) -> Array:
-    """``count`` evenly spaced fractions 0 … 1 (cached: the same every frame)."""
+def sample_fractions(count: int) -> Array:
+    """``count`` evenly spaced fractions u = 0 … 1 of each searched span (cached: the same every frame)."""
     return np.linspace(0.0, 1.0, count)
 
 
@@ -66,77 +66,147 @@ def _offsets(half: int) -> Array:
     return np.arange(-half, half + 1, dtype=float)
 
 
-def sample_points(rays: Rays, shape: tuple[int, int], config: EdgeConfig, avoid: Array | None) -> tuple[Array, Array]:
-    """Search points (n, S, 2) [px] on the predicted rays, from the junction skip to the predicted length,
-    and which lie inside the image border and away from the point ``avoid`` (2,) (the laser spot) (n, S)."""
-    lines, skip = rays.lines, config.junction_skip_px
-    lengths = np.maximum(rays.lengths, skip + 1.0)
-    s = skip + _unit_steps(config.samples) * (lengths[:, None] - skip)  # (n, S)
-    points = rays.start + s[..., None] * directions_of(lines)[:, None, :]  # (n, S, 2)
-    points -= (points @ lines[:, :2, None] + lines[:, None, 2:3]) * lines[:, None, :2]  # onto the lines
+#: (2W+3, 2) weights giving the plateaus (a, b) from the samples around a peak: the mean of the window's first
+#: sample and the one before it, and of its last and the one after it.
+_PLATEAUS = np.zeros((2 * _WINDOW + 3, 2), dtype=np.float32)
+_PLATEAUS[:2, 0] = _PLATEAUS[-2:, 1] = 0.5
+_WINDOW_SPAN = np.arange(-_WINDOW - 1, _WINDOW + 2)  # profile indices around a peak, plateau samples included
+_WINDOW_ONES = np.ones(2 * _WINDOW + 1, dtype=np.float32)
+
+
+@functools.cache
+def _powers(x_bytes: bytes) -> Array:
+    """The columns 1, x, x² (m, 3) of abscissae x (m,) given as float64 bytes (cached: the same every frame)."""
+    x = np.frombuffer(x_bytes)
+    return np.stack([np.ones_like(x), x, x * x], axis=1)
+
+
+@functools.cache
+def _row_starts(rows: int, length: int) -> Array:
+    """Flat index of the first sample of each of ``rows`` profiles of ``length`` samples (cached)."""
+    return np.arange(rows) * length
+
+
+def sample_points(origins: Array, directions: Array, s: Array, shape: tuple[int, int], config: EdgeConfig,
+                  avoid: Array | None) -> tuple[Array, Array, Array]:
+    """Search points at abscissae s (n, S) [px] along n lines from their origins (n, 2) [px] in their unit
+    directions (n, 2): their x and y (n, S) [px] (kept apart: numpy is slow on a trailing axis of 2), and
+    which lie inside the image border and away from the point ``avoid`` (2,) (the laser spot) (n, S)."""
+    x = origins[:, :1] + s * directions[:, :1]
+    y = origins[:, 1:] + s * directions[:, 1:]
     height, width = shape
     margin = config.border_px + config.search_px + _WINDOW + 1
-    x, y = points[..., 0], points[..., 1]
     keep = (x > margin) & (x < width - 1 - margin) & (y > margin) & (y < height - 1 - margin)
     if avoid is not None and math.isfinite(avoid[0]) and math.isfinite(avoid[1]):
         keep &= (x - avoid[0]) ** 2 + (y - avoid[1]) ** 2 > config.spot_skip_px**2
-    return points, keep
+    return x, y, keep
 
 
-def edge_offsets(profiles: Array, polarity: Array, min_step: Array) -> tuple[Array, Array, Array]:
-    """Sub-pixel edge offsets (m,) [px from the profile centre] in grey profiles (m, 2R+1) sampled every pixel,
-    for steps of sign ``polarity`` (m,) and size at least ``min_step`` (m,) [grey levels]: the offsets, which
-    profiles hold such an edge, and the measured steps b − a (m,)."""
+def edge_offsets(profiles: Array, min_step: Array | float) -> tuple[Array, Array, Array]:
+    """Sub-pixel positions (m,) [px from the profile centre] of rising grey-level steps in profiles (m, 2R+1)
+    sampled every pixel (search a falling step in the reversed profile), at least ``min_step`` (m,) [grey
+    levels] high: the offsets, which profiles hold such a step, and the measured steps b − a (m,)."""
+    profiles = np.ascontiguousarray(profiles)
     m, length = profiles.shape
-    half = (length - 1) // 2
-    gradient = polarity[:, None] * (profiles[:, 2:] - profiles[:, :-2])  # (m, 2R−1), centred at index 1 … 2R−1
     lo, hi = _WINDOW + 1, length - _WINDOW - 2  # profile indices where the full window and plateaus fit
-    peak = np.argmax(gradient[:, lo - 1:hi], axis=1) + lo  # profile index of the strongest matching gradient
-    rows = np.arange(m)
-    window = profiles[rows[:, None], peak[:, None] + np.arange(-_WINDOW, _WINDOW + 1)]  # (m, 2W+1)
-    a = 0.5 * (window[:, 0] + profiles[rows, peak - _WINDOW - 1])
-    b = 0.5 * (window[:, -1] + profiles[rows, peak + _WINDOW + 1])
+    peak = (profiles[:, lo + 1:hi + 1] - profiles[:, lo - 1:hi - 1]).argmax(axis=1)  # strongest rise, from lo
+    around = profiles.take((peak + lo + _row_starts(m, length))[:, None] + _WINDOW_SPAN)  # (m, 2W+3)
+    a, b = (around @ _PLATEAUS).T
     step = b - a
-    valid = polarity * step >= min_step  # so that step ≠ 0 wherever the offset is used
-    q = np.clip((window - a[:, None]) / np.where(step == 0.0, 1.0, step)[:, None], 0.0, 1.0)
-    edge = (peak - _WINDOW) - 0.5 + (1.0 - q).sum(axis=1)
-    return edge - half, valid, step
+    valid = step >= min_step
+    q = around[:, 1:-1] - a[:, None]
+    q /= np.maximum(step, 1e-3)[:, None]  # only valid steps (≥ min_step > 0) are used
+    np.minimum(np.maximum(q, 0.0, out=q), 1.0, out=q)
+    edge = (peak + (lo + _WINDOW + 0.5 - (length - 1) // 2)) - q @ _WINDOW_ONES  # (peak − W) − ½ + Σ (1 − q)
+    return edge, valid, step
+
+
+def robust_fit_offsets(x: Array, offsets: Array, valid: Array, threshold_sigma: float,
+                       iterations: int = 3) -> tuple[Array, Array, Array]:
+    """Robust straight-line fits offset = a + b x (n) to edge offsets (n, m) [px] measured along the normals of
+    n predicted lines at the abscissae x (m,) shared by all lines, where ``valid`` (n, m): the intercepts a
+    (n,) [px], slopes b (n,) [px per unit of x] and inlier masks (n, m).
+
+    Least squares in the offsets (the abscissae are exact: the search points are placed), then refits without
+    points whose residual exceeds ``threshold_sigma`` robust standard deviations (1.4826 × the median absolute
+    residual, at least 0.5 px / ``threshold_sigma``), until the inliers settle. NaN where fewer than two
+    inliers."""
+    powers = _powers(x.tobytes())  # (m, 3): 1, x, x²
+    rows = _row_starts(*offsets.shape)
+    inliers = valid
+    with np.errstate(divide="ignore", invalid="ignore"):  # fewer than two inliers: NaN
+        for _ in range(iterations + 1):
+            weights = inliers.astype(float)
+            count, sum_x, sum_xx = (weights @ powers).T  # (n,) each
+            sum_o, sum_xo = ((weights * offsets) @ powers[:, :2]).T
+            slope = (count * sum_xo - sum_x * sum_o) / (count * sum_xx - sum_x * sum_x)
+            intercept = (sum_o - slope * sum_x) / count
+            residual = np.abs(offsets - intercept[:, None] - slope[:, None] * x)
+            ranked = np.sort(np.where(inliers, residual, np.inf), axis=1)
+            middle = ranked.take(rows + np.maximum(count.astype(int) - 1, 0) // 2)
+            sigma = np.maximum(1.4826 * middle, 0.5 / threshold_sigma)
+            settled = inliers
+            inliers = valid & (residual <= threshold_sigma * sigma[:, None])
+            if not (inliers ^ settled).any():
+                break
+    return intercept, slope, inliers
 
 
 def track_rays(image: np.ndarray, rays: Rays, config: EdgeConfig, avoid: Array | None = None) -> EdgeFit:
-    """Search the edges of ``rays`` near their predicted positions in ``image`` (H, W, 3) and refit each."""
-    base, keep = sample_points(rays, image.shape[:2], config, avoid)  # (n, S, 2), (n, S)
-    n, count = keep.shape
+    """Search the edges of ``rays`` near their predicted positions in ``image`` (H, W, 3) and refit each.
+
+    Each line is searched in its own frame: abscissa s along it from the foot of the junction, offset o along
+    its normal n (profiles run the way grey rises across the edge: n times the polarity); the edge points give
+    o = α + β s, i.e. the refitted line through foot + α n with direction (d + β n) / √(1 + β²), oriented as
+    the predicted one."""
     normal = rays.lines[:, :2]  # (n, 2)
-    t = _offsets(config.search_px + _WINDOW + 1)  # (2R+1,)
-    probe = base[:, :, None, :] + t[:, None] * normal[:, None, None, :]  # (n, S, 2R+1, 2)
-    profiles = grey_at(image, probe.reshape(n * count, -1, 2))  # (n S, 2R+1)
-    step = np.repeat(rays.steps, count)
-    offsets, valid, measured = edge_offsets(profiles, np.sign(step), config.min_contrast * np.abs(step))
-    points = base + offsets.reshape(n, count, 1) * normal[:, None, :]
-    valid = valid.reshape(n, count) & keep & np.isfinite(offsets).reshape(n, count)
-    points[~valid] = 0.0
-    lines, inliers = robust_fit_lines(points, valid, config.outlier_px)
-    lines[(lines[:, :2] * normal).sum(1) < 0] *= -1.0  # keep each line's orientation
-    along = ((points - rays.start) * directions_of(lines)[:, None, :]).sum(-1)  # (n, S) [px]
+    direction = perpendicular(normal)
+    foot = rays.start - (normal @ rays.start + rays.lines[:, 2])[:, None] * normal  # (n, 2) junction on each line
+    skip = config.junction_skip_px
+    spans = np.maximum(rays.lengths, skip + 1.0) - skip  # (n,) [px] searched beyond the junction's blur
+    u = sample_fractions(config.samples)
+    s = skip + u * spans[:, None]  # (n, S) [px]
+    x, y, keep = sample_points(foot, direction, s, image.shape[:2], config, avoid)
+    n, count = keep.shape
+    polarity = np.where(rays.steps < 0.0, -1.0, 1.0)  # (n,)
+    t = _offsets(config.search_px + _WINDOW + 1)  # (2R+1,) [px]
+    rising = polarity[:, None] * normal  # (n, 2) the normal, the way grey rises
+    probe_x = x[:, :, None] + t * rising[:, :1, None]  # (n, S, 2R+1) [px]
+    probe_y = y[:, :, None] + t * rising[:, 1:, None]
+    profiles = grey_at(image, probe_x.reshape(n * count, -1), probe_y.reshape(n * count, -1))  # (n S, 2R+1)
+    offsets, valid, measured = edge_offsets(profiles, np.repeat(config.min_contrast * np.abs(rays.steps), count))
+    offsets = offsets.reshape(n, count) * polarity[:, None]  # along the normal
+    a, b, inliers = robust_fit_offsets(u, offsets, valid.reshape(n, count) & keep, config.outlier_px)
+    slope = b / spans  # o = a + b u with s = skip + u span
+    intercept = a - slope * skip
     counts = inliers.sum(axis=1)
-    found = counts >= config.min_inliers
-    lengths = np.where(inliers, along, -np.inf).max(axis=1)
-    steps = np.where(inliers, measured.reshape(n, count), 0.0).sum(1) / np.maximum(counts, 1)
-    fitted = Rays(np.where(found[:, None], lines, rays.lines), rays.start, np.where(found, lengths, rays.lengths),
-                  np.where(found, steps, rays.steps))
+    found = (counts >= config.min_inliers) & np.isfinite(slope)
+    scale = 1.0 / np.sqrt(1.0 + slope * slope)
+    # the refitted line: normal (n − β d) scale through foot + α n, i.e. scale (l − β (d, −dᵀj) − α (0, 0, 1))
+    across = np.column_stack([direction, -(direction @ rays.start)])  # (n, 3) the normal line at the junction
+    lines = (rays.lines - slope[:, None] * across) * scale[:, None]
+    lines[:, 2] -= intercept * scale
+    lengths = (np.where(inliers, s + slope[:, None] * offsets, -np.inf).max(axis=1)) * scale  # along the new line
+    steps = polarity * (inliers * measured.reshape(n, count)).sum(1) / np.maximum(counts, 1)
+    if not found.all():  # a lost ray has no line: NaN, never a stale or meaningless one
+        lines[~found], lengths[~found], steps[~found] = np.nan, np.nan, np.nan
+    fitted = Rays(lines, rays.start, lengths, steps)
     return EdgeFit(fitted, found, counts)
 
 
 def visible_lengths(start: Array, directions: Array, shape: tuple[int, int]) -> Array:
     """Distances (n,) [px] from ``start`` (2,) inside the image along unit ``directions`` (n, 2) to the image
-    border (0 when ``start`` is outside)."""
+    border (0 when ``start`` is outside).
+
+    Along d the border x ∈ [0, W − 1] is left at t = max((W − 1 − x) / d_x, −x / d_x) (the positive root for
+    either sign of d_x), likewise in y; the nearer of the two."""
     height, width = shape
-    limit = np.array([width - 1.0, height - 1.0])
+    x, y = start.tolist()
+    if not (0.0 <= x <= width - 1.0 and 0.0 <= y <= height - 1.0):
+        return np.zeros(len(directions))
     with np.errstate(divide="ignore", invalid="ignore"):
-        to_border = np.where(directions > 1e-12, (limit - start) / directions,
-                             np.where(directions < -1e-12, -start / directions, np.inf))
-    return np.clip(to_border.min(axis=1), 0.0, None)
+        ahead = np.maximum((np.array([width - 1.0, height - 1.0]) - start) / directions, -start / directions)
+    return np.where(directions == 0.0, np.inf, ahead).min(axis=1)  # an axis-parallel ray never meets that border
 
 
 def rays_between(image: np.ndarray, start: Array, ends: Array, probe_px: float = 5.0) -> Rays:
@@ -150,5 +220,6 @@ def rays_between(image: np.ndarray, start: Array, ends: Array, probe_px: float =
     lengths = np.minimum(np.linalg.norm(ends - start, axis=1), visible_lengths(start, direction, image.shape[:2]))
     along = start + (np.linspace(0.2, 0.9, 16)[None, :, None] * lengths[:, None, None]) * direction[:, None, :]
     across = probe_px * normal[:, None, :]
-    steps = np.median(grey_at(image, along + across) - grey_at(image, along - across), axis=1)
+    plus, minus = along + across, along - across  # (n, 16, 2)
+    steps = np.median(grey_at(image, plus[..., 0], plus[..., 1]) - grey_at(image, minus[..., 0], minus[..., 1]), axis=1)
     return Rays(lines, start, lengths, steps)

@@ -24,11 +24,11 @@ def check_image(image: object) -> np.ndarray:
     return array
 
 
-def grey_at(image: np.ndarray, points: Array) -> Array:
-    """Bilinear grey levels (m, k) at sub-pixel points (m, k, 2) (x, y) [px] (OpenCV remap: positions on a
-    1/32 px grid, border pixels replicated)."""
-    xy = np.asarray(points, dtype=np.float32)
-    rgb = cv2.remap(image, xy[..., 0], xy[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+def grey_at(image: np.ndarray, x: Array, y: Array) -> Array:
+    """Bilinear grey levels (m, k) at sub-pixel points x, y (m, k) [px] (OpenCV remap: positions on a 1/32 px
+    grid, border pixels replicated)."""
+    map_x, map_y = np.asarray(x, dtype=np.float32), np.asarray(y, dtype=np.float32)
+    rgb = cv2.remap(image, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
     return rgb.astype(np.float32) @ _GREY
 
 

@@ -45,15 +45,14 @@ def spot_in_window(image: np.ndarray, centre: Array, config: SpotConfig) -> Spot
     cx, cy, half = round(float(centre[0])), round(float(centre[1])), config.window_px
     x0, y0 = min(max(cx - half, 0), width - 1), min(max(cy - half, 0), height - 1)
     x1, y1 = min(max(cx + half + 1, 1), width), min(max(cy + half + 1, 1), height)
-    r = redness(image[y0:y1, x0:x1]).astype(np.float32)
-    core = (r > config.min_redness).astype(np.uint8)
-    count = cv2.countNonZero(core)
+    r = redness(image[y0:y1, x0:x1])  # int16
+    core = r > config.min_redness
+    count = int(np.count_nonzero(core))
     if not config.min_pixels <= count <= config.max_pixels:
         return NO_SPOT
     top = sorted(r[0].tolist())  # the window's top row, off the spot: its median is the background
-    background = top[len(top) // 2]
-    weight = cv2.max(r - background, 0.0) * cv2.dilate(core, _RIM)
-    m = cv2.moments(weight)
+    weight = np.maximum(r - top[len(top) // 2], 0) * cv2.dilate(core.view(np.uint8), _RIM)  # int16
+    m = cv2.moments(weight.astype(np.float32))
     if m["m00"] <= 0.0:
         return NO_SPOT
     return Spot(np.array([x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"]]), count)
@@ -76,7 +75,9 @@ def detect_spot(image: np.ndarray, config: SpotConfig) -> Spot:
 def track_spot(image: np.ndarray, predicted: Array, config: SpotConfig) -> Spot:
     """The spot near ``predicted`` (2,) [px]; falls back to :func:`detect_spot` when it is not there."""
     spot = spot_in_window(image, predicted, config)
-    if np.all(np.isfinite(spot.pixel)):
-        touches = np.any(np.abs(spot.pixel - np.round(predicted)) > config.window_px - 3)
+    x, y = spot.pixel.tolist()
+    if math.isfinite(x) and math.isfinite(y):
+        reach = config.window_px - 3
+        touches = abs(x - round(float(predicted[0]))) > reach or abs(y - round(float(predicted[1]))) > reach
         return spot_in_window(image, spot.pixel, config) if touches else spot
     return detect_spot(image, config)

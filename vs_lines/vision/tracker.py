@@ -25,7 +25,7 @@ from vs_lines.vision.edges import Rays, rays_between, track_rays, visible_length
 from vs_lines.vision.features import line_features
 from vs_lines.vision.identity import DEFAULT_SHADES, PlateShades, identify, sector_shades, taught_shades
 from vs_lines.vision.image import check_image, image_problem
-from vs_lines.vision.lines2d import cross2, directions_of, junction_point, perpendicular
+from vs_lines.vision.lines2d import complex_directions, directions_of, junction_point
 from vs_lines.vision.result import EDGE_NAMES, Status, VisionResult, failure
 from vs_lines.vision.spot import NO_SPOT, detect_spot, track_spot
 
@@ -33,6 +33,8 @@ _MAX_REFINED = 3  # most forks refined per detection, best matching first
 _GROW_PX = 24.0  # how much farther than last frame each edge is searched [px]
 _REFINE_PASSES = 2  # moving-edges passes that refine a detection
 _COLLINEAR = 0.05  # sine of the angle by which two edges may seem out of order when nearly collinear
+_FOLLOWING = np.array([1, 2, 0])  # the edge after each, counter-clockwise on screen: x → y → z → x
+_FLIP = np.array([-1.0, 1.0])  # (b, a) → (−b, a): a line's direction
 
 
 class Tracker:
@@ -87,7 +89,8 @@ class Tracker:
         lost: tuple[str, ...] = ()
         if self._rays is not None:
             fit = track_rays(image, self._predicted(image.shape[:2]), self.config.edges, spot)
-            lost = tuple(name for name, found in zip(EDGE_NAMES, fit.found, strict=True) if not found)
+            lost = () if fit.found.all() else tuple(name for name, found in zip(EDGE_NAMES, fit.found, strict=True)
+                                                    if not found)
             if not lost:
                 rays = _at_junction(fit.rays)
                 if self._consistent(rays, image.shape[:2]):
@@ -149,24 +152,27 @@ class Tracker:
         assert self._rays is not None
         previous = self._previous or self._rays
         start = 2.0 * self._rays.start - previous.start  # (2,), shared by the three rays
-        now, then = directions_of(self._rays.lines), directions_of(previous.lines)
-        turn = np.arctan2(cross2(then, now), (then * now).sum(1))  # (3,) [rad] per frame
-        direction = np.cos(turn)[:, None] * now + np.sin(turn)[:, None] * perpendicular(now)  # (3, 2) turned
-        normal = -perpendicular(direction)  # (d_y, −d_x)
-        lengths = np.minimum(self._rays.lengths + _GROW_PX, visible_lengths(start, direction, shape))
-        return Rays(np.column_stack([normal, -(normal @ start)]), start, lengths, self._rays.steps)
+        now = complex_directions(self._rays.lines)
+        turned = now * now * complex_directions(previous.lines).conjugate()  # now, turned as much again
+        turned /= np.abs(turned)
+        dx, dy = turned.real, turned.imag
+        lines = np.column_stack([dy, -dx, dx * start[1] - dy * start[0]])  # normal (d_y, −d_x) through start
+        lengths = np.minimum(self._rays.lengths + _GROW_PX, visible_lengths(start, lines[:, 1::-1] * _FLIP, shape))
+        return Rays(lines, start, lengths, self._rays.steps)
 
     def _consistent(self, rays: Rays, shape: tuple[int, int], cyclic: bool = True) -> bool:
         """A fork (every angle > 90° less a margin) inside the image and, once identified, in x → y → z
         order: counter-clockwise on screen (a_x b_y − a_y b_x < 0 with image y down), allowing nearly
         collinear edges (a view close to a plate's plane) a small margin."""
-        d = directions_of(rays.lines)
-        following = d[[1, 2, 0]]
         height, width = shape
         x, y = rays.start
-        inside = -0.5 <= x <= width - 0.5 and -0.5 <= y <= height - 0.5
-        fork = bool(((d * following).sum(1) < math.cos(math.radians(self.config.detect.min_angle_deg - 10.0))).all())
-        return inside and fork and (not cyclic or bool((cross2(d, following) < _COLLINEAR).all()))
+        if not (-0.5 <= x <= width - 0.5 and -0.5 <= y <= height - 0.5):
+            return False
+        d = complex_directions(rays.lines)
+        pairs = d.conjugate() * d[_FOLLOWING]  # real part: cosine of each angle, imaginary: its sine
+        if not (pairs.real < math.cos(math.radians(self.config.detect.min_angle_deg - 10.0))).all():
+            return False
+        return not cyclic or bool((pairs.imag < _COLLINEAR).all())
 
     def _find_spot(self, image: np.ndarray) -> Array:
         spot = (track_spot(image, self._spot, self.config.spot) if np.all(np.isfinite(self._spot))
@@ -179,7 +185,7 @@ class Tracker:
         self._rays = rays
         lines, junction = rays.lines, rays.start
         features = line_features(lines, junction, spot, self.K, self.laser_line, self.epsilon, self._K_inv)
-        seen = np.all(np.isfinite(spot))
+        seen = math.isfinite(spot[0]) and math.isfinite(spot[1])
         missing = () if seen else ("laser spot",)
         message = f"{status.value}: 3 edges, junction" + (", laser spot" if seen else "; laser spot not seen")
         return VisionResult(status, message, missing, features, lines.copy(), junction.copy(), spot,
@@ -188,4 +194,4 @@ class Tracker:
 
 def _at_junction(rays: Rays) -> Rays:
     """The rays restarted at the least-squares junction of their lines."""
-    return rays._replace(start=junction_point(rays.lines))
+    return Rays(rays.lines, junction_point(rays.lines), rays.lengths, rays.steps)
