@@ -100,25 +100,35 @@ def degrade(image: np.ndarray, sigma: float, gain: float, rng: np.random.Generat
 
 
 def run_sequences(frames: list[tuple[np.ndarray, dict]], starts: set[int], K: np.ndarray, sigma: float,
-                  gain: float, seed: int) -> tuple[list, list[float], list[float], int]:
-    """Track the frames (a new tracker at each index in ``starts``): error records, wall and CPU (thread)
-    times [ms] of TRACKED frames (the others were detected), and the number of frames not measured."""
+                  gain: float, seed: int, repeats: int = 1) -> tuple[list, list[float], list[float], int]:
+    """Track the frames (a new tracker at each index in ``starts``) ``repeats`` times: error records and the
+    number of frames not measured (first pass; every pass gives the same), and the wall and CPU (thread)
+    times [ms] of TRACKED frames of all passes (the others were detected). This machine's speed drifts by
+    ±30 % over seconds: pooling passes steadies the median."""
     rng = np.random.default_rng(seed)
     degraded = [degrade(image, sigma, gain, rng) for image, _ in frames]  # first: degrading floods the caches
-    records, times, cpu, lost, tracker = [], [], [], 0, Tracker(K)
-    for index, ((image, truth), frame) in enumerate(zip(frames, degraded, strict=True)):
-        if index in starts:
-            tracker = Tracker(K)
-        start, start_cpu = time.perf_counter_ns(), time.thread_time_ns()
-        result = tracker.track(frame)
-        elapsed, elapsed_cpu = (time.perf_counter_ns() - start) * 1e-6, (time.thread_time_ns() - start_cpu) * 1e-6
-        if result.status is Status.TRACKED:
-            times.append(elapsed)
-            cpu.append(elapsed_cpu)
-        if result.ok:
-            records.append(errors(result, truth, image.shape[:2]))
-        else:
-            lost += 1
+    records: list[dict[str, np.ndarray]] = []
+    times: list[float] = []
+    cpu: list[float] = []
+    lost = 0
+    for repeat in range(repeats):
+        tracker = Tracker(K)
+        for index, ((image, truth), frame) in enumerate(zip(frames, degraded, strict=True)):
+            if index in starts:
+                tracker = Tracker(K)
+            start, start_cpu = time.perf_counter_ns(), time.thread_time_ns()
+            result = tracker.track(frame)
+            elapsed = (time.perf_counter_ns() - start) * 1e-6
+            elapsed_cpu = (time.thread_time_ns() - start_cpu) * 1e-6
+            if result.status is Status.TRACKED:
+                times.append(elapsed)
+                cpu.append(elapsed_cpu)
+            if repeat > 0:
+                continue
+            if result.ok:
+                records.append(errors(result, truth, image.shape[:2]))
+            else:
+                lost += 1
     return records, times, cpu, lost
 
 
@@ -145,6 +155,7 @@ def main() -> None:
     parser.add_argument("--paths", type=int, default=6, help="smooth joint paths for tracking")
     parser.add_argument("--frames", type=int, default=40, help="frames per path")
     parser.add_argument("--seed", type=int, default=2026)
+    parser.add_argument("--repeats", type=int, default=5, help="tracking passes over each condition's frames")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON on the last line")
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
@@ -173,15 +184,17 @@ def main() -> None:
             frames.append((renderer.render().copy(), truth_of(cell, K)))
     renderer.close()
 
-    noise = []
+    noise, track_records = [], []
     for sigma, gain in NOISE:
-        records, times, cpu, lost = run_sequences(frames, starts, K, sigma, gain, args.seed)
+        records, times, cpu, lost = run_sequences(frames, starts, K, sigma, gain, args.seed, args.repeats)
+        tracked = len(times) // args.repeats
+        if (sigma, gain) == (0.0, 1.0):
+            track_records = records
         noise.append({"sigma": sigma, "gain": gain, "frames": len(frames), "not_measured": lost,
-                      "tracked": len(times), "detected": len(frames) - len(times) - lost,
+                      "tracked": tracked, "detected": len(frames) - tracked - lost,
                       "track_ms": float(np.median(times)) if times else None,
                       "track_cpu_ms": float(np.median(cpu)) if cpu else None, **summary(records)})
     clean = noise[0]
-    track_records = run_sequences(frames, starts, K, 0.0, 1.0, args.seed)[0]
     reference = reference_ms(frames[0][0])
     track_ms = clean["track_ms"]
     figures: dict[str, object] = {

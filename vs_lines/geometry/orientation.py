@@ -49,4 +49,5 @@ def edge_orientations(h: Array, junction: Array, epsilon: float = INSIDE_OCTANT)
     valid = (cos2 >= -NOISE_MARGIN) & (cos2 <= 1.0 + NOISE_MARGIN)  # sin² θ_i = 1 − cos² θ_i ≥ −margin
     cos2 = np.minimum(np.maximum(cos2, 0.0), 1.0)
     u = (epsilon * np.sqrt(cos2))[..., None] * u_l + np.sqrt(1.0 - cos2)[..., None] * v
-    return np.where(valid.all(-1)[..., None, None], u, np.nan)
+    junction_valid: Array = np.asarray(valid.all(-1))
+    return np.where(junction_valid[..., None, None], u, np.nan)
