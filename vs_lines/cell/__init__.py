@@ -1,5 +1,6 @@
 """The MuJoCo welding cell: the UR5 with its eye-in-hand camera and laser, the trihedron ship part, rendering,
-the laser ray and ground truth. Importing this package sets ``MUJOCO_GL=egl`` unless it is already set."""
+the laser ray, ground truth and self-occlusion. Importing this package sets ``MUJOCO_GL=egl`` unless it is
+already set."""
 
 import os
 
@@ -15,6 +16,7 @@ from vs_lines.cell.config import (
 from vs_lines.cell.errors import CellError, RenderBackendError
 from vs_lines.cell.frames import Cell, camera_pose, part_pose
 from vs_lines.cell.laser import LaserHit, cast_laser, laser_ray_world
+from vs_lines.cell.occlusion import ArmOcclusion, arm_occlusion
 from vs_lines.cell.render import CellRenderer, camera_intrinsics, make_renderer
 from vs_lines.cell.state import (
     apply_joint_velocity,
@@ -28,8 +30,8 @@ from vs_lines.cell.truth import EDGE_LENGTH, GroundTruth, ground_truth, trihedro
 from vs_lines.cell.views import default_desired_pose, view_of_part
 
 __all__ = [
-    "EDGE_LENGTH", "CameraConfig", "Cell", "CellConfig", "CellError", "CellRenderer", "GroundTruth",
-    "LaserConfig", "LaserHit", "PartConfig", "RenderBackendError", "apply_joint_velocity",
+    "EDGE_LENGTH", "ArmOcclusion", "CameraConfig", "Cell", "CellConfig", "CellError", "CellRenderer", "GroundTruth",
+    "LaserConfig", "LaserHit", "PartConfig", "RenderBackendError", "apply_joint_velocity", "arm_occlusion",
     "camera_intrinsics", "camera_pose", "cast_laser", "cell_config_from_mapping", "default_desired_pose",
     "ground_truth", "joint_positions", "joint_ranges", "joint_velocities", "laser_ray_world", "make_cell",
     "make_renderer", "part_pose", "set_joint_positions", "trihedron_edges", "view_of_part",
