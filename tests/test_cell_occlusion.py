@@ -1,4 +1,7 @@
-"""Tests of self-occlusion from ground truth: the rays say what the rendered image shows."""
+"""Tests of self-occlusion from ground truth: the rays say what the rendered image shows, a run lost behind
+the arm says so, and sweeps in the cell redraw the starts at which the arm hides the trihedron."""
+
+import dataclasses
 
 import mujoco
 import numpy as np
@@ -9,6 +12,10 @@ from vs_lines import robot as vr
 from vs_lines.cell.occlusion import arm_occlusion, hidden_points, trihedron_samples
 from vs_lines.cell.snapshot import READY_Q
 from vs_lines.geometry import project
+from vs_lines.servo import cell_run
+from vs_lines.servo.cell_starts import StartCheck
+from vs_lines.servo.scenario import load_scenario
+from vs_lines.servo.sweep import SweepSpec, initial_offset
 
 #: The layout before the part moved out (the arm base at the origin, part rotated by π about z) and the start
 #: configuration its sweep drew for run 44 of seed 0: the arm had switched shoulders and its upper arm stood
@@ -62,3 +69,40 @@ def test_hidden_samples_are_those_the_image_shows_covered_by_the_arm(former_cell
     on_arm = (types == mujoco.mjtObj.mjOBJ_GEOM) & (former_cell.model.geom_group[np.maximum(ids, 0)] == 1)
     assert hidden[in_image].sum() >= 20 and (~hidden[in_image]).sum() >= 20  # both kinds are tested
     assert np.mean(on_arm == hidden[in_image]) >= 0.95
+
+
+@pytest.fixture(scope="module")
+def former_session():
+    """The complex scenario taught in the former layout (fast profile)."""
+    scenario = load_scenario("complex")
+    config = dataclasses.replace(scenario.cell_config(), part=FORMER_PART)
+    session = cell_run.open_session(config, "fast")
+    teaching = cell_run.teach(session, config.part.T_world_part @ scenario.desired_pose())
+    yield session, scenario.cell_loop(render="fast", max_steps=100), teaching
+    session.renderer.close()
+
+
+def test_a_run_lost_behind_the_arm_says_so(former_session) -> None:
+    """Servoing from the folded start, the trihedron is lost behind the arm: lost_features, and the message
+    and ``self_occlusion`` name the arm's upper link."""
+    session, loop, teaching = former_session
+    start = vr.camera_pose(session.robot, FOLDED_Q)
+    result = cell_run.servo(session, loop, teaching, start)
+    assert result.status == "lost_features"
+    assert result.self_occlusion.startswith("the arm (ur5/upper_arm_link) hides")
+    assert f"self-occlusion: {result.self_occlusion}" in result.message
+
+
+def test_starts_the_arm_hides_the_trihedron_from_are_redrawn_and_counted(former_session) -> None:
+    """Sweep run 44 of seed 0 first drew the folded start: the cell's start check refuses it as self-occluded,
+    counts it, and the run gets another start, from which nothing is hidden."""
+    session, _, teaching = former_session
+    scenario = load_scenario("complex")
+    spec = SweepSpec(scenario, runs=100, seed=0, sim="mujoco")
+    setup, desired, T_world_part = spec.setup("plucker"), scenario.desired_pose(), FORMER_PART.T_world_part
+    check = StartCheck(session.cell, session.robot, T_world_part, teaching.q)
+    offset = initial_offset(spec, setup, desired, 44, accept=check)[0]
+    counts = check.take_counts()
+    assert counts["self_occluded"] >= 1 and set(counts) == {"unreachable", "self_occluded"}
+    assert check.take_counts() == {"unreachable": 0, "self_occluded": 0}
+    assert check(desired @ offset) and not vc.arm_occlusion(session.cell).occluded

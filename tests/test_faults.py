@@ -139,12 +139,14 @@ def above_junction(teaching) -> tuple[int, int, int, int]:
 
 
 def test_an_occluded_edge_stops_the_run_as_lost_features(taught, monkeypatch):
-    """The vertical edge hidden from frame 3 on: lost_features naming the edge, the edge counted as lost."""
+    """The vertical edge hidden from frame 3 on: lost_features naming the edge, the edge counted as lost; the
+    painted occluder is not the arm, so no self-occlusion is reported."""
     session, loop, teaching, initial = taught
     monkeypatch.setattr(session.renderer, "render", painted(session, above_junction(teaching), range(3, 10**6)))
     result = cell_run.servo(session, loop, teaching, initial)
     assert result.status == "lost_features" and result.steps in (3, 4)  # within a frame of the occlusion
     assert "edge z" in result.message and result.lines_lost == 1
+    assert result.self_occlusion == "" and "self-occlusion" not in result.message
 
 
 def test_an_edge_that_comes_back_is_redetected_when_configured(taught, monkeypatch):

@@ -80,6 +80,7 @@ class CellResult(NamedTuple):
     orientation_held: int  #: cycles whose u̲_i were predicted by eq (20): §4.4 is singular near a plate's plane
     lost_cycles: int  #: cycles without the three edges (held still while re-detecting)
     laser_missing_cycles: int  #: cycles without the laser spot (depth control paused)
+    self_occlusion: str = ""  #: when the features were lost: what the arm hid of the trihedron (ground truth)
 
 
 class CellRun(NamedTuple):
@@ -159,14 +160,16 @@ def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, 
 
     Stops on convergence, the step budget, lost features (after ``config.lost_cycles`` cycles held still while
     the tracker re-detects), a non-finite value (diverged), an arm that cannot follow (unreachable), or Ctrl-C
-    (interrupted, the result still returned).
+    (interrupted, the result still returned). When the features are lost and the arm itself hides part of the
+    trihedron (ray casts from ground truth, :func:`vs_lines.cell.arm_occlusion`), the message and
+    ``self_occlusion`` say so.
     """
     go_to(session, T_world_initial, teaching.q)
     session.tracker.reset()
     schedule = initial_schedule(config.schedule)
     timing: dict[str, list[float]] = {k: [] for k in ("render", "vision", "control", "robot", "physics", "cycle")}
     counters, previous = _Counters(), None
-    status, message, i = "max_steps", "", 0
+    status, message, i, occlusion = "max_steps", "", 0, ""
     errors, result = feature_errors(teaching.desired, teaching.desired), teaching.vision
     try:
         for i in range(config.max_steps + 1):
@@ -180,6 +183,9 @@ def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, 
             if features is None:  # lost: hold still while the tracker re-detects, up to lost_cycles
                 if counters.lost > config.lost_cycles or counters.held > config.max_orientation_hold:
                     status, message = "lost_features", result.message or "edge orientations not computable (§4.4)"
+                    occlusion = vc.arm_occlusion(session.cell).describe()
+                    if occlusion:
+                        message = f"{message}; self-occlusion: {occlusion}"
                     break
                 vc.apply_joint_velocity(session.cell, np.zeros(6), config.dt)
                 continue
@@ -221,7 +227,7 @@ def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, 
     lost = sum(1 for name in result.missing if name.startswith("edge"))
     medians = {key: float(np.median(values)) if values else 0.0 for key, values in timing.items()}
     return CellResult(status, i, errors, float(translation), float(rotation), lost, medians, counters.max_omega,
-                      message, counters.held_total, counters.lost_total, counters.laser_missing)
+                      message, counters.held_total, counters.lost_total, counters.laser_missing, occlusion)
 
 
 def _usable(result: VisionResult, previous: tuple[Array, Array] | None, counters: _Counters,

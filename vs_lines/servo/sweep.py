@@ -5,7 +5,10 @@ Run ``i`` of seed ``S`` always draws the same initial pose (its generator is see
 chunking, the number of workers or the resumption: a translation uniform in the ball of radius
 ``max_translation`` [m] and a rotation of angle uniform in [0, ``max_rotation_deg``] about a uniform axis, both
 in the desired camera frame, redrawn until the lines are in view and the camera is inside the trihedron's
-octant (the paper's stability domain, §3.4).
+octant (the paper's stability domain, §3.4). In the MuJoCo cell a start is also redrawn when the arm cannot
+reach it from the taught configuration or when, there, the arm's own body hides part of the trihedron from
+the camera (:mod:`vs_lines.servo.cell_starts`); each record counts those redraws (``rejected_starts``) and the
+summary totals them.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import json
 import math
 import os
 import time
+from collections import Counter
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -122,6 +126,7 @@ def run_chunk_in_cell(spec: SweepSpec, runs: list[int]) -> list[dict[str, Any]]:
     """Servo ``runs`` one after the other in one MuJoCo cell, taught once, from rendered images."""
     from vs_lines import robot as vr
     from vs_lines.servo import cell_run
+    from vs_lines.servo.cell_starts import StartCheck
 
     config, loop = spec.scenario.cell_config(), spec.scenario.cell_loop()
     session = cell_run.open_session(config, loop.profile)
@@ -129,32 +134,26 @@ def run_chunk_in_cell(spec: SweepSpec, runs: list[int]) -> list[dict[str, Any]]:
         T_world_part = config.part.T_world_part
         desired = spec.scenario.desired_pose()
         teaching = cell_run.teach(session, T_world_part @ desired)
-
-        def reachable(T_part_camera: Array) -> bool:
-            try:
-                vr.solve_ik(session.robot, T_world_part @ T_part_camera, teaching.q)
-            except vr.UnreachableError:
-                return False
-            return True
-
+        check = StartCheck(session.cell, session.robot, T_world_part, teaching.q)
         records = []
         setup = spec.setup("plucker")
         for run in runs:
-            offset, translation, rotation = initial_offset(spec, setup, desired, run, accept=reachable)
+            offset, translation, rotation = initial_offset(spec, setup, desired, run, accept=check)
+            drawn = {"initial_translation_m": translation, "initial_rotation_deg": rotation,
+                     "rejected_starts": check.take_counts()}
             try:
                 result = cell_run.servo(session, loop, teaching, T_world_part @ desired @ offset)
             except vr.UnreachableError as error:  # one bad run must not cost the sweep the others
                 records.append({**_identity(spec, "plucker", run), "status": "unreachable", "converged": False,
-                                "steps": 0, "message": str(error)})
+                                "steps": 0, **drawn, "message": str(error)})
                 continue
             records.append({**_identity(spec, "plucker", run), "status": result.status,
                             "converged": result.status == "converged", "steps": result.steps,
                             "sim_time_s": round(result.steps * loop.dt, 6),
                             "translation_error_m": result.translation_error_m,
-                            "rotation_error_deg": math.degrees(result.rotation_error_rad),
-                            "initial_translation_m": translation, "initial_rotation_deg": rotation,
+                            "rotation_error_deg": math.degrees(result.rotation_error_rad), **drawn,
                             "lines_lost": result.lines_lost, "message": result.message,
-                            "cycle_ms": result.timing_ms["cycle"]})
+                            "self_occlusion": result.self_occlusion, "cycle_ms": result.timing_ms["cycle"]})
         return records
     finally:
         session.renderer.close()
@@ -238,7 +237,8 @@ def _completed_chunks(backend: str, workers: int | None, spec: SweepSpec,
 
 
 def summarise(records: list[dict[str, Any]], spec: SweepSpec, runs_per_s: float, path: Path) -> dict[str, Any]:
-    """The final JSON summary: counts, converged fractions overall and per controller, throughput."""
+    """The final JSON summary: counts, converged fractions overall and per controller, the failures by status,
+    throughput; in the cell also the failures in which the arm hid the trihedron and the starts redrawn."""
     by_controller = {}
     for controller in spec.controllers:
         mine = [r for r in records if r["controller"] == controller]
@@ -248,12 +248,21 @@ def summarise(records: list[dict[str, Any]], spec: SweepSpec, runs_per_s: float,
             "converged_fraction": len(converged) / len(mine) if mine else 0.0,
             "median_steps": float(np.median([r["steps"] for r in converged])) if converged else None,
         }
-    return {
+    failed = [r for r in records if not r["converged"]]
+    summary = {
         "scenario": spec.scenario.name, "sim": spec.sim, "condition": spec.condition, "seed": spec.seed,
         "runs": len(records),
         "converged_fraction": sum(r["converged"] for r in records) / len(records) if records else 0.0,
+        "failures": dict(sorted(Counter(r["status"] for r in failed).items())),
         "runs_per_s": round(runs_per_s, 1), "by_controller": by_controller, "results": str(path),
     }
+    if spec.sim == "mujoco":
+        summary["self_occluded_failures"] = sum(1 for r in failed if r.get("self_occlusion"))
+        rejected: Counter[str] = Counter()
+        for record in records:
+            rejected.update(record.get("rejected_starts", {}))
+        summary["rejected_starts"] = dict(sorted(rejected.items()))
+    return summary
 
 
 def _belongs(record: dict[str, Any], spec: SweepSpec) -> bool:
