@@ -24,8 +24,8 @@ def test_resolution_above_the_offscreen_buffer_is_rejected_unless_enlarged() -> 
 
 
 def test_part_out_of_reach_is_rejected() -> None:
-    """A part 2 m away raises CellError with its distance and the arm's reach."""
-    message = r"part\.position \[2\.0, 0\.5, 0\.1\] m is 2\.0\d\d m .* within 0\.994 m"
+    """A part 2 m away raises CellError with its default view's distance from the shoulder and the reach."""
+    message = r"part\.position \[2\.0, 0\.5, 0\.1\] m puts the camera .* 1\.7\d\d m .* within 0\.994 m"
     with pytest.raises(vc.CellError, match=message):
         vc.CellConfig(part=vc.PartConfig(position=np.array([2.0, 0.5, 0.1])))
 

@@ -12,6 +12,7 @@ from vs_lines import robot as vr
 from vs_lines.cell.occlusion import arm_occlusion, hidden_points, trihedron_samples
 from vs_lines.cell.snapshot import READY_Q
 from vs_lines.geometry import project
+from vs_lines.kinematic import simulate
 from vs_lines.servo import cell_run
 from vs_lines.servo.cell_starts import StartCheck
 from vs_lines.servo.scenario import load_scenario
@@ -106,3 +107,49 @@ def test_starts_the_arm_hides_the_trihedron_from_are_redrawn_and_counted(former_
     assert counts["self_occluded"] >= 1 and set(counts) == {"unreachable", "self_occluded"}
     assert check.take_counts() == {"unreachable": 0, "self_occluded": 0}
     assert check(desired @ offset) and not vc.arm_occlusion(session.cell).occluded
+
+
+def arm_hides_along_paths(config: vc.CellConfig, runs: int, every: int = 25) -> dict[int, str]:
+    """Sweep runs 0..runs−1 of complex (seed 0), with the arm placed as sweeps place it (inverse kinematics
+    seeded from the taught configuration, reachable starts only) and followed continuously along the ideal
+    simulator's path, sampled every ``every`` steps: {run: what the arm hid} for the runs where it hid anything
+    or could not follow the path without jumping to another configuration (across a singularity)."""
+    scenario = load_scenario("complex")
+    spec = SweepSpec(scenario, runs=runs, seed=0, sim="mujoco")
+    setup, desired, T_world_part = spec.setup("plucker"), scenario.desired_pose(), config.part.T_world_part
+    cell, robot = vc.make_cell(config), vr.load_robot(config.rig)
+    q_taught = vr.solve_ik(robot, T_world_part @ desired, READY_Q)
+    starts: dict[bytes, np.ndarray] = {}
+
+    def reachable(T_part_camera: np.ndarray) -> bool:
+        try:
+            starts[T_part_camera.tobytes()] = vr.solve_ik(robot, T_world_part @ T_part_camera, q_taught)
+        except vr.UnreachableError:
+            return False
+        return True
+
+    initial = np.stack([desired @ initial_offset(spec, setup, desired, run, accept=reachable)[0]
+                        for run in range(runs)])
+    paths = simulate(setup, desired, initial).history.T_part_camera  # (S + 1, runs, 4, 4)
+    hidden = {}
+    for run in range(runs):
+        q = starts[initial[run].tobytes()]
+        for T_part_camera in paths[::every, run]:
+            try:
+                q = vr.solve_ik(robot, T_world_part @ T_part_camera, q, vr.IkConfig(restarts=0))
+            except vr.UnreachableError:
+                hidden[run] = "the arm cannot follow the path continuously"
+                break
+            vc.set_joint_positions(cell, q)
+            if what := vc.arm_occlusion(cell).describe():
+                hidden[run] = what
+                break
+    return hidden
+
+
+def test_the_default_layout_keeps_the_arm_out_of_the_view() -> None:
+    """Over the first 100 starts of a complex sweep and along their paths back to the taught pose, the arm
+    hides nothing of the trihedron and follows every path continuously. (In the former layout the wrist came
+    close to the base's axis, the UR5's shoulder singularity: the arm hid the trihedron at the starts of runs
+    44 and 99 and could not follow runs 23 and 50 without switching configuration.)"""
+    assert arm_hides_along_paths(vc.CellConfig(), runs=100) == {}

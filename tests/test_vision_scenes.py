@@ -38,9 +38,16 @@ class Truth(NamedTuple):
     spot_px: np.ndarray
 
 
+#: The part's position the vision tests' expectations were measured with (the cell's default until the part
+#: moved out, away from the arm's shoulder singularity). The tests keep it, so that the images they check do not
+#: change with the cell's layout: the lights are fixed in the world, and what lies around the part is in view.
+VISION_TEST_PART = vc.PartConfig(position=np.array([0.70, 0.50, 0.10]))
+
+
 def make_scene(profile: str = "quality") -> Scene:
-    """A default cell with a renderer (close ``scene.renderer`` when done)."""
-    config = vc.CellConfig()
+    """The vision tests' cell (the part at ``VISION_TEST_PART``) with a renderer (close ``scene.renderer`` when
+    done)."""
+    config = vc.CellConfig(part=VISION_TEST_PART)
     cell = vc.make_cell(config)
     return Scene(cell, vr.load_robot(config.rig), vc.make_renderer(cell, profile=profile),  # type: ignore[arg-type]
                  vc.camera_intrinsics(cell))

@@ -23,6 +23,8 @@ from vs_lines.robot.rig import ArmRig
 
 #: Height of the UR5 shoulder-lift axis above ``base_link`` [m].
 SHOULDER_HEIGHT = 0.089159
+#: Camera centre to junction of the default view (``vs-lines snapshot``), which must be within reach [m].
+DEFAULT_VIEW_DISTANCE = 0.55
 DRIVINGS = ("physics", "kinematic")
 
 
@@ -76,9 +78,18 @@ class LaserConfig:
 @dataclass(frozen=True)
 class PartConfig:
     """Pose of the trihedron's part frame (junction at its origin) in the world: position [m], rotation vector
-    [rad]. The default faces the concave corner towards the arm."""
+    [rad].
 
-    position: Array = field(default_factory=lambda: np.array([0.70, 0.50, 0.10]))
+    The default faces the concave corner towards the arm, far enough out that the camera's views of it (the
+    taught views, 0.5–0.6 m from the junction along (−1, −1, −1), and sweep starts up to 0.3 m and 60° from
+    them) keep the UR5's wrist away from its shoulder singularity (the wrist over the base's axis), near which
+    the arm folds with its upper arm in front of the camera. At the complex scenario's taught view the wrist is
+    0.46 m from the singular plane (0.20 m at the former (0.70, 0.50, 0.10), where sweep starts came within a
+    few millimetres and the arm hid the junction); the arm stays behind the camera, out of its image
+    (``tests/test_cell_occlusion.py``). The junction is farther than the arm's reach: the camera looks at it
+    from a distance."""
+
+    position: Array = field(default_factory=lambda: np.array([0.95, 0.50, 0.10]))
     rotation_vector: Array = field(default_factory=lambda: np.array([0.0, 0.0, math.pi]))
 
     def __post_init__(self) -> None:
@@ -127,11 +138,17 @@ class CellConfig:
         self._check_reach()
 
     def _check_reach(self) -> None:
+        """The camera of the default view (``DEFAULT_VIEW_DISTANCE`` from the junction along the part's
+        (−1, −1, −1)) must be within the arm's reach: the junction itself need not be, the camera looks at it
+        from a distance. (Whether a scenario's own views are reachable is checked when it is taught.)"""
         T_base_part = np.linalg.inv(self.rig.T_world_base) @ self.part.T_world_part
-        distance = float(np.linalg.norm(T_base_part[:3, 3] - [0.0, 0.0, SHOULDER_HEIGHT]))
+        eye = T_base_part[:3, :3] @ (np.ones(3) * DEFAULT_VIEW_DISTANCE / math.sqrt(3)) + T_base_part[:3, 3]
+        distance = float(np.linalg.norm(eye - [0.0, 0.0, SHOULDER_HEIGHT]))
         if distance > UR5_REACH:
-            raise CellError(f"part.position {self.part.position.tolist()} m is {distance:.3f} m from the UR5 "
-                            f"shoulder; its junction must be within {UR5_REACH:.3f} m (the arm's reach)")
+            raise CellError(f"part.position {self.part.position.tolist()} m puts the camera of the default view "
+                            f"({DEFAULT_VIEW_DISTANCE} m from the junction along the part's (−1, −1, −1)) "
+                            f"{distance:.3f} m from the UR5 shoulder; it must be within {UR5_REACH:.3f} m "
+                            "(the arm's reach): move the part closer to the arm")
 
 
 _SECTIONS = {"camera": CameraConfig, "laser": LaserConfig, "part": PartConfig}

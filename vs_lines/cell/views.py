@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from vs_lines.cell.config import CellConfig
+from vs_lines.cell.config import DEFAULT_VIEW_DISTANCE, CellConfig
 from vs_lines.geometry import look_at
 from vs_lines.geometry.vectors import Array
 
 #: Default distance from the junction to the camera's optical centre [m].
-DEFAULT_DISTANCE = 0.55
+DEFAULT_DISTANCE = DEFAULT_VIEW_DISTANCE
 
 
 def view_of_part(config: CellConfig, distance: float = DEFAULT_DISTANCE,
