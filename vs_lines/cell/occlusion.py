@@ -17,7 +17,7 @@ import numpy as np
 
 from vs_lines.cell.frames import Cell, camera_pose, part_pose
 from vs_lines.cell.truth import EDGE_LENGTH
-from vs_lines.geometry.camera import intrinsics
+from vs_lines.geometry.camera import in_image, intrinsics, project
 from vs_lines.geometry.vectors import Array
 
 #: Only geom group 1 (the arm, the camera body and the laser housing) can hide the part.
@@ -71,29 +71,27 @@ def hidden_points(cell: Cell, points_world: Array) -> tuple[Array, Array, Array]
     """For world points (m, 3): in the image (m,), hidden by the arm (m,), and the geom hit (m,) (−1: none)."""
     T = camera_pose(cell)
     centre = T[:3, 3]
-    config = cell.config.camera
-    K = intrinsics(config.fovy_deg, config.width, config.height)
-    in_camera = (points_world - centre) @ T[:3, :3]  # (m, 3) camera frame
-    depth = in_camera[:, 2]
-    in_front = depth > 1e-9
-    pixels = in_camera[:, :2] / np.where(in_front, depth, 1.0)[:, None] * K[[0, 1], [0, 1]] + K[:2, 2]
-    in_image = (in_front & (pixels[:, 0] >= -0.5) & (pixels[:, 0] <= config.width - 0.5)
-                & (pixels[:, 1] >= -0.5) & (pixels[:, 1] <= config.height - 0.5))
-    offsets = points_world - centre
+    camera = cell.config.camera
+    offsets = points_world - centre  # (m, 3) world axes
+    in_camera = offsets @ T[:3, :3]  # (m, 3) camera frame
+    in_front = in_camera[:, 2] > 1e-9
+    with np.errstate(invalid="ignore", divide="ignore"):
+        pixels = project(intrinsics(camera.fovy_deg, camera.width, camera.height), in_camera)
+    seen = in_front & in_image(pixels, camera.width, camera.height)
     distance = np.linalg.norm(offsets, axis=1)
     directions = np.ascontiguousarray(offsets / distance[:, None])
     geoms = np.full(len(points_world), -1, dtype=np.int32)
     hits = np.zeros(len(points_world))
     mujoco.mj_multiRay(cell.model, cell.data, centre, directions.ravel(), ARM_GROUPS, 1, -1, geoms, hits, None,
                        len(points_world), float(distance.max()))
-    hidden = in_image & (geoms >= 0) & (hits >= 0) & (hits < distance - _SURFACE_TOLERANCE)
-    return in_image, hidden, np.where(hidden, geoms, -1)
+    hidden = seen & (geoms >= 0) & (hits >= 0) & (hits < distance - _SURFACE_TOLERANCE)
+    return seen, hidden, np.where(hidden, geoms, -1)
 
 
 def arm_occlusion(cell: Cell, per_edge: int = SAMPLES_PER_EDGE) -> ArmOcclusion:
     """What the arm hides of the trihedron at the cell's current state (call after a refresh)."""
-    in_image, hidden, geoms = hidden_points(cell, trihedron_samples(cell, per_edge))
-    seams_seen = in_image[1:].reshape(3, per_edge).sum(1)
+    seen, hidden, geoms = hidden_points(cell, trihedron_samples(cell, per_edge))
+    seams_seen = seen[1:].reshape(3, per_edge).sum(1)
     seams_hidden = hidden[1:].reshape(3, per_edge).sum(1)
     shares = np.where(seams_seen > 0, seams_hidden / np.maximum(seams_seen, 1), 0.0)
     bodies = sorted({cell.model.body(cell.model.geom_bodyid[g]).name for g in geoms[geoms >= 0]})

@@ -8,11 +8,8 @@ from vs_lines.cell.config import DEFAULT_VIEW_DISTANCE, CellConfig
 from vs_lines.geometry import look_at
 from vs_lines.geometry.vectors import Array
 
-#: Default distance from the junction to the camera's optical centre [m].
-DEFAULT_DISTANCE = DEFAULT_VIEW_DISTANCE
 
-
-def view_of_part(config: CellConfig, distance: float = DEFAULT_DISTANCE,
+def view_of_part(config: CellConfig, distance: float = DEFAULT_VIEW_DISTANCE,
                  view_direction: object = (-1, -1, -1), up: object = (0, 0, 1)) -> Array:
     """T_world_camera of a camera ``distance`` [m] from the junction, looking along ``view_direction`` (part
     frame) at it, with the part-frame direction ``up`` up in the image."""
