@@ -16,6 +16,7 @@ import pytest
 
 from vs_lines.cli import main
 from vs_lines.errors import ScenarioError
+from vs_lines.servo import sweep as sweep_module
 from vs_lines.servo.scenario import load_scenario
 from vs_lines.servo.sweep import SweepSpec, initial_offset, read_results, sweep
 
@@ -43,6 +44,16 @@ def test_sweep_converges_and_resumes_without_repeating(tmp_path):
     records = read_results(path)
     assert summary["runs"] == 20 and len(records) == 20
     assert sorted(r["run"] for r in records) == list(range(20))
+
+
+def test_cell_records_of_another_part_pose_are_not_resumed():
+    """A cell sweep's record carries the part's pose; one written with the part elsewhere (or before records
+    had it) does not count as done, so a resumed sweep reruns it instead of mixing layouts."""
+    spec = SweepSpec(load_scenario("complex"), runs=2, sim="mujoco")
+    record = sweep_module._identity(spec, "plucker", 1)
+    assert record["part_position"] == [0.95, 0.5, 0.1] and sweep_module._belongs(record, spec)
+    assert not sweep_module._belongs({**record, "part_position": [0.70, 0.50, 0.10]}, spec)
+    assert not sweep_module._belongs({k: v for k, v in record.items() if not k.startswith("part_")}, spec)
 
 
 def test_sweep_command_prints_a_summary_line(tmp_path, capsys):

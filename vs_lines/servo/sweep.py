@@ -160,10 +160,15 @@ def run_chunk_in_cell(spec: SweepSpec, runs: list[int]) -> list[dict[str, Any]]:
 
 
 def _identity(spec: SweepSpec, controller: str, run: int) -> dict[str, Any]:
-    """The keys that tie a record to its sweep (for resuming)."""
-    return {"run": run, "controller": controller, "scenario": spec.scenario.name, "sim": spec.sim,
-            "seed": spec.seed, "max_translation_m": spec.max_translation_m,
-            "max_rotation_deg": spec.max_rotation_deg, "unbounded": spec.unbounded, "condition": spec.condition}
+    """The keys that tie a record to its sweep (for resuming); in the cell also where the part stands, so that
+    a results file written with another cell layout is not resumed."""
+    identity = {"run": run, "controller": controller, "scenario": spec.scenario.name, "sim": spec.sim,
+                "seed": spec.seed, "max_translation_m": spec.max_translation_m,
+                "max_rotation_deg": spec.max_rotation_deg, "unbounded": spec.unbounded, "condition": spec.condition}
+    if spec.sim == "mujoco":
+        part = spec.scenario.cell_config().part
+        identity |= {"part_position": part.position.tolist(), "part_rotation_vector": part.rotation_vector.tolist()}
+    return identity
 
 
 def read_results(path: Path) -> list[dict[str, Any]]:
