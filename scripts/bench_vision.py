@@ -102,7 +102,8 @@ def degrade(image: np.ndarray, sigma: float, gain: float, rng: np.random.Generat
 def run_sequences(frames: list[tuple[np.ndarray, dict]], starts: set[int], K: np.ndarray, sigma: float,
                   gain: float, seed: int, repeats: int = 1) -> tuple[list, list[float], list[float], int]:
     """Track the frames (a new tracker at each index in ``starts``) ``repeats`` times: error records and the
-    number of frames not measured (first pass; every pass gives the same), and the wall and CPU (thread)
+    number of frames not measured although the trihedron was in view (:func:`in_view`; first pass, every pass
+    gives the same), and the wall and CPU (thread)
     times [ms] of TRACKED frames of all passes (the others were detected). This machine's speed drifts by
     ±30 % over seconds: pooling passes steadies the median."""
     rng = np.random.default_rng(seed)
@@ -127,7 +128,7 @@ def run_sequences(frames: list[tuple[np.ndarray, dict]], starts: set[int], K: np
                 continue
             if result.ok:
                 records.append(errors(result, truth, image.shape[:2]))
-            else:
+            elif in_view(truth, image.shape[1], image.shape[0]):  # a miss; out of view it is right to say so
                 lost += 1
     return records, times, cpu, lost
 
@@ -188,10 +189,11 @@ def main() -> None:
     for sigma, gain in NOISE:
         records, times, cpu, lost = run_sequences(frames, starts, K, sigma, gain, args.seed, args.repeats)
         tracked = len(times) // args.repeats
+        out_of_view = len(frames) - len(records) - lost
         if (sigma, gain) == (0.0, 1.0):
             track_records = records
         noise.append({"sigma": sigma, "gain": gain, "frames": len(frames), "not_measured": lost,
-                      "tracked": tracked, "detected": len(frames) - tracked - lost,
+                      "out_of_view": out_of_view, "tracked": tracked, "detected": len(records) - tracked,
                       "track_ms": float(np.median(times)) if times else None,
                       "track_cpu_ms": float(np.median(cpu)) if cpu else None, **summary(records)})
     clean = noise[0]
@@ -202,7 +204,8 @@ def main() -> None:
         "detect_ms_max": float(np.max(detect_ms)), **summary(detect_records + track_records),
         "detection": {"views": args.views, "found": len(detect_records), **summary(detect_records)},
         "tracking": {"frames": len(frames), "paths": len(starts), "tracked": clean["tracked"],
-                     "detected": clean["detected"], "not_measured": clean["not_measured"], **summary(track_records)},
+                     "detected": clean["detected"], "not_measured": clean["not_measured"],
+                     "out_of_view": clean["out_of_view"], **summary(track_records)},
         "noise": noise, "reference": reference,
         # tracking time over a full-frame LSD's, measured in the same run: comparable across machines and loads
         "track_per_lsd": track_ms / reference["lsd_full_frame_ms"] if track_ms is not None else None,
