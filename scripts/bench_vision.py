@@ -102,10 +102,10 @@ def degrade(image: np.ndarray, sigma: float, gain: float, rng: np.random.Generat
 def run_sequences(frames: list[tuple[np.ndarray, dict]], starts: set[int], K: np.ndarray, sigma: float,
                   gain: float, seed: int, repeats: int = 1) -> tuple[list, list[float], list[float], int]:
     """Track the frames (a new tracker at each index in ``starts``) ``repeats`` times: error records and the
-    number of frames not measured although the trihedron was in view (:func:`in_view`; first pass, every pass
-    gives the same), and the wall and CPU (thread)
-    times [ms] of TRACKED frames of all passes (the others were detected). This machine's speed drifts by
-    ±30 % over seconds: pooling passes steadies the median."""
+    number of frames not measured although the trihedron was in view (:func:`in_view`), both from the first
+    pass (every pass gives the same), and the wall and CPU (thread) times [ms] of TRACKED frames of all passes
+    (the others were detected). This machine's speed drifts by up to 2× over seconds: pooling passes steadies
+    the median."""
     rng = np.random.default_rng(seed)
     degraded = [degrade(image, sigma, gain, rng) for image, _ in frames]  # first: degrading floods the caches
     records: list[dict[str, np.ndarray]] = []

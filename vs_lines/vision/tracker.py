@@ -34,7 +34,6 @@ _GROW_PX = 24.0  # how much farther than last frame each edge is searched [px]
 _REFINE_PASSES = 2  # moving-edges passes that refine a detection
 _COLLINEAR = 0.05  # sine of the angle by which two edges may seem out of order when nearly collinear
 _FOLLOWING = np.array([1, 2, 0])  # the edge after each, counter-clockwise on screen: x → y → z → x
-_FLIP = np.array([-1.0, 1.0])  # (b, a) → (−b, a): a line's direction
 
 
 class Tracker:
@@ -157,7 +156,7 @@ class Tracker:
         turned /= np.abs(turned)
         dx, dy = turned.real, turned.imag
         lines = np.column_stack([dy, -dx, dx * start[1] - dy * start[0]])  # normal (d_y, −d_x) through start
-        lengths = np.minimum(self._rays.lengths + _GROW_PX, visible_lengths(start, lines[:, 1::-1] * _FLIP, shape))
+        lengths = np.minimum(self._rays.lengths + _GROW_PX, visible_lengths(start, directions_of(lines), shape))
         return Rays(lines, start, lengths, self._rays.steps)
 
     def _consistent(self, rays: Rays, shape: tuple[int, int], cyclic: bool = True) -> bool:
