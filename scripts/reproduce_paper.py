@@ -21,7 +21,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from vs_lines.geometry.se3 import inverse  # noqa: E402
-from vs_lines.kinematic import orthogonal_trihedron, simulate  # noqa: E402
+from vs_lines.kinematic import orthogonal_trihedron  # noqa: E402
+from vs_lines.servo.simulate import simulate  # noqa: E402
 from vs_lines.kinematic.observe import image_segments, junction_pixels  # noqa: E402
 from vs_lines.servo.scenario import Scenario, load_scenario  # noqa: E402
 

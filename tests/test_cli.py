@@ -43,7 +43,6 @@ def test_run_out_of_steps_exits_1(capsys):
         (["run", "--sim", "kinematic", "--summary", "/nonexistent-dir/s.json"], "--summary"),
         (["run", "--summary", "/nonexistent-dir/s.json"], "--summary"),
         (["run", "--record", "/nonexistent-dir/r.rrd"], "--record"),
-        (["run", "--controller", "pbvs"], "only the paper's law"),
     ],
 )
 def test_bad_input_exits_2_with_a_message(argv, message, capsys):
@@ -87,11 +86,17 @@ def test_snapshot_refuses_a_file_as_folder(tmp_path, capsys):
     assert "not a folder" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("controller, code", [("point-ibvs", 0), ("pbvs", 0), ("line-ibvs", 1)])
-def test_baseline_controllers_run_from_the_command_line(controller, code, capsys):
-    """--controller picks the law; (ρ, θ) line IBVS never fixes the depth along the junction's line of sight."""
-    assert main(["run", "--sim", "kinematic", "--scenario", "translation", "--controller", controller,
-                 "--max-steps", "3000"]) == code
+@pytest.mark.parametrize("controller", ["point-ibvs", "pbvs", "line-ibvs"])
+def test_baseline_controllers_run_from_the_command_line(controller, capsys):
+    """--controller picks the law; each converges on its own features. (ρ, θ) line IBVS controls 5 DoF: it
+    stops when its lines have converged, names the depth along the junction's line of sight as free, and the
+    camera is still off the taught pose there."""
+    assert main(["run", "--sim", "kinematic", "--scenario", "complex", "--controller", controller,
+                 "--max-steps", "3000"]) == 0
     summary = json.loads(capsys.readouterr().out)
-    assert summary["controller"] == controller
-    assert summary["status"] == ("converged" if code == 0 else "max_steps")
+    assert summary["controller"] == controller and summary["status"] == "converged"
+    if controller == "line-ibvs":
+        assert summary["controls"] == ["orientation", "image"] and "u_l" in summary["free"]
+        assert summary["final"]["translation_error_m"] > 0.05 and summary["steps"] < 3000
+    else:
+        assert summary["free"] == "" and summary["final"]["translation_error_m"] < 1e-6

@@ -16,9 +16,11 @@ from hypothesis import strategies as st
 
 from vs_lines.cli import main
 from vs_lines.errors import ScenarioError
-from vs_lines.kinematic import simulate
-from vs_lines.robot.dls import ScrewSolution
+from vs_lines.servo.simulate import simulate
+from vs_lines.control.laws import LAWS, law_spec
+from vs_lines.kinematic.teach import STILL_FRAMES, TEACH_STEPS_M
 from vs_lines.servo import cell_run
+from vs_lines.servo.cell_plant import Camera, CellPlant
 from vs_lines.servo.scenario import SCHEMA, load_scenario
 from vs_lines.servo.summary import write_json_atomically
 
@@ -175,51 +177,49 @@ def test_a_missing_laser_spot_pauses_depth_control_only(taught, monkeypatch):
     assert result.status == "converged" and result.laser_missing_cycles == 40
 
 
-def test_an_arm_that_cannot_follow_ends_as_unreachable(taught, monkeypatch):
+class BlockedArm(CellPlant):
+    """A cell whose arm follows 1 % of every screw (a joint at its limit)."""
+
+    def apply(self, screw, dt):
+        super().apply(np.zeros_like(screw), dt)
+        return np.array([0.01]), ("position limit: elbow_joint at 3.12 rad",)
+
+
+def test_an_arm_that_cannot_follow_ends_as_unreachable(taught):
     """A screw scaled to 1 % for 25 cycles (a joint at its limit) ends as unreachable, with the reason."""
     session, loop, teaching, initial = taught
-
-    def blocked(robot, q, screw, config=None):
-        return ScrewSolution(np.zeros(6), np.zeros(6), 0.01, 0.1, 0.0, ("position limit: elbow_joint at 3.12 rad",))
-
-    monkeypatch.setattr(cell_run.vr, "screw_to_qdot", blocked)
-    result = cell_run.servo(session, loop, teaching, initial)
+    plant = BlockedArm(session.cell, session.robot, session.camera, session.tracker, loop)
+    result = cell_run.servo(session, loop, teaching, initial, plant=plant)
     assert result.status == "unreachable" and result.steps == 24 and "elbow_joint" in result.message
 
 
-def test_a_non_finite_screw_ends_as_diverged_with_its_step(taught, monkeypatch):
-    """A NaN in the law's output at step 4 ends the run as diverged at step 4."""
+def test_a_non_finite_screw_ends_as_diverged_with_its_step(taught):
+    """A law whose output is NaN at step 4 ends the run as diverged at step 4."""
     session, loop, teaching, initial = taught
-    law, count = cell_run.plucker_law, [0]
+    paper, count = LAWS["plucker"], [0]
 
-    def law_with_nan(*args, **kwargs):
-        command = law(*args, **kwargs)
+    def law_with_nan(current, desired, context):
+        command = paper.command(current, desired, context)
         count[0] += 1
-        return command._replace(screw=np.full(6, np.nan)) if count[0] == 5 else command
+        return command._replace(screw=np.full_like(command.screw, np.nan)) if count[0] == 5 else command
 
-    monkeypatch.setattr(cell_run, "plucker_law", law_with_nan)
-    result = cell_run.servo(session, loop, teaching, initial)
+    broken = dataclasses.replace(loop, controller=law_spec(law_with_nan))
+    result = cell_run.servo(session, broken, teaching, initial)
     assert result.status == "diverged" and "step 4" in result.message
 
 
 def test_ctrl_c_in_the_cell_writes_the_summary_and_closes_the_recording(tmp_path, monkeypatch, capsys):
     """Ctrl-C during `vs-lines run`: exit 1, summary status interrupted, a readable recording."""
-    open_session = cell_run.open_session
+    frame, count = Camera.frame, [0]
+    teaching_frames = 2 + len(TEACH_STEPS_M) + STILL_FRAMES  # taught, motion, detection, still frames
 
-    def session_interrupted_at_frame_20(config, profile):
-        session = open_session(config, profile)
-        render, count = session.renderer.render, [0]
+    def frame_then_interrupt(camera):
+        count[0] += 1
+        if count[0] == 20 + teaching_frames:
+            raise KeyboardInterrupt
+        return frame(camera)
 
-        def render_then_interrupt():
-            count[0] += 1
-            if count[0] == 20 + 8:  # the teaching phase renders 8 frames
-                raise KeyboardInterrupt
-            return render()
-
-        session.renderer.render = render_then_interrupt
-        return session
-
-    monkeypatch.setattr(cell_run, "open_session", session_interrupted_at_frame_20)
+    monkeypatch.setattr(Camera, "frame", frame_then_interrupt)
     summary_path, record_path = tmp_path / "s.json", tmp_path / "r.rrd"
     assert main(["run", "--scenario", "translation", "--render", "fast", "--summary", str(summary_path),
                  "--record", str(record_path)]) == 1

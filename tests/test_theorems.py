@@ -10,7 +10,8 @@ from helpers import moved_in_octant, octant_view
 from vs_lines.control import ScheduleConfig, rotation_control, trihedron_translation_control
 from vs_lines.geometry import depth_rate, normal_rate, so3_exp
 from vs_lines.geometry.vectors import cross
-from vs_lines.kinematic import IdealCamera, KinematicSetup, LineSet, observe, orthogonal_trihedron, simulate
+from vs_lines.kinematic import IdealCamera, LineSet, observe, orthogonal_trihedron
+from vs_lines.servo.simulate import KinematicSetup, simulate
 from vs_lines.kinematic.sensors import LaserPointer
 
 MU = 1.0
@@ -119,7 +120,8 @@ def test_theorem3_closed_loop_converges_inside_the_octant(rng):
         servoing = np.arange(len(L_h) - 1)[:, None] < result.steps  # steps before each run stopped
         assert np.all(np.diff(L_h, axis=0)[servoing] < 0)
         assert np.all(positions > 0)
-        assert np.abs(result.history.Omega).max() == 0.0  # u = u* exactly: no rotation at all
+        # u = u* to rounding (the taught reference is the mean of the teaching frames): no rotation at all
+        assert np.abs(result.history.Omega).max() < 1e-15
 
 
 def test_proposition2_single_line_converges(rng):

@@ -36,7 +36,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--sim", choices=SIMULATORS, default="mujoco", help="simulator (default: %(default)s)")
     run.add_argument("--render", choices=("quality", "fast"), help="render profile in the cell (default: the "
                      "scenario's [cell] render)")
-    run.add_argument("--controller", choices=CONTROLLERS, default="plucker", help="control law")
+    run.add_argument("--controller", choices=CONTROLLERS, default="plucker",
+                     help="control law (default: %(default)s): " + _laws_help())
     run.add_argument("--activation", choices=("sequential", "simultaneous", "smooth"),
                      help="override the scenario's activation schedule")
     run.add_argument("--summary", type=Path, default=None,
@@ -71,6 +72,12 @@ def _parser() -> argparse.ArgumentParser:
     snapshot.add_argument("--out", type=Path, default=Path("."), help="output folder (default: %(default)s)")
     snapshot.set_defaults(command=_snapshot)
     return parser
+
+
+def _laws_help() -> str:
+    from vs_lines.control.laws import LAWS
+
+    return "; ".join(f"{name}: {spec.description}" for name, spec in LAWS.items())
 
 
 def _positive_int(text: str) -> int:
@@ -118,9 +125,6 @@ def _run(args: argparse.Namespace) -> int:
 def _run_in_cell(args: argparse.Namespace) -> int:
     from vs_lines.servo.run import run_in_cell
 
-    if args.controller != "plucker":
-        raise VsLinesError(f"--controller {args.controller}: in the cell only the paper's law (plucker) runs so "
-                           "far; use --sim kinematic for the baselines")
     summary_path = args.summary or Path("vs-lines-run.json")
     record_path = args.record or Path("vs-lines-run.rrd")
     _check_writable(summary_path, "--summary")
@@ -131,7 +135,7 @@ def _run_in_cell(args: argparse.Namespace) -> int:
     bar = ProgressBar(f"{scenario.name} (mujoco)")
     try:
         summary = run_in_cell(scenario, args.activation, args.max_steps, args.render, args.seed, record_path,
-                              progress=bar)
+                              progress=bar, controller=args.controller)
     finally:
         bar.close()
     write_json_atomically(summary_path, summary)

@@ -22,7 +22,7 @@ from vs_lines.kinematic.part import LineSet
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 
 #: Camera displacements along u̲_l* while learning the laser line [m].
-TEACH_STEPS_M = np.linspace(-0.01, 0.01, 5)
+TEACH_STEPS_M = np.linspace(-0.01, 0.01, 9)
 
 
 class Teaching(NamedTuple):
@@ -45,9 +45,8 @@ def teach(
                            "([desired] distance, view_direction) or widen [camera] fovy")
     if laser is None or lines.junction is None:
         return Teaching(first.features, None, 1.0, first)
-    u_l = first.features.junction
-    steps = make_pose(np.broadcast_to(np.eye(3), (len(TEACH_STEPS_M), 3, 3)), TEACH_STEPS_M[:, None] * u_l)
-    spots = observe(T_part_desired @ steps, lines, camera, laser, None).spot_px
+    spots = observe(teaching_poses(T_part_desired, first.features.junction, 0)[1], lines, camera, laser,
+                    None).spot_px
     if not np.all(np.isfinite(spots)):
         raise VsLinesError("the laser spot misses the part (or the image) at the desired pose: aim [laser] "
                            "direction at a face of the part")
@@ -56,3 +55,15 @@ def teach(
     k = identify_depth_gain(-TEACH_STEPS_M, laser_line.coordinate(spots))
     desired = observe(T_part_desired, lines, camera, laser, laser_line)
     return Teaching(desired.features, laser_line, k, desired)
+
+
+#: Frames of the camera held still at the taught pose, for the noise floor.
+STILL_FRAMES = 20
+
+
+def teaching_poses(T_part_desired: Array, u_l: Array, still_frames: int = STILL_FRAMES) -> tuple[Array, Array]:
+    """The poses teaching measures the noise floor at: ``still_frames`` times the taught pose (N, 4, 4), and
+    the teaching motion's steps along the junction's view line ``u_l`` (camera frame) (M, 4, 4)."""
+    still = np.broadcast_to(T_part_desired, (still_frames, 4, 4))
+    steps = make_pose(np.broadcast_to(np.eye(3), (len(TEACH_STEPS_M), 3, 3)), TEACH_STEPS_M[:, None] * u_l)
+    return still, T_part_desired @ steps

@@ -2,27 +2,46 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 from vs_lines.control.activation import ScheduleConfig
 from vs_lines.control.gains import Gains
+from vs_lines.control.laws import BaselineConfig, LawSpec
+from vs_lines.servo.floor import StopOverrides
+
+
+@dataclass(frozen=True)
+class Imaging:
+    """What the camera adds to every rendered frame (teaching included): Gaussian sensor noise of σ grey
+    levels, fresh every frame, and a gain (exposure); seeded by the run's seed."""
+
+    noise_sigma: float = 0.0
+    exposure: float = 1.0
+    seed: int = 0
+
+    @property
+    def ideal(self) -> bool:
+        """The render as it is."""
+        return self.noise_sigma == 0 and self.exposure == 1
 
 
 @dataclass(frozen=True)
 class CellLoopConfig:
-    """What the loop needs besides the cell: gains and schedule, control period [s], budget, tolerances on
-    the measured errors (Σ‖u−u*‖, Σ‖h−h*‖, |s−s*| [px]), the render profile, and how long the arm may fail
-    to follow (screw scaled below ``min_scale``) before the run stops as unreachable."""
+    """What the loop needs besides the cell: the law and its gains, the schedule, control period [s], budget,
+    the stop rule's overrides (None: from the measured noise floor), the render profile and imaging, and how
+    long the arm may fail to follow (screw scaled below ``min_scale``) before the run stops as unreachable."""
 
     gains: Gains
     schedule: ScheduleConfig
+    controller: str | LawSpec = "plucker"
+    baseline: BaselineConfig = field(default_factory=BaselineConfig)
     dt: float = 0.02
     max_steps: int = 1500
-    tol_orientation: float = 2e-4
-    tol_image: float = 2e-4
-    tol_laser_px: float = 0.05
+    overrides: StopOverrides = field(default_factory=StopOverrides)
+    settle_steps: int = 10
     profile: Literal["quality", "fast"] = "quality"
+    imaging: Imaging = field(default_factory=Imaging)
     min_scale: float = 0.05
     unreachable_steps: int = 25
     max_orientation_hold: int = 25  #: cycles the edge directions may be predicted (§4.4 singular view)

@@ -1,18 +1,19 @@
-"""The closed loop in the MuJoCo welding cell, from rendered images only.
+"""The closed loop in the MuJoCo welding cell, from rendered images only: the cell plant
+(:mod:`vs_lines.servo.cell_plant`) in the one loop (:mod:`vs_lines.servo.loop`).
 
 One cycle: render the eye-in-hand image → vision (track the three edges, the junction, the laser spot) →
-features → the paper's law → camera screw → damped least squares → q̇ → physics for one control period.
+features → the law → camera screw → damped least squares → q̇ → physics for one control period.
 
 Teaching by showing (§4.6, "bring back the camera to a prerecorded position"): at the taught pose the desired
 features are measured by the same pipeline; a short known motion along the junction's view line records the
-laser spots (the laser's image line, Remark 3) and identifies k (eq 51).
+laser spots (the laser's image line, Remark 3) and identifies k (eq 51); then the camera is held still for
+``STILL_FRAMES`` frames. The mean of those frames is the taught reference, and the spread of the features over
+the still and the motion frames is the noise floor the stop rules come from (:mod:`vs_lines.servo.floor`).
 """
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
 import numpy as np
@@ -20,31 +21,48 @@ import numpy as np
 from vs_lines import cell as vc
 from vs_lines import robot as vr
 from vs_lines.cell.snapshot import READY_Q
-from vs_lines.control.activation import activation_weights, initial_schedule, update_schedule
 from vs_lines.control.depth import identify_depth_gain
-from vs_lines.control.law import PluckerCommand, plucker_law
+from vs_lines.control.law import PluckerCommand
+from vs_lines.control.laws import LawContext, law_spec
+from vs_lines.control.measurement import NEEDS, Measurement
 from vs_lines.errors import VsLinesError
-from vs_lines.geometry.features import FeatureErrors, LineFeatures, feature_errors
+from vs_lines.geometry.features import FeatureErrors, LineFeatures
 from vs_lines.geometry.laser import LaserLine
-from vs_lines.geometry.motion import propagate_directions
 from vs_lines.geometry.se3 import make_pose, pose_error
 from vs_lines.geometry.vectors import Array
-from vs_lines.kinematic.teach import TEACH_STEPS_M
-from vs_lines.servo.cell_loop import CellLoopConfig
+from vs_lines.kinematic.teach import STILL_FRAMES, TEACH_STEPS_M
+from vs_lines.servo.cell_loop import CellLoopConfig, Imaging
+from vs_lines.servo.cell_plant import Camera, CellPlant, vision_measurement
+from vs_lines.servo.floor import (
+    NoiseFloor,
+    Tolerances,
+    laser_residuals,
+    mean_features,
+    noise_floor,
+    schedule_from_floor,
+    tolerances_from_floor,
+)
+from vs_lines.servo.loop import LoopSettings, LoopStep, run_loop
 from vs_lines.vision import LaserLineLearner, Tracker, VisionResult
+
+#: The cell resolves what its vision measures: its floor is measured, never assumed (this only keeps a
+#: tolerance positive if a floor came out exactly zero).
+RESOLUTION = Tolerances(orientation=1e-12, image=1e-12, laser_px=1e-9)
 
 
 class CellSession(NamedTuple):
-    """The live cell, its Pinocchio twin, an eye-in-hand renderer and the tracker."""
+    """The live cell, its Pinocchio twin, an eye-in-hand renderer, the camera (imaging) and the tracker."""
 
     cell: vc.Cell
     robot: vr.RobotModel
     renderer: vc.CellRenderer
     tracker: Tracker
+    camera: Camera
 
 
 class CellTeaching(NamedTuple):
-    """Taught at the desired pose: features (s* = 0 on the learned laser line), the laser line, k [px/m]."""
+    """Taught at the desired pose: features (s* = 0 on the learned laser line), the laser line, k [px/m],
+    the baselines' reference measurement and the noise floor."""
 
     desired: LineFeatures
     laser_line: LaserLine
@@ -52,6 +70,8 @@ class CellTeaching(NamedTuple):
     q: Array  #: joint positions of the taught pose
     T_world_camera: Array
     vision: VisionResult  #: the taught frame's measurement (lines, junction, spot in pixels)
+    reference: Measurement  #: the taught measurement every law servoes to (a batch of one)
+    floor: NoiseFloor
 
 
 class CellStep(NamedTuple):
@@ -81,6 +101,8 @@ class CellResult(NamedTuple):
     lost_cycles: int  #: cycles without the three edges (held still while re-detecting)
     laser_missing_cycles: int  #: cycles without the laser spot (depth control paused)
     self_occlusion: str = ""  #: when the features were lost: what the arm hid of the trihedron (ground truth)
+    tolerances: Tolerances | None = None  #: the stop rule used (from the noise floor)
+    thresholds: tuple[float, float] | None = None  #: the schedule's latches used (T_Ω, depth)
 
 
 class CellRun(NamedTuple):
@@ -91,16 +113,18 @@ class CellRun(NamedTuple):
     config: vc.CellConfig
 
 
-def open_session(config: vc.CellConfig, profile: Literal["quality", "fast"]) -> CellSession:
-    """Build the cell, the robot model, a renderer of the eye camera and a tracker with the cell's K."""
+def open_session(config: vc.CellConfig, profile: Literal["quality", "fast"],
+                 imaging: Imaging | None = None) -> CellSession:
+    """Build the cell, the robot model, a renderer of the eye camera, its imaging and a tracker with the cell's K."""
     cell = vc.make_cell(config)
     renderer = vc.make_renderer(cell, profile=profile)
-    return CellSession(cell, vr.load_robot(config.rig), renderer, Tracker(vc.camera_intrinsics(cell)))
+    return CellSession(cell, vr.load_robot(config.rig), renderer, Tracker(vc.camera_intrinsics(cell)),
+                       Camera(renderer, imaging or Imaging()))
 
 
 def measure(session: CellSession) -> tuple[np.ndarray, VisionResult]:
-    """Render the eye-in-hand image and run the vision on it."""
-    image = session.renderer.render()
+    """Take a frame with the eye-in-hand camera and run the vision on it."""
+    image = session.camera.frame()
     return image, session.tracker.track(image)
 
 
@@ -112,148 +136,84 @@ def go_to(session: CellSession, T_world_camera: Array, q_start: Array = READY_Q)
 
 
 def teach(session: CellSession, T_world_desired: Array) -> CellTeaching:
-    """Measure the desired features at the taught pose, learn the laser line and identify k (§4.2)."""
+    """Measure the desired features at the taught pose, learn the laser line, identify k (§4.2) and measure
+    the noise floor."""
     q = go_to(session, T_world_desired)
     session.tracker.reset()
     image, result = measure(session)
     if not result.ok:
         raise VsLinesError(f"at the taught pose the vision does not see the trihedron: {result.message}")
     session.tracker.teach(image, result)
-    learner, spots = LaserLineLearner(), []
+    learner, spots, motion = LaserLineLearner(), [], []
     u_l = result.features.junction
     for step in TEACH_STEPS_M:
         go_to(session, T_world_desired @ make_pose(np.eye(3), step * u_l), q)
         seen = measure(session)[1]
         spots.append(seen.spot_px)
+        motion.append(seen.features)
         learner.add(seen.spot_px)
     if not np.all(np.isfinite(spots)):
         raise VsLinesError("the laser spot is not seen around the taught pose: aim the laser at the part")
     laser_line = learner.fit(origin_px=result.spot_px)
-    k = identify_depth_gain(-TEACH_STEPS_M, laser_line.coordinate(np.array(spots)))
+    s_motion = laser_line.coordinate(np.array(spots))
+    k = identify_depth_gain(-TEACH_STEPS_M, s_motion)
     go_to(session, T_world_desired, q)
     session.tracker.laser_line = laser_line
     session.tracker.reset()
-    measure(session)  # a detection: the servo's frames are tracked, so the taught one is too
-    desired = measure(session)[1]
-    if not desired.ok:
-        raise VsLinesError(f"at the taught pose the vision loses the trihedron: {desired.message}")
-    return CellTeaching(desired.features, laser_line, k, q, T_world_desired, desired)
+    measure(session)  # a detection: the servo's frames are tracked, so the taught ones are too
+    still = [measure(session)[1] for _ in range(STILL_FRAMES)]
+    lost = [frame.message for frame in still if not frame.ok]
+    if lost:
+        raise VsLinesError(f"at the taught pose the vision loses the trihedron: {lost[0]}")
+    still_features = _stack([f.features for f in still])
+    desired = mean_features(still_features)
+    moving = _stack(motion)
+    frames = LineFeatures(*(np.concatenate([a, b]) for a, b in zip(
+        (still_features.h, still_features.u, still_features.junction, still_features.laser),
+        (moving.h, moving.u, moving.junction, np.full(len(motion), np.nan)), strict=True)))
+    floor = noise_floor(frames, desired, laser_residuals(-TEACH_STEPS_M, s_motion))
+    spot = np.nanmean([f.spot_px for f in still], axis=0)
+    reference = vision_measurement(session.cell, desired, spot, frozenset(NEEDS))
+    return CellTeaching(desired, laser_line, k, q, T_world_desired, still[-1], reference, floor)
 
 
-@dataclass
-class _Counters:
-    """What a run counts while it goes (mutable, local to :func:`servo`)."""
-
-    lost: int = 0  #: consecutive cycles without the three edges
-    lost_total: int = 0
-    held: int = 0  #: consecutive cycles with u predicted by eq (20)
-    held_total: int = 0
-    laser_missing: int = 0  #: cycles without the laser spot (depth control paused)
-    struggling: int = 0  #: consecutive cycles the arm could not follow the screw
-    max_omega: float = 0.0
+def _stack(features: list[LineFeatures]) -> LineFeatures:
+    """N frames' features as one LineFeatures with a leading axis N."""
+    return LineFeatures(*(np.stack([getattr(f, name) for f in features]) for name in ("h", "u", "junction", "laser")))
 
 
 def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, T_world_initial: Array,
           on_step: Callable[[CellStep], None] | None = None,
-          progress: Callable[[int, int], None] | None = None) -> CellResult:
-    """Servo from ``T_world_initial`` back to the taught pose from rendered images.
+          progress: Callable[[int, int], None] | None = None, plant: CellPlant | None = None) -> CellResult:
+    """Servo from ``T_world_initial`` back to the taught pose from rendered images, with ``config``'s law.
 
-    Stops on convergence, the step budget, lost features (after ``config.lost_cycles`` cycles held still while
-    the tracker re-detects), a non-finite value (diverged), an arm that cannot follow (unreachable), or Ctrl-C
-    (interrupted, the result still returned). When the features are lost and the arm itself hides part of the
-    trihedron (ray casts from ground truth, :func:`vs_lines.cell.arm_occlusion`), the message and
-    ``self_occlusion`` say so.
+    Stops as the loop does (:class:`vs_lines.servo.loop.Status`): converged (the controlled errors settled
+    within the noise floor), the step budget, lost features (after ``config.lost_cycles`` cycles held still
+    while the tracker re-detects; the message says when the arm itself hides the trihedron), a non-finite
+    value, an arm that cannot follow, or Ctrl-C. ``plant`` replaces the cell plant (for tests that inject one).
     """
     go_to(session, T_world_initial, teaching.q)
     session.tracker.reset()
-    schedule = initial_schedule(config.schedule)
-    timing: dict[str, list[float]] = {k: [] for k in ("render", "vision", "control", "robot", "physics", "cycle")}
-    counters, previous = _Counters(), None
-    status, message, i, occlusion = "max_steps", "", 0, ""
-    errors, result = feature_errors(teaching.desired, teaching.desired), teaching.vision
-    try:
-        for i in range(config.max_steps + 1):
-            t = i * config.dt
-            t0 = time.perf_counter()
-            image = session.renderer.render()
-            t1 = time.perf_counter()
-            result = session.tracker.track(image)
-            features = _usable(result, previous, counters, config)
-            t2 = time.perf_counter()
-            if features is None:  # lost: hold still while the tracker re-detects, up to lost_cycles
-                if counters.lost > config.lost_cycles or counters.held > config.max_orientation_hold:
-                    status, message = "lost_features", result.message or "edge orientations not computable (§4.4)"
-                    occlusion = vc.arm_occlusion(session.cell).describe()
-                    if occlusion:
-                        message = f"{message}; self-occlusion: {occlusion}"
-                    break
-                vc.apply_joint_velocity(session.cell, np.zeros(6), config.dt)
-                continue
-            errors = feature_errors(features, teaching.desired)
-            if not bool(features.lines_finite()):
-                status, message = "diverged", f"non-finite features at step {i}"
-                break
-            if _converged(errors, config):
-                status = "converged"
-                break
-            if i == config.max_steps:
-                break
-            schedule = update_schedule(schedule, config.schedule, t, errors.orientation, errors.image)
-            command = plucker_law(features, teaching.desired, config.gains, teaching.k,
-                                  activation_weights(schedule, config.schedule, t))
-            previous = (features.u, command.screw)
-            t3 = time.perf_counter()
-            if not np.all(np.isfinite(command.screw)):
-                status, message = "diverged", f"non-finite screw at step {i}"
-                break
-            solution = vr.screw_to_qdot(session.robot, vc.joint_positions(session.cell), command.screw)
-            counters.struggling = counters.struggling + 1 if solution.scale < config.min_scale else 0
-            if counters.struggling >= config.unreachable_steps:
-                status, message = "unreachable", "; ".join(solution.reasons) or "the arm cannot follow the screw"
-                break
-            t4 = time.perf_counter()
-            vc.apply_joint_velocity(session.cell, solution.qdot, config.dt)
-            t5 = time.perf_counter()
-            counters.max_omega = max(counters.max_omega, float(np.abs(command.screw[3:]).max()))
-            if on_step is not None:
-                on_step(CellStep(t, vc.camera_pose(session.cell), image, result, errors, command))
-            for key, seconds in zip(timing, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t5 - t0), strict=True):
-                timing[key].append(seconds * 1e3)
-            if progress is not None:
-                progress(i + 1, config.max_steps)
-    except KeyboardInterrupt:
-        status, message = "interrupted", f"interrupted (Ctrl-C) at step {i}"
+    plant = plant or CellPlant(session.cell, session.robot, session.camera, session.tracker, config)
+    law = law_spec(config.controller)
+    tolerances = tolerances_from_floor(teaching.floor, RESOLUTION, config.overrides, config.settle_steps)
+    schedule = schedule_from_floor(config.schedule, teaching.floor, config.overrides)
+    settings = LoopSettings(LawContext(config.gains, config.baseline, teaching.k), schedule, tolerances,
+                            config.dt, config.max_steps, True, config.lost_cycles, config.min_scale,
+                            config.unreachable_steps)
+
+    def log(step: LoopStep) -> None:
+        if step.command is not None and on_step is not None and step.screw.any():
+            command = PluckerCommand(*(np.asarray(part)[0] for part in step.command))
+            errors = FeatureErrors(*(np.asarray(e)[0] for e in step.errors))
+            on_step(CellStep(step.time, vc.camera_pose(session.cell), plant.image, plant.vision, errors, command))
+
+    result = run_loop(plant, law, teaching.reference, settings, on_step=log if on_step else None, progress=progress)
     translation, rotation = pose_error(vc.camera_pose(session.cell), teaching.T_world_camera)
-    lost = sum(1 for name in result.missing if name.startswith("edge"))
-    medians = {key: float(np.median(values)) if values else 0.0 for key, values in timing.items()}
-    return CellResult(status, i, errors, float(translation), float(rotation), lost, medians, counters.max_omega,
-                      message, counters.held_total, counters.lost_total, counters.laser_missing, occlusion)
-
-
-def _usable(result: VisionResult, previous: tuple[Array, Array] | None, counters: _Counters,
-            config: CellLoopConfig) -> LineFeatures | None:
-    """The frame's features for the law, or None when the edges are lost; u̲_i predicted by eq (20) from the
-    previous cycle where §4.4 is singular (a plate's plane through the optical centre)."""
-    if not result.ok:
-        counters.lost, counters.lost_total = counters.lost + 1, counters.lost_total + 1
-        return None
-    counters.lost = 0
-    features = result.features
-    if np.isnan(features.laser):
-        counters.laser_missing += 1
-    if np.all(np.isfinite(features.u)):
-        counters.held = 0
-        return features
-    if previous is None:
-        counters.held = config.max_orientation_hold + 1
-        return None
-    counters.held, counters.held_total = counters.held + 1, counters.held_total + 1
-    if counters.held > config.max_orientation_hold:
-        return None
-    u = propagate_directions(previous[0], previous[1], config.dt)
-    return LineFeatures(features.h, u, features.junction, features.laser)
-
-
-def _converged(errors: FeatureErrors, config: CellLoopConfig) -> bool:
-    return bool(errors.orientation < config.tol_orientation and errors.image < config.tol_image
-                and errors.laser_px < config.tol_laser_px)
+    vision = plant.vision or teaching.vision
+    lost = sum(1 for name in vision.missing if name.startswith("edge"))
+    errors = FeatureErrors(*(float(np.asarray(e)[0]) for e in result.errors))
+    return CellResult(str(result.status[0]), int(result.steps[0]), errors, float(translation), float(rotation), lost,
+                      result.timing_ms, float(result.max_abs_omega[0]), str(result.message[0]), plant.held_total,
+                      int(result.lost_cycles[0]), plant.laser_missing, plant.self_occlusion, tolerances,
+                      (schedule.translation_threshold, schedule.depth_threshold))

@@ -10,7 +10,6 @@ from vs_lines.errors import VsLinesError
 from vs_lines.geometry.se3 import transform_points
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.observe import image_segments, junction_pixels
-from vs_lines.kinematic.simulator import KinematicSetup, SimulationResult
 from vs_lines.record import (
     log_desired_lines,
     log_scene,
@@ -19,6 +18,7 @@ from vs_lines.record import (
     open_recording,
     paths,
 )
+from vs_lines.servo.simulate import KinematicSetup, SimulationResult
 
 
 def record_kinematic_run(path: Path, setup: KinematicSetup, result: SimulationResult, T_part_desired: Array,

@@ -2,19 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Literal, NamedTuple
 
+from vs_lines.control.laws import LAWS, LawSpec, law_spec
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.vectors import Array
-from vs_lines.kinematic.controllers import CONTROLLERS
-from vs_lines.kinematic.simulator import KinematicSetup, SimulationResult, simulate
 from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.scenario import Scenario
-from vs_lines.servo.summary import build_summary, final_errors
+from vs_lines.servo.simulate import KinematicSetup, SimulationResult, simulate
+from vs_lines.servo.summary import build_summary, final_errors, stop_rule_summary
 
 SIMULATORS = ("kinematic", "mujoco")
+#: The laws ``--controller`` offers (registered by :mod:`vs_lines.control.laws`).
+CONTROLLERS = tuple(LAWS)
 
 
 class RunOutcome(NamedTuple):
@@ -29,7 +32,7 @@ class RunOutcome(NamedTuple):
 def run_scenario(
     scenario: Scenario,
     sim: str = "kinematic",
-    controller: str = "plucker",
+    controller: str | LawSpec = "plucker",
     activation: str | None = None,
     max_steps: int | None = None,
     seed: int = 0,
@@ -43,22 +46,18 @@ def run_scenario(
     if sim != "kinematic":
         raise ScenarioError(f"--sim {sim!r}: run_scenario runs the kinematic simulator; use run_in_cell for "
                             "the MuJoCo cell")
-    if controller not in CONTROLLERS:
-        raise ScenarioError(f"--controller {controller!r}: available: {', '.join(CONTROLLERS)}")
+    law = law_spec(controller)
     setup = scenario.kinematic_setup(activation=activation, max_steps=max_steps, controller=controller)
     desired = scenario.desired_pose()
     result = simulate(setup, desired, scenario.initial_pose(), progress=progress)
-    summary = _summary(scenario, sim, controller, setup.schedule.mode.value, seed, setup.dt, result)
-    return RunOutcome(summary, result, setup, desired)
-
-
-def _summary(scenario: Scenario, sim: str, controller: str, activation: str, seed: int, dt: float,
-             result: SimulationResult) -> dict[str, Any]:
     errors = result.errors
     final = final_errors(float(errors.orientation[0]), float(errors.image[0]), float(errors.laser_px[0]),
                          float(result.translation_error_m[0]), float(result.rotation_error_rad[0]))
-    return build_summary(scenario.name, sim, controller, activation, seed, str(result.status[0]),
-                         int(result.steps[0]), dt, final, result.timing_ms, int(result.lines_lost[0]))
+    summary = build_summary(scenario.name, sim, law.name, setup.schedule.mode.value, seed, str(result.status[0]),
+                            int(result.steps[0]), setup.dt, final, result.timing_ms, int(result.lines_lost[0]),
+                            message=str(result.message[0]),
+                            **stop_rule_summary(law, result.floor, result.tolerances, result.schedule))
+    return RunOutcome(summary, result, setup, desired)
 
 
 def run_in_cell(
@@ -69,18 +68,25 @@ def run_in_cell(
     seed: int = 0,
     record: Path | None = None,
     progress: Callable[[int, int], None] | None = None,
+    controller: str | LawSpec = "plucker",
 ) -> dict[str, Any]:
     """Servo ``scenario`` in the MuJoCo cell from rendered images; return the summary (ARCHITECTURE.md)."""
-    loop = scenario.cell_loop(activation, max_steps, render)
-    result = teach_and_servo(scenario, loop, record=record, progress=progress).result
+    law = law_spec(controller)
+    loop = scenario.cell_loop(activation, max_steps, render, law, seed)
+    run = teach_and_servo(scenario, loop, record=record, progress=progress)
+    result = run.result
     errors = result.errors
     final = final_errors(float(errors.orientation), float(errors.image), float(errors.laser_px),
                          result.translation_error_m, result.rotation_error_rad)
-    return build_summary(scenario.name, "mujoco", "plucker", loop.schedule.mode.value, seed, result.status,
+    schedule = dataclasses.replace(loop.schedule, translation_threshold=result.thresholds[0],
+                                   depth_threshold=result.thresholds[1])
+    return build_summary(scenario.name, "mujoco", law.name, loop.schedule.mode.value, seed, result.status,
                          result.steps, loop.dt, final, result.timing_ms, result.lines_lost, render=loop.profile,
                          max_abs_omega_rad_s=result.max_abs_omega,
                          orientation_predicted_cycles=result.orientation_held, lost_cycles=result.lost_cycles,
-                         laser_missing_cycles=result.laser_missing_cycles, message=result.message)
+                         laser_missing_cycles=result.laser_missing_cycles, message=result.message,
+                         imaging={"noise_sigma": loop.imaging.noise_sigma, "exposure": loop.imaging.exposure},
+                         **stop_rule_summary(law, run.teaching.floor, result.tolerances, schedule))
 
 
 def teach_and_servo(
@@ -96,7 +102,7 @@ def teach_and_servo(
     from vs_lines.servo.cell_recording import CellRecorder
 
     config = scenario.cell_config()
-    session = cell_run.open_session(config, loop.profile)
+    session = cell_run.open_session(config, loop.profile, loop.imaging)
     recorder = None
     try:
         T_world_part = config.part.T_world_part

@@ -15,21 +15,22 @@ import numpy as np
 from vs_lines.cell.config import CameraConfig, CellConfig, LaserConfig
 from vs_lines.control.activation import Activation, ScheduleConfig
 from vs_lines.control.gains import Gains
+from vs_lines.control.laws import BaselineConfig
+from vs_lines.control.line_ibvs import INTERACTION_AT
 from vs_lines.errors import GeometryError, ScenarioError, VsLinesError
 from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.se3 import look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
-from vs_lines.kinematic.controllers import INTERACTION_AT, BaselineConfig
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import DEFAULT_LASER_BASELINE_M, DEFAULT_LASER_TILT_DEG, IdealCamera, LaserPointer
-from vs_lines.kinematic.simulator import KinematicSetup, Tolerances
 from vs_lines.resources import data_dir
-from vs_lines.servo.cell_loop import CellLoopConfig
+from vs_lines.servo.cell_loop import CellLoopConfig, Imaging
+from vs_lines.servo.floor import StopOverrides
 from vs_lines.servo.schema import Key, validate
+from vs_lines.servo.simulate import KinematicSetup
 
 _SCHEDULE = ScheduleConfig()
 _GAINS = Gains()
-_TOL = Tolerances()
 _CAMERA = IdealCamera()
 
 SCHEMA: dict[str, dict[str, Key]] = {
@@ -54,10 +55,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
                           doc="when translation acts (§3.2, §4.5)"),
         "translation_law": Key("choice", "trihedron", choices=("trihedron", "depth_weighted"),
                                doc="eq (49), or eq (47) with the desired depths"),
-        "translation_threshold": Key("float", _SCHEDULE.translation_threshold, 0.0, None, True,
-                                     doc="orientation error Σ‖u−u*‖ that ends the rotation phase (T_Ω)"),
-        "depth_threshold": Key("float", _SCHEDULE.depth_threshold, 0.0, None, True,
-                               doc="partial-pose error Σ‖u−u*‖ + Σ‖h−h*‖ that starts depth control"),
+        "translation_threshold": Key("float", None, 0.0, None, True, optional=True,
+                                     doc="orientation error Σ‖u−u*‖ that ends the rotation phase (T_Ω); "
+                                         f"default: {_SCHEDULE.translation_threshold:g}, raised to 5 noise floors"),
+        "depth_threshold": Key("float", None, 0.0, None, True, optional=True,
+                               doc="partial-pose error Σ‖u−u*‖ + Σ‖h−h*‖ that starts depth control; "
+                                   f"default: {_SCHEDULE.depth_threshold:g}, raised to 5 noise floors"),
         "ramp_time": Key("float", _SCHEDULE.ramp_time, 0.0, None, True, unit="s", doc="smooth schedule ramp"),
     },
     "camera": {
@@ -86,12 +89,6 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "driving": Key("choice", "physics", choices=("physics", "kinematic"),
                        doc="joint velocities through actuators and physics, or integrated directly"),
         "max_steps": Key("int", 1500, 1, 1_000_000, doc="step budget in the cell"),
-        "tol_orientation": Key("float", 2e-4, 0.0, None, True, doc="converged in the cell: Σ‖u−u*‖ below"),
-        "tol_image": Key("float", 1e-4, 0.0, None, True, doc="converged in the cell: Σ‖h−h*‖ below"),
-        "tol_laser_px": Key("float", 0.02, 0.0, None, True, unit="px", doc="converged in the cell: |s−s*| below"),
-        "translation_threshold": Key("float", 0.01, 0.0, None, True,
-                                     doc="the cell's T_Ω threshold (image noise sets a floor on Σ‖u−u*‖)"),
-        "depth_threshold": Key("float", 0.01, 0.0, None, True, doc="the cell's partial-pose threshold"),
         "lost_cycles": Key("int", 0, 0, 100_000, doc="cycles a lost edge is waited for (arm still) before stopping"),
     },
     "part": {
@@ -100,9 +97,18 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "run": {
         "dt": Key("float", 0.02, 0.0, 1.0, True, unit="s", doc="control period"),
         "max_steps": Key("int", 5000, 1, 10_000_000, doc="step budget"),
-        "tol_orientation": Key("float", _TOL.orientation, 0.0, None, True, doc="converged: Σ‖u−u*‖ below"),
-        "tol_image": Key("float", _TOL.image, 0.0, None, True, doc="converged: Σ‖h−h*‖ below"),
-        "tol_laser_px": Key("float", _TOL.laser_px, 0.0, None, True, unit="px", doc="converged: |s−s*| below"),
+        "tol_orientation": Key("float", None, 0.0, None, True, optional=True,
+                               doc="converged: Σ‖u−u*‖ within this; default: 3 noise floors"),
+        "tol_image": Key("float", None, 0.0, None, True, optional=True,
+                         doc="converged: Σ‖h−h*‖ within this; default: 3 noise floors"),
+        "tol_laser_px": Key("float", None, 0.0, None, True, optional=True, unit="px",
+                            doc="converged: |s−s*| within this; default: 3 noise floors"),
+        "settle_steps": Key("int", 10, 1, 100_000, doc="cycles the errors must stay within the tolerances"),
+    },
+    "imaging": {
+        "noise_sigma": Key("float", 0.0, 0.0, 100.0, unit="grey levels",
+                           doc="Gaussian sensor noise added to every rendered frame (cell), fresh each frame"),
+        "exposure": Key("float", 1.0, 0.0, 10.0, True, doc="gain on every rendered frame (cell); 0.6: under-exposed"),
     },
 }
 
@@ -132,6 +138,17 @@ class Scenario:
         i = self.values["initial"]
         return self.desired_pose() @ make_pose(so3_exp(np.asarray(i["rotation_vector"])), i["translation"])
 
+    def schedule(self, activation: str | None = None) -> ScheduleConfig:
+        """The activation schedule (its latches' design defaults; the loop raises them to the noise floor)."""
+        c = self.values["control"]
+        return ScheduleConfig(Activation(activation or c["activation"]), ramp_time=c["ramp_time"])
+
+    def stop_overrides(self) -> StopOverrides:
+        """The tolerances and latches this scenario sets itself (None where the noise floor sets them)."""
+        c, run = self.values["control"], self.values["run"]
+        return StopOverrides(run["tol_orientation"], run["tol_image"], run["tol_laser_px"],
+                             c["translation_threshold"], c["depth_threshold"])
+
     def kinematic_setup(self, activation: str | None = None, max_steps: int | None = None,
                         controller: str = "plucker") -> KinematicSetup:
         """The ideal-camera simulator's setup, with optional overrides from the command line."""
@@ -144,14 +161,14 @@ class Scenario:
                                    cam["min_visible_fraction"]),
                 laser=laser,
                 gains=Gains(c["mu_u"], c["mu_h"], c["mu_l"]),
-                schedule=ScheduleConfig(Activation(activation or c["activation"]), c["translation_threshold"],
-                                        c["depth_threshold"], c["ramp_time"]),
+                schedule=self.schedule(activation),
                 translation_law=c["translation_law"],
                 controller=controller,
                 baseline=BaselineConfig(base["gain"], base["interaction_at"]),
                 dt=run["dt"],
                 max_steps=max_steps if max_steps is not None else run["max_steps"],
-                tolerances=Tolerances(run["tol_orientation"], run["tol_image"], run["tol_laser_px"]),
+                overrides=self.stop_overrides(),
+                settle_steps=run["settle_steps"],
             )
         except GeometryError as exc:
             raise ScenarioError(f"{self.source}: {exc}") from None
@@ -169,16 +186,17 @@ class Scenario:
             raise ScenarioError(f"{self.source}: {exc}") from None
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
-                  render: Literal["quality", "fast"] | None = None) -> CellLoopConfig:
+                  render: Literal["quality", "fast"] | None = None, controller: str = "plucker",
+                  seed: int = 0) -> CellLoopConfig:
         """The closed loop's settings in the cell, with optional overrides from the command line."""
-        c, cell, run = self.values["control"], self.values["cell"], self.values["run"]
+        c, cell, run, base = (self.values[k] for k in ("control", "cell", "run", "baseline"))
+        imaging = self.values["imaging"]
         return CellLoopConfig(
-            gains=Gains(c["mu_u"], c["mu_h"], c["mu_l"]),
-            schedule=ScheduleConfig(Activation(activation or c["activation"]), cell["translation_threshold"],
-                                    cell["depth_threshold"], c["ramp_time"]),
+            gains=Gains(c["mu_u"], c["mu_h"], c["mu_l"]), schedule=self.schedule(activation),
+            controller=controller, baseline=BaselineConfig(base["gain"], base["interaction_at"]),
             dt=run["dt"], max_steps=max_steps if max_steps is not None else cell["max_steps"],
-            tol_orientation=cell["tol_orientation"], tol_image=cell["tol_image"],
-            tol_laser_px=cell["tol_laser_px"], profile=render or cell["render"], lost_cycles=cell["lost_cycles"],
+            overrides=self.stop_overrides(), settle_steps=run["settle_steps"], profile=render or cell["render"],
+            imaging=Imaging(imaging["noise_sigma"], imaging["exposure"], seed), lost_cycles=cell["lost_cycles"],
         )
 
 

@@ -13,7 +13,8 @@ from vs_lines.errors import ScenarioError
 
 @dataclass(frozen=True)
 class Key:
-    """One scenario key: its kind, its range or choices, its default (None: required) and unit."""
+    """One scenario key: its kind, its range or choices, its default (None: required, unless ``optional``:
+    then None means "derived", e.g. from the measured noise floor) and unit."""
 
     kind: str  #: "float", "int", "bool", "str", "vec3" or "choice"
     default: Any = None
@@ -23,6 +24,7 @@ class Key:
     choices: tuple[str, ...] = ()
     unit: str = ""
     doc: str = ""
+    optional: bool = False  #: may be absent with no default: the value is None and the code derives it
 
     def describe(self) -> str:
         """The valid range in words, for messages and the README."""
@@ -99,7 +101,7 @@ def validate(data: dict[str, Any], schema: dict[str, dict[str, Key]], source: st
             label = f"{source}: [{section}] {key}" if section else f"{source}: {key}"
             if key in given:
                 result[section][key] = spec.check(given[key], label)
-            elif spec.default is None:
+            elif spec.default is None and not spec.optional:
                 raise ScenarioError(f"{label} is missing; expected {spec.describe()}")
             else:
                 result[section][key] = spec.default

@@ -40,6 +40,16 @@ def build_summary(scenario: str, sim: str, controller: str, activation: str, see
     }
 
 
+def stop_rule_summary(law: Any, floor: Any, tolerances: Any, schedule: Any) -> dict[str, Any]:
+    """The summary's account of the stop rule: the noise floor measured when teaching, the tolerances and
+    latches derived from it, the errors the law drives to zero and what it leaves free."""
+    return {
+        "noise_floor": floor.as_dict(), "tolerances": tolerances.as_dict(),
+        "thresholds": {"translation": schedule.translation_threshold, "depth": schedule.depth_threshold},
+        "controls": list(law.controls), "free": law.free,
+    }
+
+
 def write_json_atomically(path: Path, data: dict[str, Any]) -> None:
     """Write ``data`` to ``path`` so that a reader never sees half a file (temp file + rename)."""
     path = Path(path)

@@ -27,15 +27,15 @@ from typing import Any
 
 import numpy as np
 
+from vs_lines.control.laws import LAWS
 from vs_lines.errors import ScenarioError, VsLinesError
 from vs_lines.geometry.se3 import make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
-from vs_lines.kinematic.controllers import CONTROLLERS
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.sensors import LaserPointer
-from vs_lines.kinematic.simulator import KinematicSetup, simulate
 from vs_lines.servo.conditions import CONDITIONS, apply_condition
 from vs_lines.servo.scenario import Scenario
+from vs_lines.servo.simulate import KinematicSetup, simulate
 
 MAX_DRAWS = 10_000  #: redraws per run before giving up on finding a start with the lines in view
 
@@ -52,13 +52,13 @@ class SweepSpec:
     max_rotation_deg: float = 60.0
     unbounded: bool = False  #: an infinite image plane (for starts from which the part cannot be seen)
     chunk: int = 50  #: runs simulated together in one batch (kinematic) or by one worker in turn (mujoco)
-    sim: str = "kinematic"  #: or "mujoco": from rendered images in the cell, the paper's law only
+    sim: str = "kinematic"  #: or "mujoco": from rendered images in the cell
     condition: str = "nominal"  #: a robustness condition of :data:`vs_lines.servo.conditions.CONDITIONS`
 
     def __post_init__(self) -> None:
-        unknown = [c for c in self.controllers if c not in CONTROLLERS]
+        unknown = [c for c in self.controllers if c not in LAWS]
         if unknown or not self.controllers:
-            raise ScenarioError(f"--controller {unknown or self.controllers}: choose among {', '.join(CONTROLLERS)}")
+            raise ScenarioError(f"--controller {unknown or self.controllers}: choose among {', '.join(LAWS)}")
         if self.runs < 1 or self.chunk < 1:
             raise ScenarioError(f"--runs {self.runs}: must be ≥ 1")
         if not (math.isfinite(self.max_translation_m) and self.max_translation_m >= 0):
@@ -69,9 +69,9 @@ class SweepSpec:
             raise ScenarioError(f"--sim {self.sim!r}: choose kinematic or mujoco")
         if self.condition not in CONDITIONS:
             raise ScenarioError(f"--condition {self.condition!r}: choose one of {', '.join(CONDITIONS)}")
-        if self.sim == "mujoco" and (self.controllers != ("plucker",) or self.unbounded
-                                     or self.condition != "nominal"):
-            raise ScenarioError("--sim mujoco sweeps run the paper's law (--controller plucker) with image borders")
+        if self.sim == "mujoco" and (self.unbounded or self.condition != "nominal"):
+            raise ScenarioError("--sim mujoco sweeps run with the camera's image borders and its own imaging "
+                                "([imaging] in the scenario): --unbounded and --condition are for --sim kinematic")
 
     def setup(self, controller: str) -> KinematicSetup:
         """The kinematic setup of ``controller`` (with the image borders removed if ``unbounded``)."""
@@ -103,7 +103,7 @@ def initial_offset(spec: SweepSpec, setup: KinematicSetup, T_part_desired: Array
 def run_chunk(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[str, Any]]:
     """Simulate ``runs`` of ``controller`` as one batch; one result record per run."""
     if spec.sim == "mujoco":
-        return run_chunk_in_cell(spec, runs)
+        return run_chunk_in_cell(spec, controller, runs)
     setup = spec.setup(controller)
     desired = spec.scenario.desired_pose()
     drawn = [initial_offset(spec, setup, desired, run) for run in runs]
@@ -118,25 +118,26 @@ def run_chunk(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[st
         "path_length_m": float(result.path_length_m[i]),
         "min_plane_distance_m": float(result.min_plane_distance_m[i]),
         "max_junction_offset_px": float(result.max_junction_offset_px[i]),
-        "lines_lost": int(result.lines_lost[i]),
+        "lines_lost": int(result.lines_lost[i]), "message": str(result.message[i]),
     } for i, run in enumerate(runs)]
 
 
-def run_chunk_in_cell(spec: SweepSpec, runs: list[int]) -> list[dict[str, Any]]:
-    """Servo ``runs`` one after the other in one MuJoCo cell, taught once, from rendered images."""
+def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[str, Any]]:
+    """Servo ``runs`` of ``controller`` one after the other in one MuJoCo cell, taught once, from rendered
+    images."""
     from vs_lines import robot as vr
     from vs_lines.servo import cell_run
     from vs_lines.servo.cell_starts import StartCheck
 
-    config, loop = spec.scenario.cell_config(), spec.scenario.cell_loop()
-    session = cell_run.open_session(config, loop.profile)
+    config, loop = spec.scenario.cell_config(), spec.scenario.cell_loop(controller=controller, seed=spec.seed)
+    session = cell_run.open_session(config, loop.profile, loop.imaging)
     try:
         T_world_part = config.part.T_world_part
         desired = spec.scenario.desired_pose()
         teaching = cell_run.teach(session, T_world_part @ desired)
         check = StartCheck(session.cell, session.robot, T_world_part, teaching.q)
         records = []
-        setup = spec.setup("plucker")
+        setup = spec.setup(controller)
         for run in runs:
             offset, translation, rotation = initial_offset(spec, setup, desired, run, accept=check)
             drawn = {"initial_translation_m": translation, "initial_rotation_deg": rotation,
@@ -144,10 +145,10 @@ def run_chunk_in_cell(spec: SweepSpec, runs: list[int]) -> list[dict[str, Any]]:
             try:
                 result = cell_run.servo(session, loop, teaching, T_world_part @ desired @ offset)
             except vr.UnreachableError as error:  # one bad run must not cost the sweep the others
-                records.append({**_identity(spec, "plucker", run), "status": "unreachable", "converged": False,
+                records.append({**_identity(spec, controller, run), "status": "unreachable", "converged": False,
                                 "steps": 0, **drawn, "message": str(error)})
                 continue
-            records.append({**_identity(spec, "plucker", run), "status": result.status,
+            records.append({**_identity(spec, controller, run), "status": result.status,
                             "converged": result.status == "converged", "steps": result.steps,
                             "sim_time_s": round(result.steps * loop.dt, 6),
                             "translation_error_m": result.translation_error_m,

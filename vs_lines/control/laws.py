@@ -1,0 +1,165 @@
+"""The control laws by name, one interface for all: the paper's law and the classical baselines, and a user's
+own law as a plain function.
+
+A law maps the current and the taught :class:`~vs_lines.control.measurement.Measurement` and a
+:class:`LawContext` (gains, k, the schedule's weights) to a camera screw (v, ω) [m/s, rad/s], camera frame.
+:class:`LawSpec` says what else it needs from the plant, which errors it drives to zero (the loop's stop rule
+looks at those only) and what it leaves free.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from vs_lines.control.gains import Gains
+from vs_lines.control.law import PluckerCommand, plucker_law
+from vs_lines.control.line_ibvs import INTERACTION_AT, line_ibvs_control, stacked_interaction, supporting_plane
+from vs_lines.control.measurement import NEEDS, Measurement
+from vs_lines.control.pbvs import pbvs_control
+from vs_lines.control.point_ibvs import point_ibvs_control, stacked_point_interaction
+from vs_lines.errors import ScenarioError
+from vs_lines.geometry.vectors import Array
+
+#: The errors a law can drive to zero (fields of :class:`~vs_lines.geometry.features.FeatureErrors`).
+ERRORS = ("orientation", "image", "laser_px")
+
+
+@dataclass(frozen=True)
+class BaselineConfig:
+    """Gain λ [1/s] of the baselines, and where the IBVS interaction matrices are taken: at the ``current``,
+    the ``desired`` (taught) or the ``mean`` features."""
+
+    gain: float = 1.0
+    interaction_at: str = "desired"
+
+    def __post_init__(self) -> None:
+        if not np.isfinite(self.gain) or self.gain <= 0:
+            raise ScenarioError(f"gain = {self.gain!r}: must be a finite number > 0 [1/s]")
+        if self.interaction_at not in INTERACTION_AT:
+            raise ScenarioError(f"interaction_at = {self.interaction_at!r}: choose one of "
+                                f"{', '.join(INTERACTION_AT)}")
+
+
+class LawContext(NamedTuple):
+    """What a law may use besides the measurements."""
+
+    gains: Gains  #: μ_u, μ_h, μ_l of the paper's law [1/s]
+    baseline: BaselineConfig  #: λ and the interaction matrices of the baselines
+    k: float  #: the laser constant of eq (51) [px/m], identified when teaching
+    weights: tuple[Array | float, Array | float] = (1.0, 1.0)  #: (w_h, w_l) of the activation schedule
+    depth_weighted: bool = False  #: eq (47) with the taught line depths instead of eq (49)
+
+
+#: A law: (current, desired, context) → a :class:`PluckerCommand` or just the camera screw (B, 6).
+Law = Callable[[Measurement, Measurement, LawContext], "PluckerCommand | Array"]
+
+
+@dataclass(frozen=True)
+class LawSpec:
+    """A named law and what the loop must know of it.
+
+    Attributes:
+        name: its name on the command line (``--controller``).
+        law: the function.
+        controls: the errors it drives to zero (of :data:`ERRORS`); the run has converged when those have
+            settled within the noise floor.
+        free: what it leaves uncontrolled, in words ("" when it controls all 6 DoF).
+        needs: what it asks of the plant besides the line features (of :data:`~vs_lines.control.measurement.NEEDS`).
+        needs_spot: it cannot act without the laser spot (a run without it is ``lost_features``).
+        description: one line for ``--help`` and the docs.
+    """
+
+    name: str
+    law: Law
+    controls: tuple[str, ...] = ERRORS
+    free: str = ""
+    needs: frozenset[str] = field(default_factory=frozenset)
+    needs_spot: bool = False
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "needs", frozenset(self.needs))
+        if not self.controls or set(self.controls) - set(ERRORS):
+            raise ScenarioError(f"law {self.name!r}: controls = {self.controls!r}: choose among {', '.join(ERRORS)}")
+        if self.needs - set(NEEDS):
+            raise ScenarioError(f"law {self.name!r}: needs = {sorted(self.needs)}: choose among {', '.join(NEEDS)}")
+
+    def command(self, current: Measurement, desired: Measurement, context: LawContext) -> PluckerCommand:
+        """The law's output as a command; a bare screw is reported as the paper's relative screw (V_l = 0)."""
+        out = self.law(current, desired, context)
+        if isinstance(out, PluckerCommand):
+            return out
+        screw = np.asarray(out, dtype=float)
+        return PluckerCommand(screw, -screw[..., 3:], -screw[..., :3], np.zeros_like(screw[..., :3]))
+
+
+def _plucker(current: Measurement, desired: Measurement, context: LawContext) -> PluckerCommand:
+    """Eqs (43), (49) or (47), (53): the paper's law."""
+    depths = desired.line_depth if context.depth_weighted else None
+    return plucker_law(current.features, desired.features, context.gains, context.k, context.weights, depths)
+
+
+def _interaction(at: str, current: Array, desired: Array) -> Array:
+    if at == "current":
+        return current
+    if at == "desired":
+        return np.broadcast_to(desired, current.shape)
+    return 0.5 * (current + desired)
+
+
+def _line_ibvs(current: Measurement, desired: Measurement, context: LawContext) -> Array:
+    """(ρ, θ) line IBVS, v = −λ L⁺ (s − s*) (Espiau, Chaumette & Rives; ViSP's vpFeatureLine)."""
+    c, d = current.features, desired.features
+    L = _interaction(context.baseline.interaction_at,
+                     stacked_interaction(c.h, supporting_plane(c.u, c.h, current.line_depth)),
+                     stacked_interaction(d.h, supporting_plane(d.u, d.h, desired.line_depth)))
+    return line_ibvs_control(c.h, d.h, L, context.baseline.gain)
+
+
+def _point_ibvs(current: Measurement, desired: Measurement, context: LawContext) -> Array:
+    """Point IBVS, v = −λ L⁺ (s − s*) on normalized image points."""
+    L = _interaction(context.baseline.interaction_at,
+                     stacked_point_interaction(current.points_xy, current.points_depth),
+                     stacked_point_interaction(desired.points_xy, desired.points_depth))
+    return point_ibvs_control(current.points_xy, desired.points_xy, L, context.baseline.gain)
+
+
+def _pbvs(current: Measurement, desired: Measurement, context: LawContext) -> Array:
+    """PBVS on (c*t_c, θu) from the estimated pose."""
+    return pbvs_control(current.T_camera_part, desired.T_camera_part, context.baseline.gain)
+
+
+LAWS: dict[str, LawSpec] = {}
+
+
+def register_law(spec: LawSpec) -> LawSpec:
+    """Add ``spec`` to :data:`LAWS` under its name (replacing one of the same name); returns it."""
+    LAWS[spec.name] = spec
+    return spec
+
+
+def law_spec(law: str | LawSpec | Law, **spec: object) -> LawSpec:
+    """The :class:`LawSpec` of a registered name, a spec itself, or a plain function (wrapped, with ``spec``'s
+    keywords: ``controls``, ``free``, ``needs``, ``needs_spot``, ``description``)."""
+    if isinstance(law, LawSpec):
+        return law
+    if callable(law):
+        return LawSpec(getattr(law, "__name__", "custom"), law, **spec)  # type: ignore[arg-type]
+    if law not in LAWS:
+        raise ScenarioError(f"controller = {law!r}: unknown law; choose one of {', '.join(LAWS)}")
+    return LAWS[law]
+
+
+register_law(LawSpec("plucker", _plucker, needs=frozenset(), description=(
+    "the paper's law: eq (43) rotation, eq (49) translation, eq (53) depth from the laser")))
+register_law(LawSpec("line-ibvs", _line_ibvs, controls=("orientation", "image"), needs=frozenset({"line_depth"}),
+                     free="translation along the junction's view line u_l (three concurrent image lines fix 5 DoF)",
+                     description="classical (ρ, θ) line IBVS (ViSP vpFeatureLine), no laser: 5 DoF"))
+register_law(LawSpec("point-ibvs", _point_ibvs, needs=frozenset({"points"}),
+                     description="classical point IBVS on the junction and points along the edges"))
+register_law(LawSpec("pbvs", _pbvs, needs=frozenset({"pose"}), needs_spot=True,
+                     description="PBVS from the pose estimated from the edges (§4.4) and the calibrated laser"))

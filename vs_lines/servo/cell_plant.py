@@ -1,0 +1,131 @@
+"""The MuJoCo cell as a plant of the one loop: render the eye-in-hand image (with the camera's imaging),
+track the trihedron and the spot, hand the law its features; apply a camera screw through damped least
+squares and one control period of physics.
+
+What the baselines need beyond the lines comes from the same frame and the cell's calibrated laser
+(:mod:`vs_lines.control.estimates`): the paper's law never uses it.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from vs_lines import cell as vc
+from vs_lines import robot as vr
+from vs_lines.cell.imaging import form_image
+from vs_lines.control.estimates import trihedron_line_depths, trihedron_points
+from vs_lines.control.measurement import Measurement, unmeasured
+from vs_lines.control.pbvs import estimate_pose
+from vs_lines.geometry.camera import view_line
+from vs_lines.geometry.features import LineFeatures
+from vs_lines.geometry.laser import laser_beam
+from vs_lines.geometry.motion import propagate_directions
+from vs_lines.geometry.vectors import Array
+from vs_lines.servo.cell_loop import CellLoopConfig, Imaging
+from vs_lines.vision import Tracker, VisionResult
+
+
+class Camera:
+    """The eye-in-hand camera of a cell: the renderer, then the imaging (noise, exposure) of every frame."""
+
+    def __init__(self, renderer: vc.CellRenderer, imaging: Imaging) -> None:
+        self.renderer, self.imaging = renderer, imaging
+        self.rng = np.random.default_rng(imaging.seed)
+
+    def frame(self) -> np.ndarray:
+        """One frame (H, W, 3) uint8."""
+        return form_image(self.renderer.render(), self.imaging.noise_sigma, self.imaging.exposure, self.rng)
+
+
+def vision_measurement(cell: vc.Cell, features: LineFeatures, spot_px: Array, needs: frozenset[str]) -> Measurement:
+    """A batch of one: the tracked features and, where ``needs`` asks, the estimates from them and the cell's
+    calibrated laser (pose, the junction and edge ends as points, the line depths)."""
+    batched = LineFeatures(features.h[None], features.u[None], features.junction[None],
+                           np.asarray(features.laser)[None])
+    extra = unmeasured(1, 3, 4)
+    if needs:
+        laser = cell.config.laser
+        origin, direction = laser_beam(laser.baseline_m, laser.tilt_deg)
+        ray = view_line(np.linalg.inv(vc.camera_intrinsics(cell)), spot_px)
+        T = estimate_pose(batched.u, batched.junction, ray[None], origin, direction)
+        xy, depth = trihedron_points(T, vc.EDGE_LENGTH)
+        extra = {"points_xy": xy, "points_depth": depth, "line_depth": trihedron_line_depths(T), "T_camera_part": T}
+    return Measurement(batched, np.asarray(spot_px, dtype=float)[None], **extra)
+
+
+class CellPlant:
+    """The live cell with its Pinocchio twin, a camera and a tracker, for one run (B = 1).
+
+    Counts what the summary reports: cycles whose u̲_i were predicted by eq (20) because §4.4 is singular
+    (a plate's plane through the optical centre), cycles without the laser spot (depth control paused).
+    """
+
+    batch = 1
+
+    def __init__(self, cell: vc.Cell, robot: vr.RobotModel, camera: Camera, tracker: Tracker,
+                 config: CellLoopConfig) -> None:
+        self.cell, self.robot, self.camera, self.tracker, self.config = cell, robot, camera, tracker, config
+        self.timing: dict[str, list[float]] = {"render": [], "vision": [], "robot": [], "physics": []}
+        self.image: np.ndarray | None = None
+        self.vision: VisionResult | None = None
+        self.held = self.held_total = self.laser_missing = 0
+        self.self_occlusion = ""
+        self._previous: tuple[Array, Array] | None = None  # (u̲ used, screw applied) of the last cycle
+
+    def measure(self, needs: frozenset[str]) -> tuple[Measurement, Array]:
+        """Render, track, and the features for the law (NaN and incomplete when lost)."""
+        t0 = time.perf_counter()
+        self.image = self.camera.frame()
+        t1 = time.perf_counter()
+        self.vision = self.tracker.track(self.image)
+        features = self._usable(self.vision)
+        complete = features is not None
+        if features is None:
+            features = self.vision.features
+        measurement = vision_measurement(self.cell, features, self.vision.spot_px, needs if complete else frozenset())
+        t2 = time.perf_counter()
+        self.timing["render"].append((t1 - t0) * 1e3)
+        self.timing["vision"].append((t2 - t1) * 1e3)
+        if complete:
+            self._previous = (features.u, np.zeros(6))
+        return measurement, np.array([complete])
+
+    def apply(self, screw: Array, dt: float) -> tuple[Array, tuple[str, ...]]:
+        """Joint velocities for the camera screw (1, 6) by damped least squares, then ``dt`` of physics."""
+        t0 = time.perf_counter()
+        solution = vr.screw_to_qdot(self.robot, vc.joint_positions(self.cell), screw[0])
+        t1 = time.perf_counter()
+        vc.apply_joint_velocity(self.cell, solution.qdot, dt)
+        self.timing["robot"].append((t1 - t0) * 1e3)
+        self.timing["physics"].append((time.perf_counter() - t1) * 1e3)
+        if self._previous is not None:
+            self._previous = (self._previous[0], screw[0])
+        return np.array([solution.scale]), solution.reasons
+
+    def why_lost(self, run: int) -> str:
+        """What the vision misses and, when the arm's own body hides the trihedron (ground truth), that too."""
+        message = (self.vision.message if self.vision is not None else "") or "edge orientations not computable (§4.4)"
+        self.self_occlusion = vc.arm_occlusion(self.cell).describe()
+        return f"{message}; self-occlusion: {self.self_occlusion}" if self.self_occlusion else message
+
+    def _usable(self, result: VisionResult) -> LineFeatures | None:
+        """The frame's features for the law, or None when the edges are lost; u̲_i predicted by eq (20) from the
+        previous cycle where §4.4 is singular."""
+        if not result.ok:
+            return None
+        features = result.features
+        if np.isnan(features.laser):
+            self.laser_missing += 1
+        if np.all(np.isfinite(features.u)):
+            self.held = 0
+            return features
+        if self._previous is None:
+            self.held = self.config.max_orientation_hold + 1
+            return None
+        self.held, self.held_total = self.held + 1, self.held_total + 1
+        if self.held > self.config.max_orientation_hold:
+            return None
+        u = propagate_directions(self._previous[0], self._previous[1], self.config.dt)
+        return LineFeatures(features.h, u, features.junction, features.laser)

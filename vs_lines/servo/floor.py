@@ -1,0 +1,178 @@
+"""Stop rules from the measured noise floor.
+
+At the taught pose, teaching measures the features over a number of frames: frames of the camera held still
+(the sensor's temporal noise) and frames of the small teaching motion along the junction's view line u̲_l
+(§4.2), during which h̲_i, u̲_i and u̲_l do not change (a translation along the view line of a point of every
+line keeps each interpretation plane) and s moves linearly with the displacement (eq 51): what varies there is
+the measurement's own error, quantisation of a noise-free render included. The spread of each error over
+those frames is the **noise floor**: the error a perfectly placed camera still measures.
+
+From it the loop derives, unless a scenario sets them:
+
+- the tolerances: a run has converged when each error its law controls has settled within its floor: over
+  the last ``settle_steps`` cycles its median is within the floor and no cycle exceeded ``TOLERANCE_FACTOR``
+  floors (:class:`Settling`). A noisy error settles at the floor; a noise-free one keeps falling while the
+  servo still corrects a real error, and stops once it is below what the measurement resolves;
+- the latches of the schedule: T_Ω of eq (40), the orientation error that starts the translation, and the
+  partial-pose error that starts depth control (§4.5), at least ``LATCH_FACTOR`` × the floor, so that noise
+  cannot keep them shut.
+
+The floor is the 95th percentile of each error over the frames; a plant can declare a resolution below which
+errors are not resolved (the ideal simulator's rounding), which the tolerances never go below.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from vs_lines.control.activation import ScheduleConfig
+from vs_lines.geometry.features import FeatureErrors, LineFeatures, feature_errors
+from vs_lines.geometry.vectors import Array, normalize
+
+#: No cycle of a settled window may exceed this many floors (the floor is a 95th percentile: a camera at the
+#: taught pose measures errors below 3 floors with near certainty).
+TOLERANCE_FACTOR = 3.0
+#: The schedule's latches are at least this many floors, so that they open under noise.
+LATCH_FACTOR = 5.0
+#: The percentile of the errors over the teaching frames that defines the floor.
+FLOOR_PERCENTILE = 95.0
+
+
+@dataclass(frozen=True)
+class NoiseFloor:
+    """The errors measured at the taught pose: Σ‖u̲−u̲*‖, Σ‖h̲−h̲*‖ and |s − s*| [px], over ``frames`` frames."""
+
+    orientation: float
+    image: float
+    laser_px: float
+    frames: int
+
+    def as_dict(self) -> dict[str, float | int]:
+        """For the summary JSON."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """Convergence thresholds on the measured errors: Σ‖u̲−u̲*‖, Σ‖h̲−h̲*‖ and |s − s*| [px]: their median over
+    ``settle_steps`` consecutive cycles must be within these, and no cycle beyond ``TOLERANCE_FACTOR`` times."""
+
+    orientation: float = 1e-9
+    image: float = 1e-9
+    laser_px: float = 1e-6
+    settle_steps: int = 10
+
+    def __post_init__(self) -> None:
+        for name in ("orientation", "image", "laser_px"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value <= 0:
+                raise ValueError(f"tol_{name.removesuffix('_px')} = {value!r}: must be a finite number > 0")
+
+    def as_dict(self) -> dict[str, float | int]:
+        """For the summary JSON."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class StopOverrides:
+    """Tolerances and latches a scenario sets itself (None: from the noise floor)."""
+
+    orientation: float | None = None  #: tolerance on Σ‖u̲−u̲*‖
+    image: float | None = None  #: tolerance on Σ‖h̲−h̲*‖
+    laser_px: float | None = None  #: tolerance on |s − s*| [px]
+    translation_threshold: float | None = None  #: T_Ω of eq (40)
+    depth_threshold: float | None = None  #: the partial-pose error that starts depth control
+
+
+def mean_features(frames: LineFeatures) -> LineFeatures:
+    """The average of N frames (leading axis) of one run's features, unit vectors renormalised: the taught
+    reference, less noisy than any single frame."""
+    return LineFeatures(h=normalize(nanmean(frames.h)), u=normalize(nanmean(frames.u)),
+                        junction=normalize(nanmean(frames.junction)), laser=nanmean(frames.laser))
+
+
+def nanmean(values: Array) -> Array:
+    """The mean over the leading axis ignoring NaN; NaN (without a warning) where every value is NaN."""
+    values = np.asarray(values, dtype=float)
+    count = np.isfinite(values).sum(0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, np.nansum(values, 0) / count, np.nan)
+
+
+def laser_residuals(displacements_m: Array, s_px: Array) -> Array:
+    """Residuals [px] of the laser coordinate over the teaching motion about a smooth model of it: s is
+    affine in the displacement to first order (eq 51) and curves smoothly (ṡ ∝ 1/z², Prop. 4), so a cubic
+    takes the model out over the few millimetres of the motion and leaves the measurement's own error. Empty
+    when a spot was not seen."""
+    s = np.asarray(s_px, dtype=float)
+    if s.size < 6 or not np.all(np.isfinite(s)):
+        return np.zeros(0)
+    return s - np.polyval(np.polyfit(displacements_m, s, 3), displacements_m)
+
+
+def noise_floor(frames: LineFeatures, reference: LineFeatures, laser_residuals_px: Array) -> NoiseFloor:
+    """The floor from N frames (leading axis) whose true features equal ``reference``'s, and the residuals [px]
+    of s about its fit over the teaching motion (eq 51)."""
+    errors = feature_errors(frames, reference)
+    laser = np.concatenate([np.atleast_1d(errors.laser_px), np.abs(np.ravel(laser_residuals_px))])
+
+    def percentile(values: Array) -> float:
+        finite = np.asarray(values)[np.isfinite(values)]
+        return float(np.percentile(finite, FLOOR_PERCENTILE)) if finite.size else 0.0
+
+    return NoiseFloor(percentile(errors.orientation), percentile(errors.image), percentile(laser),
+                      int(np.shape(frames.h)[0]))
+
+
+def tolerances_from_floor(floor: NoiseFloor, resolution: Tolerances, given: StopOverrides,
+                          settle_steps: int) -> Tolerances:
+    """The stop rule's tolerances: those ``given`` (a scenario's, None where not set), else the floor, never
+    below the plant's ``resolution``."""
+    def pick(name: str, floor_value: float) -> float:
+        value = getattr(given, name)
+        return float(value) if value is not None else max(floor_value, getattr(resolution, name))
+
+    return Tolerances(pick("orientation", floor.orientation), pick("image", floor.image),
+                      pick("laser_px", floor.laser_px), settle_steps)
+
+
+def schedule_from_floor(schedule: ScheduleConfig, floor: NoiseFloor, given: StopOverrides) -> ScheduleConfig:
+    """The schedule with its latches at least ``LATCH_FACTOR`` floors where a scenario did not set them
+    (``schedule`` holds the design defaults, e.g. T_Ω = 1e-3 of an ideal camera)."""
+    translation, depth = given.translation_threshold, given.depth_threshold
+    return dataclasses.replace(
+        schedule,
+        translation_threshold=translation if translation is not None else max(
+            schedule.translation_threshold, LATCH_FACTOR * floor.orientation),
+        depth_threshold=depth if depth is not None else max(
+            schedule.depth_threshold, LATCH_FACTOR * (floor.orientation + floor.image)),
+    )
+
+
+class Settling:
+    """Tells, cycle by cycle, which of B runs have settled within their tolerances (see the module's rule).
+
+    Args:
+        tolerances: the floor-level bounds and the window length ``settle_steps``.
+        controls: the errors that count (fields of :class:`FeatureErrors`).
+        batch: B.
+    """
+
+    def __init__(self, tolerances: Tolerances, controls: tuple[str, ...], batch: int) -> None:
+        self.controls = controls
+        self.bound = np.array([getattr(tolerances, name) for name in controls])
+        self.window = np.full((tolerances.settle_steps, batch, len(controls)), np.inf)
+        self.cycles = 0
+
+    def update(self, errors: FeatureErrors, complete: Array) -> Array:
+        """Add this cycle's errors ((B,) each; ``complete`` (B,) False where nothing was measured); (B,) True
+        where the last ``settle_steps`` cycles have settled."""
+        values = np.stack([np.asarray(getattr(errors, name), dtype=float) for name in self.controls], -1)
+        values = np.where(complete[:, None] & ~np.isnan(values), values, np.inf)
+        self.window[self.cycles % len(self.window)] = values
+        self.cycles += 1
+        median = np.median(self.window, axis=0)
+        return ((median <= self.bound) & (self.window.max(0) <= TOLERANCE_FACTOR * self.bound)).all(-1)

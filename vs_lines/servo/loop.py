@@ -1,0 +1,198 @@
+"""The one control loop, for every plant and every law.
+
+One cycle: the plant measures → the errors against the taught features → the stop rules → the schedule →
+the law → the plant applies the camera screw for one control period. The loop owns the schedule, the stop
+rules and their statuses, the timings, Ctrl-C and the per-cycle hook; a plant owns everything physical
+(rendering and vision, or an ideal camera; the arm, or an exact SE(3) integration) and a law only maps
+measurements to a screw. Batched: a plant may run B independent runs at once (the ideal simulator does).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from enum import StrEnum
+from typing import NamedTuple, Protocol
+
+import numpy as np
+
+from vs_lines.control.activation import ScheduleConfig, activation_weights, initial_schedule, update_schedule
+from vs_lines.control.law import PluckerCommand
+from vs_lines.control.laws import LawContext, LawSpec
+from vs_lines.control.measurement import Measurement
+from vs_lines.geometry.features import FeatureErrors, feature_errors
+from vs_lines.geometry.vectors import Array
+from vs_lines.servo.floor import Settling, Tolerances
+
+
+class Status(StrEnum):
+    """How a run ended (``running`` while it goes)."""
+
+    RUNNING = "running"
+    CONVERGED = "converged"  #: the controlled errors settled within the noise floor
+    MAX_STEPS = "max_steps"  #: out of steps
+    LOST_FEATURES = "lost_features"  #: a line, the junction (or the spot a law needs) not measured
+    DIVERGED = "diverged"  #: a non-finite value
+    UNREACHABLE = "unreachable"  #: the arm could not follow the screw
+    INTERRUPTED = "interrupted"  #: Ctrl-C
+
+
+#: Every status a finished run can have, in the summary's wording.
+STATUSES = tuple(s.value for s in Status if s is not Status.RUNNING)
+
+
+class Plant(Protocol):
+    """What the loop drives. Ground truth may be used in ``why_lost``'s message only, never for control."""
+
+    batch: int  #: B, the number of runs
+    timing: dict[str, list[float]]  #: the plant's own stages [ms], one entry per cycle
+
+    def measure(self, needs: frozenset[str]) -> tuple[Measurement, Array]:
+        """This cycle's measurement (with the optional fields ``needs`` names) and (B,) which runs saw the
+        lines and the junction."""
+        ...
+
+    def apply(self, screw: Array, dt: float) -> tuple[Array, tuple[str, ...]]:
+        """Move by the camera screws (B, 6) for ``dt`` [s]; (B,) the share of each screw followed (1: all) and
+        why not, in words."""
+        ...
+
+    def why_lost(self, run: int) -> str:
+        """What run ``run`` does not see, in words."""
+        ...
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """What the loop needs besides the plant and the law.
+
+    Attributes:
+        context: gains, k and the baselines' settings (the schedule's weights are filled in each cycle).
+        schedule: the activation schedule, latches already from the noise floor.
+        tolerances: the stop rule, already from the noise floor.
+        dt: control period [s]; max_steps: the step budget.
+        use_laser: depth control from the laser (off: V_l = 0 and |s − s*| is not a stop criterion).
+        lost_cycles: cycles a lost feature is waited for (screw zero) before the run stops.
+        min_scale, unreachable_steps: a plant that follows less than ``min_scale`` of the screw for that many
+            cycles is unreachable.
+    """
+
+    context: LawContext
+    schedule: ScheduleConfig
+    tolerances: Tolerances
+    dt: float = 0.02
+    max_steps: int = 5000
+    use_laser: bool = True
+    lost_cycles: int = 0
+    min_scale: float = 0.05
+    unreachable_steps: int = 25
+
+
+class LoopStep(NamedTuple):
+    """One cycle, as the per-cycle hook sees it."""
+
+    index: int
+    time: float  #: [s]
+    measurement: Measurement
+    errors: FeatureErrors
+    command: PluckerCommand | None  #: None on a cycle without a command (lost, stopped)
+    screw: Array  #: (B, 6) what was applied [m/s, rad/s]
+    status: Array  #: (B,) Status of each run after this cycle's stop rules
+
+
+class LoopResult(NamedTuple):
+    """Per run (B): how it ended, at which step, its last measured errors, why; and the loop's counts."""
+
+    status: Array  #: (B,) of Status (never running)
+    steps: Array  #: (B,) control steps applied before the stop
+    errors: FeatureErrors  #: each (B,): the last measured errors
+    message: Array  #: (B,) str, "" when converged
+    lost_cycles: Array  #: (B,) cycles without a complete measurement
+    max_abs_omega: Array  #: (B,) largest |ω| commanded [rad/s]
+    timing_ms: dict[str, float]  #: medians per cycle of the plant's stages, control and the whole cycle
+
+
+def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSettings,
+             on_step: Callable[[LoopStep], None] | None = None,
+             progress: Callable[[int, int], None] | None = None) -> LoopResult:
+    """Servo the plant's runs towards the ``desired`` (taught) measurement with ``law``."""
+    batch = plant.batch
+    status = np.full(batch, Status.RUNNING, dtype=object)
+    message = np.full(batch, "", dtype=object)
+    steps, lost, lost_total, struggling = (np.zeros(batch, dtype=int) for _ in range(4))
+    max_omega = np.zeros(batch)
+    controls = law.controls if settings.use_laser else tuple(c for c in law.controls if c != "laser_px")
+    settling = Settling(settings.tolerances, controls, batch)
+    schedule = initial_schedule(settings.schedule, (batch,))
+    timing: dict[str, list[float]] = {"control": [], "cycle": []}
+    errors = feature_errors(desired.features, desired.features)
+    last = errors
+    i = 0
+    try:
+        for i in range(settings.max_steps + 1):
+            t0 = time.perf_counter()
+            t = i * settings.dt
+            m, complete = plant.measure(law.needs)
+            t1 = time.perf_counter()
+            errors = feature_errors(m.features, desired.features)
+            running = status == Status.RUNNING
+            steps[running] = i
+            last = _where(running, errors, last)
+            no_spot = complete & ~np.isfinite(m.spot_px).all(-1) if law.needs_spot else np.zeros(batch, bool)
+            complete = complete & ~no_spot
+            lost = np.where(complete, 0, lost + 1)
+            lost_total += running & ~complete
+            for run in np.flatnonzero(running & (lost > settings.lost_cycles)):
+                status[run] = Status.LOST_FEATURES
+                message[run] = (f"laser spot not seen ({law.name} needs it)" if no_spot[run]
+                                else plant.why_lost(int(run)))
+            _stop(status, running & settling.update(errors, complete), Status.CONVERGED)
+            if i == settings.max_steps:
+                _stop(status, status == Status.RUNNING, Status.MAX_STEPS)
+                message[status == Status.MAX_STEPS] = f"not converged within {settings.max_steps} steps"
+            acting = (status == Status.RUNNING) & complete
+            screw, command = np.zeros((batch, 6)), None
+            if acting.any():
+                schedule = update_schedule(schedule, settings.schedule, t, errors.orientation, errors.image)
+                w_h, w_l = activation_weights(schedule, settings.schedule, t)
+                context = settings.context._replace(weights=(w_h, w_l if settings.use_laser else 0.0))
+                command = law.command(m, desired, context)
+                screw = np.where(acting[:, None], command.screw, 0.0)
+                bad = acting & ~np.isfinite(screw).all(-1)
+                _stop(status, bad, Status.DIVERGED)
+                message[bad] = f"non-finite screw at step {i}"
+                screw = np.where((status == Status.RUNNING)[:, None], screw, 0.0)
+                max_omega = np.fmax(max_omega, np.abs(screw[:, 3:]).max(-1))
+            t2 = time.perf_counter()
+            if on_step is not None:
+                on_step(LoopStep(i, t, m, errors, command, screw, status))
+            if not (status == Status.RUNNING).any():
+                break
+            scale, reasons = plant.apply(screw, settings.dt)
+            struggling = np.where(acting & (scale < settings.min_scale), struggling + 1, 0)
+            stuck = (status == Status.RUNNING) & (struggling >= settings.unreachable_steps)
+            _stop(status, stuck, Status.UNREACHABLE)
+            message[stuck] = "; ".join(reasons) or "the arm cannot follow the screw"
+            t3 = time.perf_counter()
+            timing["control"].append((t2 - t1) * 1e3)
+            timing["cycle"].append((t3 - t0) * 1e3)
+            if progress is not None:
+                progress(i + 1, settings.max_steps)
+            if stuck.any() and not (status == Status.RUNNING).any():
+                break
+    except KeyboardInterrupt:  # Ctrl-C: the runs still going end as interrupted, with what they reached
+        running = status == Status.RUNNING
+        status[running] = Status.INTERRUPTED
+        message[running] = f"interrupted (Ctrl-C) at step {i}"
+    medians = {key: float(np.median(values)) if values else 0.0
+               for key, values in {**plant.timing, **timing}.items()}
+    return LoopResult(status, steps, last, message, lost_total, max_omega, medians)
+
+
+def _stop(status: Array, mask: Array, reason: Status) -> None:
+    status[mask & (status == Status.RUNNING)] = reason
+
+
+def _where(mask: Array, new: FeatureErrors, old: FeatureErrors) -> FeatureErrors:
+    return FeatureErrors(*(np.where(mask, n, o) for n, o in zip(new, old, strict=True)))

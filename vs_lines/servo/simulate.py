@@ -1,0 +1,234 @@
+"""A kinematic run: the ideal-camera plant (:mod:`vs_lines.kinematic.plant`) in the one loop
+(:mod:`vs_lines.servo.loop`), taught with its noise floor, recorded cycle by cycle if asked.
+
+Teaching: the desired features, laser line and k (:func:`vs_lines.kinematic.teach.teach`); then the camera
+measures the taught pose ``STILL_FRAMES`` times and over the teaching motion, through the same (possibly
+perturbed) measurement as the servo: their mean is the taught reference and their spread the noise floor
+(:mod:`vs_lines.servo.floor`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from vs_lines.control.activation import ScheduleConfig
+from vs_lines.control.gains import Gains
+from vs_lines.control.laws import BaselineConfig, LawContext, LawSpec, law_spec
+from vs_lines.control.measurement import NEEDS, Measurement
+from vs_lines.errors import ScenarioError
+from vs_lines.geometry.features import FeatureErrors, LineFeatures, feature_errors
+from vs_lines.geometry.se3 import pose_error
+from vs_lines.geometry.vectors import Array
+from vs_lines.kinematic.observe import Observation, observe
+from vs_lines.kinematic.part import LineSet, orthogonal_trihedron
+from vs_lines.kinematic.perturb import Measurer, Perturbation
+from vs_lines.kinematic.plant import KinematicPlant, measurement_of
+from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
+from vs_lines.kinematic.teach import TEACH_STEPS_M, Teaching, teach, teaching_poses
+from vs_lines.servo.floor import (
+    NoiseFloor,
+    StopOverrides,
+    Tolerances,
+    laser_residuals,
+    mean_features,
+    nanmean,
+    noise_floor,
+    schedule_from_floor,
+    tolerances_from_floor,
+)
+from vs_lines.servo.loop import STATUSES, LoopSettings, LoopStep, Status, run_loop
+
+#: What the ideal simulator resolves: its errors are exact to rounding, so an ideal run stops here.
+RESOLUTION = Tolerances(orientation=1e-9, image=1e-9, laser_px=1e-6)
+
+__all__ = ["RESOLUTION", "STATUSES", "History", "KinematicSetup", "SimulationResult", "Status", "simulate"]
+
+
+@dataclass(frozen=True)
+class KinematicSetup:
+    """Everything a kinematic run needs besides the poses."""
+
+    lines: LineSet = field(default_factory=orthogonal_trihedron)
+    camera: IdealCamera = field(default_factory=IdealCamera)
+    laser: LaserPointer | None = field(default_factory=LaserPointer)
+    gains: Gains = field(default_factory=Gains)
+    schedule: ScheduleConfig = field(default_factory=ScheduleConfig)
+    translation_law: str = "trihedron"  #: "trihedron" (eq 49) or "depth_weighted" (eq 47, desired depths)
+    controller: str | LawSpec = "plucker"  #: a law's name (:data:`vs_lines.control.laws.LAWS`) or a LawSpec
+    perturbation: Perturbation = field(default_factory=Perturbation)  #: robustness conditions (none by default)
+    seed: int = 0  #: seeds the perturbation's noise and drops
+    baseline: BaselineConfig = field(default_factory=BaselineConfig)
+    dt: float = 0.02  #: control period [s]
+    max_steps: int = 5000
+    overrides: StopOverrides = field(default_factory=StopOverrides)  #: tolerances and latches a scenario sets
+    settle_steps: int = 10  #: cycles the errors must stay within the tolerances
+
+    def __post_init__(self) -> None:
+        if self.translation_law not in ("trihedron", "depth_weighted"):
+            raise ScenarioError(f"translation_law = {self.translation_law!r}: choose trihedron or depth_weighted")
+        if not np.isfinite(self.dt) or self.dt <= 0:
+            raise ScenarioError(f"dt = {self.dt!r}: the control period must be > 0 [s]")
+        law_spec(self.controller)  # validates the name
+        if not isinstance(self.max_steps, int) or self.max_steps < 1:
+            raise ScenarioError(f"max_steps = {self.max_steps!r}: must be an integer ≥ 1")
+
+    @property
+    def law(self) -> LawSpec:
+        """The law this setup runs."""
+        return law_spec(self.controller)
+
+
+class History(NamedTuple):
+    """Per step (S + 1 samples for S steps) and per run (B); controls hold S + 1 rows, the last one zero."""
+
+    time: Array  #: (S+1,) [s]
+    T_part_camera: Array  #: (S+1, B, 4, 4)
+    h: Array  #: (S+1, B, n, 3)
+    u: Array  #: (S+1, B, n, 3)
+    laser: Array  #: (S+1, B) s [px]
+    spot_px: Array  #: (S+1, B, 2)
+    errors: FeatureErrors  #: each (S+1, B)
+    screw: Array  #: (S+1, B, 6) camera screw (v, ω) [m/s, rad/s]
+    Omega: Array  #: (S+1, B, 3) eq (43)
+    V_h: Array  #: (S+1, B, 3)
+    V_l: Array  #: (S+1, B, 3)
+
+
+class SimulationResult(NamedTuple):
+    """Outcome per run (B): status, steps taken, final measured and ground-truth errors; timings [ms]."""
+
+    status: Array  #: (B,) of :class:`Status` (never running)
+    steps: Array  #: (B,) steps until the stop
+    errors: FeatureErrors  #: final, each (B,), of the exact features (ground truth)
+    translation_error_m: Array  #: (B,) camera position against the desired pose
+    rotation_error_rad: Array  #: (B,)
+    lines_lost: Array  #: (B,) lines out of view or unmeasurable at the stop
+    path_length_m: Array  #: (B,) length of the camera centre's path [m]
+    min_plane_distance_m: Array  #: (B,) closest approach of the camera centre to a plane of the part frame [m]
+    max_junction_offset_px: Array  #: (B,) farthest the junction's image went from the image centre [px]
+    teaching: Teaching
+    timing_ms: dict[str, float]  #: medians per step: vision (observe), control, physics (integration), cycle
+    history: History | None
+    floor: NoiseFloor  #: measured at the taught pose
+    tolerances: Tolerances  #: the stop rule used
+    schedule: ScheduleConfig  #: the schedule used, latches from the floor
+    message: Array  #: (B,) why a run stopped, in words ("" when converged)
+
+
+class Taught(NamedTuple):
+    """Teaching's outcome in the kinematic simulator: the reference measurement and the noise floor."""
+
+    teaching: Teaching
+    desired: Measurement
+    floor: NoiseFloor
+
+
+def teach_with_floor(setup: KinematicSetup, T_part_desired: Array) -> Taught:
+    """Teach at ``T_part_desired``, measuring the reference and the floor through the run's own measurement
+    (its pixel noise and calibration errors; frames are neither dropped nor late while teaching)."""
+    teaching = teach(T_part_desired, setup.lines, setup.camera, setup.laser)
+    laser = setup.laser or LaserPointer()
+    perturbation = dataclasses.replace(setup.perturbation, drop_rate=0.0, latency_steps=0)
+    still_poses, motion_poses = teaching_poses(T_part_desired, teaching.desired.junction)
+    poses = np.concatenate([still_poses, motion_poses])
+    measurer = Measurer(perturbation, setup.camera.K, teaching.laser_line, len(poses), setup.seed + 1)
+    seen = measurer(observe(poses, setup.lines, setup.camera, laser, teaching.laser_line))
+    still, motion = len(still_poses), seen.features
+    reference = _mean_observation(seen, still)
+    laser_in_motion = np.asarray(motion.laser[still:])
+    residuals = laser_residuals(-TEACH_STEPS_M, laser_in_motion) if teaching.laser_line is not None else np.zeros(0)
+    frames = LineFeatures(motion.h, motion.u, motion.junction,
+                          np.concatenate([motion.laser[:still], np.full(len(poses) - still, np.nan)]))
+    floor = noise_floor(frames, reference.features, residuals)
+    desired = measurement_of(reference, frozenset(NEEDS), setup.camera, laser)
+    return Taught(teaching._replace(desired=desired.features), desired, floor)
+
+
+def _mean_observation(seen: Observation, still: int) -> Observation:
+    """The reference: the mean of the first ``still`` frames (features, spot, points), as a batch of one."""
+    features = mean_features(LineFeatures(*(getattr(seen.features, f)[:still]
+                                            for f in ("h", "u", "junction", "laser"))))
+    batch_of_one = LineFeatures(features.h[None], features.u[None], features.junction[None], features.laser[None])
+    return seen._replace(features=batch_of_one, **{
+        name: nanmean(getattr(seen, name)[:still])[None]
+        for name in ("spot_px", "points_xy", "points_depth", "depth", "lines_in_view", "in_view")})
+
+
+def simulate(
+    setup: KinematicSetup,
+    T_part_desired: Array,
+    T_part_initial: Array,
+    keep_history: bool = True,
+    progress: Callable[[int, int], None] | None = None,
+    on_step: Callable[[LoopStep], None] | None = None,
+) -> SimulationResult:
+    """Servo every initial pose (B, 4, 4) (or one, (4, 4)) to ``T_part_desired`` (4, 4) with the setup's law.
+
+    The desired features, laser line, k and the noise floor are taught at the desired pose first
+    (:func:`teach_with_floor`); the stop rule and the schedule's latches come from the floor unless the
+    setup's ``overrides`` set them.
+    """
+    taught = teach_with_floor(setup, T_part_desired)
+    teaching, law = taught.teaching, setup.law
+    plant = KinematicPlant(T_part_initial, setup.lines, setup.camera, setup.laser, teaching.laser_line,
+                           setup.perturbation, setup.seed)
+    tolerances = tolerances_from_floor(taught.floor, RESOLUTION, setup.overrides, setup.settle_steps)
+    schedule = schedule_from_floor(setup.schedule, taught.floor, setup.overrides)
+    settings = LoopSettings(
+        context=LawContext(setup.gains, setup.baseline, teaching.k,
+                           depth_weighted=setup.translation_law == "depth_weighted"),
+        schedule=schedule, tolerances=tolerances, dt=setup.dt, max_steps=setup.max_steps,
+        use_laser=teaching.laser_line is not None)
+    rows: list[tuple] = []
+    hooks = [h for h in (on_step, _recorder(plant, rows) if keep_history else None) if h is not None]
+    result = run_loop(plant, law, taught.desired, settings, on_step=_fan_out(hooks), progress=progress)
+
+    final_obs = plant.observe()
+    final = feature_errors(final_obs.features, teaching.desired)
+    translation, rotation = pose_error(plant.T, T_part_desired)
+    history = _stack(rows, setup.dt) if keep_history else None
+    lines_lost = (~final_obs.lines_in_view).sum(-1)
+    return SimulationResult(result.status, result.steps, final, translation, rotation, lines_lost,
+                            plant.path_length_m, plant.min_plane_distance_m, plant.max_junction_offset_px, teaching,
+                            result.timing_ms, history, taught.floor, tolerances, schedule, result.message)
+
+
+def _fan_out(hooks: list[Callable[[LoopStep], None]]) -> Callable[[LoopStep], None] | None:
+    if not hooks:
+        return None
+    if len(hooks) == 1:
+        return hooks[0]
+
+    def every(step: LoopStep) -> None:
+        for hook in hooks:
+            hook(step)
+
+    return every
+
+
+def _recorder(plant: KinematicPlant, rows: list[tuple]) -> Callable[[LoopStep], None]:
+    """A hook that keeps every cycle's pose, features, errors and controls."""
+    def keep(step: LoopStep) -> None:
+        command = step.command
+        zero = np.zeros((plant.batch, 3))
+        parts = (command.Omega, command.V_h, command.V_l) if command is not None else (zero, zero, zero)
+        f = step.measurement.features
+        rows.append((plant.T, f.h, f.u, f.laser, step.measurement.spot_px, step.errors, step.screw) + parts)
+
+    return keep
+
+
+def _stack(rows: list[tuple], dt: float) -> History:
+    T, h, u, laser, spot, errors, screw, Omega, V_h, V_l = (list(column) for column in zip(*rows, strict=True))
+    stacked_errors = FeatureErrors(*(np.stack(values) for values in zip(*errors, strict=True)))
+    return History(
+        time=np.arange(len(rows)) * dt, T_part_camera=np.stack(T), h=np.stack(h), u=np.stack(u),
+        laser=np.stack(laser), spot_px=np.stack(spot), errors=stacked_errors, screw=np.stack(screw),
+        Omega=np.stack(Omega), V_h=np.stack(V_h), V_l=np.stack(V_l),
+    )
+
