@@ -18,8 +18,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from vs_lines.servo.run import CONTROLLERS  # noqa: E402
 from vs_lines.servo.conditions import CONDITIONS  # noqa: E402
+from vs_lines.servo.run import CONTROLLERS  # noqa: E402
 from vs_lines.servo.scenario import load_scenario  # noqa: E402
 from vs_lines.servo.sweep import SweepSpec, read_results, sweep  # noqa: E402
 

@@ -22,9 +22,9 @@ import numpy as np  # noqa: E402
 
 from vs_lines.geometry.se3 import inverse  # noqa: E402
 from vs_lines.kinematic import orthogonal_trihedron  # noqa: E402
-from vs_lines.servo.simulate import simulate  # noqa: E402
 from vs_lines.kinematic.observe import image_segments, junction_pixels  # noqa: E402
 from vs_lines.servo.scenario import Scenario, load_scenario  # noqa: E402
+from vs_lines.servo.simulate import simulate  # noqa: E402
 
 SIMULATION = [("simulation", "sequential", "Figures 8, 9, 10"), ("simulation", "simultaneous", "Figures 11, 12, 13")]
 EXPERIMENTS = [("translation", None, "Figures 15, 16, 17"), ("rotation", None, "Figures 18, 19"),

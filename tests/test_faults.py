@@ -15,13 +15,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from vs_lines.cli import main
-from vs_lines.errors import ScenarioError
-from vs_lines.servo.simulate import simulate
 from vs_lines.control.laws import LAWS, law_spec
+from vs_lines.errors import ScenarioError
 from vs_lines.kinematic.teach import STILL_FRAMES, TEACH_STEPS_M
 from vs_lines.servo import cell_run
 from vs_lines.servo.cell_plant import Camera, CellPlant
 from vs_lines.servo.scenario import SCHEMA, load_scenario
+from vs_lines.servo.simulate import simulate
 from vs_lines.servo.summary import write_json_atomically
 
 # --- scenario files -------------------------------------------------------------------------------------------

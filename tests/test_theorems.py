@@ -11,8 +11,8 @@ from vs_lines.control import ScheduleConfig, rotation_control, trihedron_transla
 from vs_lines.geometry import depth_rate, normal_rate, so3_exp
 from vs_lines.geometry.vectors import cross
 from vs_lines.kinematic import IdealCamera, LineSet, observe, orthogonal_trihedron
-from vs_lines.servo.simulate import KinematicSetup, simulate
 from vs_lines.kinematic.sensors import LaserPointer
+from vs_lines.servo.simulate import KinematicSetup, simulate
 
 MU = 1.0
 
