@@ -20,7 +20,7 @@ import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.cell.snapshot import READY_Q as READY
+from vs_lines.arm import READY_Q as READY
 from vs_lines.geometry import so3_log
 
 XI = np.array([0.03, -0.02, 0.04, 0.10, -0.08, 0.15])  # [m/s, rad/s]

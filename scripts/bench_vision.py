@@ -20,7 +20,7 @@ import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.cell.snapshot import READY_Q
+from vs_lines.arm import READY_Q
 from vs_lines.geometry import project
 from vs_lines.vision import Status, Tracker, VisionResult
 

@@ -9,8 +9,8 @@ import pytest
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
+from vs_lines.arm import READY_Q
 from vs_lines.cell.occlusion import arm_occlusion, hidden_points, trihedron_samples
-from vs_lines.cell.snapshot import READY_Q
 from vs_lines.geometry import project
 from vs_lines.kinematic import simulate
 from vs_lines.servo import cell_run

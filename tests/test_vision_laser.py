@@ -8,7 +8,7 @@ from test_vision_scenes import make_scene, random_configurations, render
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.cell.snapshot import READY_Q
+from vs_lines.arm import READY_Q
 from vs_lines.vision import LaserLineLearner, Tracker
 
 

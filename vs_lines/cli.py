@@ -165,7 +165,7 @@ def _sweep(args: argparse.Namespace) -> int:
 def _snapshot(args: argparse.Namespace) -> int:
     if args.out.exists() and not args.out.is_dir():
         raise VsLinesError(f"--out {args.out}: exists and is not a folder")
-    from vs_lines.cell.snapshot import write_snapshots  # imports MuJoCo: only for this command
+    from vs_lines.servo.snapshot import write_snapshots  # imports MuJoCo and Pinocchio: only here
 
     for path in write_snapshots(args.out).values():
         print(path)

@@ -11,3 +11,9 @@ class GeometryError(VsLinesError, ValueError):
 
 class ScenarioError(VsLinesError, ValueError):
     """A scenario file or option is invalid; the message names the file, the key, the value and the fix."""
+
+
+class RobotError(VsLinesError, ValueError):
+    """The arm's description or a robot command is invalid; the message names the value and valid range.
+
+    Defined here, not in :mod:`vs_lines.robot`, because :mod:`vs_lines.arm` raises it without Pinocchio."""

@@ -5,9 +5,9 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+from vs_lines.arm import ur5_collision_mesh_dir, ur5_urdf_path
 from vs_lines.cell.errors import CellError
 from vs_lines.resources import data_dir
-from vs_lines.robot.rig import ur5_collision_mesh_dir, ur5_urdf_path
 
 _PART_FILE = "trihedron.xml"
 

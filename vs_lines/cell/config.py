@@ -1,7 +1,7 @@
 """Configuration of the welding cell as frozen, validated dataclasses, and their construction from mappings.
 
 Units: metres, degrees for user-facing angles (``fovy_deg``, ``tilt_deg``), radians in rotation vectors,
-seconds. Frames are those of :mod:`vs_lines.robot.rig`; the part frame is described in
+seconds. Frames are those of :mod:`vs_lines.arm`; the part frame is described in
 ``models/trihedron.xml``.
 """
 
@@ -15,14 +15,11 @@ from typing import Any, Literal
 
 import numpy as np
 
+from vs_lines.arm import ArmRig
 from vs_lines.cell.errors import CellError
 from vs_lines.geometry import so3_exp
 from vs_lines.geometry.vectors import Array
-from vs_lines.robot.ik import UR5_REACH
-from vs_lines.robot.rig import ArmRig
 
-#: Height of the UR5 shoulder-lift axis above ``base_link`` [m].
-SHOULDER_HEIGHT = 0.089159
 #: Camera centre to junction of the default view (``vs-lines snapshot``), which must be within reach [m].
 DEFAULT_VIEW_DISTANCE = 0.55
 DRIVINGS = ("physics", "kinematic")
@@ -143,11 +140,11 @@ class CellConfig:
         from a distance. (Whether a scenario's own views are reachable is checked when it is taught.)"""
         T_base_part = np.linalg.inv(self.rig.T_world_base) @ self.part.T_world_part
         eye = T_base_part[:3, :3] @ (np.ones(3) * DEFAULT_VIEW_DISTANCE / math.sqrt(3)) + T_base_part[:3, 3]
-        distance = float(np.linalg.norm(eye - [0.0, 0.0, SHOULDER_HEIGHT]))
-        if distance > UR5_REACH:
+        distance = float(np.linalg.norm(eye - [0.0, 0.0, self.rig.shoulder_height_m]))
+        if distance > self.rig.reach_m:
             raise CellError(f"part.position {self.part.position.tolist()} m puts the camera of the default view "
                             f"({DEFAULT_VIEW_DISTANCE} m from the junction along the part's (−1, −1, −1)) "
-                            f"{distance:.3f} m from the UR5 shoulder; it must be within {UR5_REACH:.3f} m "
+                            f"{distance:.3f} m from the UR5 shoulder; it must be within {self.rig.reach_m:.3f} m "
                             "(the arm's reach): move the part closer to the arm")
 
 

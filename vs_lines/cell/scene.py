@@ -13,12 +13,12 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from vs_lines.arm import UR5_JOINTS
 from vs_lines.cell.assets import part_model_path, ur5_urdf_for_mujoco
 from vs_lines.cell.config import CellConfig
 from vs_lines.geometry import look_at
 from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.vectors import Array
-from vs_lines.robot.rig import FLANGE_FRAME, UR5_JOINTS
 
 ROBOT_PREFIX = "ur5/"
 PART_PREFIX = "part/"
@@ -56,7 +56,7 @@ def _add_robot(spec: mujoco.MjSpec, config: CellConfig) -> None:
 
 
 def _add_tools(spec: mujoco.MjSpec, config: CellConfig) -> None:
-    flange = spec.body(ROBOT_PREFIX + FLANGE_FRAME)
+    flange = spec.body(ROBOT_PREFIX + config.rig.flange_frame)
     T = config.rig.T_flange_camera
     flange.add_camera(name=EYE_CAMERA, pos=T[:3, 3], quat=quat(T[:3, :3] @ CV_FROM_MJ),
                       fovy=config.camera.fovy_deg, resolution=[config.camera.width, config.camera.height])

@@ -15,13 +15,13 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from vs_lines.arm import UR5_JOINTS
 from vs_lines.cell.config import CellConfig
 from vs_lines.cell.errors import CellError
 from vs_lines.cell.frames import Cell
 from vs_lines.cell.laser import update_spot
 from vs_lines.cell.scene import EYE_CAMERA, PART_BODY, ROBOT_PREFIX, SPOT_BODY, build_model
 from vs_lines.geometry.vectors import Array
-from vs_lines.robot.rig import UR5_JOINTS
 
 
 def make_cell(config: CellConfig | None = None) -> Cell:

@@ -1,10 +1,8 @@
 """Errors of the robot room: a bad rig description and a camera pose the arm cannot reach."""
 
-from vs_lines.errors import VsLinesError
+from vs_lines.errors import RobotError
 
-
-class RobotError(VsLinesError, ValueError):
-    """The robot description or a robot command is invalid; the message names the value and valid range."""
+__all__ = ["RobotError", "UnreachableError"]
 
 
 class UnreachableError(RobotError):

@@ -15,9 +15,6 @@ from vs_lines.geometry.vectors import Array
 from vs_lines.robot.errors import UnreachableError
 from vs_lines.robot.model import RobotModel, camera_jacobian, camera_pose, pose_log
 
-#: Distance from the shoulder-lift axis to the flange at full stretch (upper arm + forearm + wrist) [m].
-UR5_REACH = 0.425 + 0.39225 + 0.09465 + 0.0823
-
 
 @dataclass(frozen=True)
 class IkConfig:
@@ -80,10 +77,10 @@ def solve_ik(robot: RobotModel, T_world_camera: Array, q_start: object,
 
 def _unreachable(robot: RobotModel, T_target: Array, best: tuple[float, float]) -> UnreachableError:
     T_base_camera = np.linalg.inv(robot.rig.T_world_base) @ T_target
-    shoulder = np.array([0.0, 0.0, 0.089159])  # [m] shoulder-lift height in base_link
+    shoulder = np.array([0.0, 0.0, robot.rig.shoulder_height_m])  # [m] shoulder-lift axis in base_link
     distance = float(np.linalg.norm(T_base_camera[:3, 3] - shoulder))
     return UnreachableError(
         f"the camera pose at {np.round(T_target[:3, 3], 4).tolist()} m (world) is out of reach: "
-        f"it is {distance:.3f} m from the UR5 shoulder, which reaches at most about {UR5_REACH:.3f} m "
+        f"it is {distance:.3f} m from the UR5 shoulder, which reaches at most about {robot.rig.reach_m:.3f} m "
         f"plus the camera offset; best residual {best[0]:.3g} m, {np.degrees(best[1]):.3g} deg. "
         "Move the part closer to the arm or the camera closer to the part.")

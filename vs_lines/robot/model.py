@@ -11,10 +11,10 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from vs_lines.arm import ArmRig
 from vs_lines.geometry import inverse
 from vs_lines.geometry.vectors import Array
 from vs_lines.robot.errors import RobotError
-from vs_lines.robot.rig import FLANGE_FRAME, UR5_JOINTS, ArmRig, ur5_urdf_path
 
 CAMERA_FRAME = "camera"
 
@@ -26,10 +26,9 @@ class RobotModel:
     Attributes:
         model: the ``pinocchio.Model`` with an extra operational frame ``camera``.
         data: its ``pinocchio.Data`` (scratch memory, mutated by every query).
-        rig: base pose and camera mount.
+        rig: the arm's description (URDF, joints, flange frame), base pose and camera mount.
         camera_frame: index of the camera frame in ``model.frames``.
         lower, upper: (6,) joint position limits [rad]; velocity_limit: (6,) [rad/s].
-        joint_names: names of q's entries, base to wrist.
     """
 
     model: pin.Model
@@ -39,7 +38,11 @@ class RobotModel:
     lower: Array
     upper: Array
     velocity_limit: Array
-    joint_names: tuple[str, ...] = UR5_JOINTS
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Names of q's entries, base to wrist."""
+        return self.rig.joints
 
     @property
     def nq(self) -> int:
@@ -50,11 +53,11 @@ class RobotModel:
 def load_robot(rig: ArmRig | None = None) -> RobotModel:
     """The UR5 of ``example-robot-data`` with a camera frame placed by ``rig.T_flange_camera``."""
     rig = rig or ArmRig()
-    model = pin.buildModelFromUrdf(str(ur5_urdf_path()))
+    model = pin.buildModelFromUrdf(str(rig.urdf_path()))
     names = tuple(model.names[1:])
-    if names != UR5_JOINTS:
-        raise RobotError(f"expected the UR5 joints {UR5_JOINTS}, the URDF has {names}")
-    flange = model.getFrameId(FLANGE_FRAME)
+    if names != rig.joints:
+        raise RobotError(f"expected the joints {rig.joints}, the URDF has {names}")
+    flange = model.getFrameId(rig.flange_frame)
     parent = model.frames[flange]
     placement = parent.placement * pin.SE3(rig.T_flange_camera.copy())
     frame = pin.Frame(CAMERA_FRAME, parent.parentJoint, flange, placement, pin.FrameType.OP_FRAME)

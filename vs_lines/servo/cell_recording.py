@@ -1,11 +1,10 @@
 """Record the closed loop in the cell cycle by cycle (rerun .rrd): the glue between the loop's steps and
-:mod:`vs_lines.record`. Kept apart from the kinematic recording, which needs neither MuJoCo nor OpenCV."""
+:mod:`vs_lines.record`. Kept apart from the kinematic recording, which needs neither MuJoCo nor the vision."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from vs_lines import cell as vc
@@ -23,6 +22,7 @@ from vs_lines.record import (
     paths,
 )
 from vs_lines.servo.cell_run import CellSession, CellStep, CellTeaching
+from vs_lines.vision.image import encode_jpeg
 
 
 def vision_segments(lines_px: Array, junction_px: Array, lengths_px: Array) -> Array:
@@ -53,8 +53,6 @@ class CellRecorder:
         """Log one cycle."""
         T = self.T_part_world @ step.T_world_camera
         self.positions.append(T[:3, 3])
-        ok, encoded = cv2.imencode(".jpg", np.ascontiguousarray(step.image[..., ::-1]),
-                                   [cv2.IMWRITE_JPEG_QUALITY, self.quality])
         origin, _ = vc.laser_ray_world(self.session.cell)
         hit = vc.cast_laser(self.session.cell)
         beam = np.stack([origin, hit.point if hit is not None else np.full(3, np.nan)])
@@ -67,7 +65,7 @@ class CellRecorder:
         if command is not None:
             values[paths.ROTATION_CONTROL] = command.Omega
             values[paths.TRANSLATION_CONTROL] = command.V_h + command.V_l
-        log_cycle(self.stream, step.time, T, encoded.tobytes() if ok else None,
+        log_cycle(self.stream, step.time, T, encode_jpeg(step.image, self.quality),
                   vision_segments(vision.lines_px, vision.junction_px, vision.lengths_px), vision.junction_px,
                   vision.spot_px, transform_points(self.T_part_world, beam), values)
 

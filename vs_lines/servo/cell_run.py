@@ -19,7 +19,7 @@ import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.cell.snapshot import READY_Q
+from vs_lines.arm import READY_Q
 from vs_lines.control.activation import activation_weights, initial_schedule, update_schedule
 from vs_lines.control.depth import identify_depth_gain
 from vs_lines.control.law import PluckerCommand, plucker_law

@@ -24,6 +24,7 @@ from vs_lines.vision.config import (
     VisionError,
 )
 from vs_lines.vision.identity import DEFAULT_SHADES, PlateShades
+from vs_lines.vision.image import encode_jpeg, write_png
 from vs_lines.vision.laser import LaserLineLearner
 from vs_lines.vision.result import EDGE_NAMES, Status, VisionResult
 from vs_lines.vision.tracker import Tracker
@@ -44,4 +45,6 @@ __all__ = [
     "VisionError",
     "VisionResult",
     "edge_orientations",
+    "encode_jpeg",
+    "write_png",
 ]

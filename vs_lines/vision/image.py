@@ -6,6 +6,8 @@ Grey = 0.299 R + 0.587 G + 0.114 B [grey levels].
 
 from __future__ import annotations
 
+import os
+
 import cv2
 import numpy as np
 
@@ -22,6 +24,17 @@ def check_image(image: object) -> np.ndarray:
         raise VisionError(f"expected an RGB image of shape (H, W, 3), dtype uint8, H, W ≥ 16; got shape "
                           f"{array.shape} and dtype {array.dtype}")
     return array
+
+
+def encode_jpeg(image: np.ndarray, quality: int = 80) -> bytes | None:
+    """The RGB ``image`` (H, W, 3) uint8 as JPEG bytes at ``quality`` (0–100), or None if encoding fails."""
+    ok, encoded = cv2.imencode(".jpg", np.ascontiguousarray(image[..., ::-1]), [cv2.IMWRITE_JPEG_QUALITY, quality])
+    return encoded.tobytes() if ok else None
+
+
+def write_png(path: str | os.PathLike[str], image: np.ndarray) -> bool:
+    """Write the RGB ``image`` (H, W, 3) uint8 to ``path`` as PNG; False if it could not be written."""
+    return bool(cv2.imwrite(os.fspath(path), np.ascontiguousarray(image[..., ::-1])))
 
 
 def grey_at(image: np.ndarray, x: Array, y: Array) -> Array:

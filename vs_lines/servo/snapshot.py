@@ -1,13 +1,12 @@
 """``vs-lines snapshot``: the eye-in-hand view at the default desired pose and an overview of the cell, as
-PNG files."""
+PNG files. Here in ``servo`` because it needs both the cell (MuJoCo) and the arm's inverse kinematics
+(Pinocchio), which never import each other."""
 
 from __future__ import annotations
 
 import pathlib
 
-import cv2
-import numpy as np
-
+from vs_lines.arm import READY_Q
 from vs_lines.cell.config import CellConfig
 from vs_lines.cell.errors import CellError
 from vs_lines.cell.render import make_renderer
@@ -15,9 +14,7 @@ from vs_lines.cell.scene import EYE_CAMERA, OVERVIEW_CAMERA
 from vs_lines.cell.state import make_cell, set_joint_positions
 from vs_lines.cell.views import default_desired_pose
 from vs_lines.robot import load_robot, solve_ik
-
-#: A comfortable elbow-up start for inverse kinematics [rad].
-READY_Q = np.array([0.0, -1.57, 1.57, -1.57, -1.57, 0.0])
+from vs_lines.vision.image import write_png
 
 
 def write_snapshots(out_dir: pathlib.Path, config: CellConfig | None = None) -> dict[str, pathlib.Path]:
@@ -37,7 +34,7 @@ def write_snapshots(out_dir: pathlib.Path, config: CellConfig | None = None) -> 
         finally:
             renderer.close()
         path = out_dir / f"{name}.png"
-        if not cv2.imwrite(str(path), np.ascontiguousarray(image[..., ::-1])):
+        if not write_png(path, image):
             raise CellError(f"could not write {path}: check that the folder is writable")
         paths[name] = path
     return paths
