@@ -6,10 +6,30 @@ import pytest
 from vs_lines import cell as vc
 
 
-def test_negative_fovy_names_the_key_value_and_range() -> None:
-    """camera.fovy_deg = -10 is rejected with its valid range (0, 180)."""
-    with pytest.raises(vc.CellError, match=r"camera\.fovy_deg must be in \(0, 180\), got -10"):
+def test_negative_fovy_names_the_field_value_and_range() -> None:
+    """fovy_deg = -10 is rejected with its valid range (0, 179] [deg], the one the scenario files use."""
+    with pytest.raises(vc.CellError, match=r"^fovy_deg = -10: must be a finite number > 0 and ≤ 179 \[deg\]$"):
         vc.CameraConfig(fovy_deg=-10)
+
+
+def test_the_cell_and_the_ideal_camera_share_defaults_and_ranges() -> None:
+    """The cell's camera and laser and the kinematic simulator's take their defaults from vs_lines.settings, and
+    refuse the same values."""
+    from vs_lines.errors import GeometryError
+    from vs_lines.kinematic import IdealCamera, LaserPointer
+
+    ideal, camera = IdealCamera(), vc.CameraConfig()
+    assert (ideal.fovy_deg, ideal.width, ideal.height) == (camera.fovy_deg, camera.width, camera.height)
+    laser = vc.LaserConfig()
+    mounted = LaserPointer.mounted(laser.baseline_m, laser.tilt_deg)
+    np.testing.assert_array_equal(LaserPointer().origin, mounted.origin)
+    for kwargs in ({"fovy_deg": 179.5}, {"width": 8}, {"height": 9000}):
+        with pytest.raises(vc.CellError):
+            vc.CameraConfig(**kwargs)
+        with pytest.raises(GeometryError):
+            IdealCamera(**kwargs)
+    with pytest.raises(GeometryError, match=r"^tilt_deg = 61: must be a finite number ≥ -60 and ≤ 60 \[deg\]$"):
+        LaserPointer.mounted(tilt_deg=61)
 
 
 def test_resolution_above_the_offscreen_buffer_is_rejected_unless_enlarged() -> None:
@@ -53,10 +73,11 @@ def test_mapping_builds_the_same_config_as_the_dataclasses() -> None:
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
-    ({"driving": "teleport"}, r"driving must be one of \('physics', 'kinematic'\), got 'teleport'"),
-    ({"timestep": 0.0}, r"cell\.timestep must be in \(0, 0\.05\), got 0\.0"),
-    ({"laser": {"tilt_deg": 75.0}}, r"laser\.tilt_deg must be in \[-60, 60\] degrees, got 75\.0"),
-    ({"camera": {"width": 0}}, r"camera\.width must be an integer in \[1, 8192\] px, got 0"),
+    ({"driving": "teleport"}, r"^driving = 'teleport': must be one of physics, kinematic$"),
+    ({"timestep": 0.0}, r"^timestep = 0\.0: must be a finite number > 0 and < 0\.05 \[s\]$"),
+    ({"laser": {"tilt_deg": 75.0}}, r"^\[laser\] tilt_deg = 75\.0: must be a finite number ≥ -60 and ≤ 60 \[deg\]$"),
+    ({"camera": {"width": 0}}, r"^\[camera\] width = 0: must be an integer ≥ 16 and ≤ 8192 \[px\]$"),
+    ({"part": {"position": [0, 1]}}, r"^\[part\] position = \[0, 1\]: must be 3 finite numbers \[m\]$"),
 ])
 def test_other_bad_values_are_rejected(kwargs: dict, message: str) -> None:
     """Each bad value raises CellError naming the key, the valid range and the value."""

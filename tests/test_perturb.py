@@ -83,5 +83,5 @@ def test_unknown_condition_is_refused(complex_case):
     _, setup, _, _ = complex_case
     with pytest.raises(ScenarioError, match="noise-0.5px"):
         apply_condition(setup, "gremlins", 0)
-    with pytest.raises(ScenarioError, match="drop rate"):
+    with pytest.raises(ScenarioError, match=r"^drop_rate = 1.5: must be a finite number ≥ 0 and < 1$"):
         dataclasses.replace(Perturbation(), drop_rate=1.5)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -56,14 +57,14 @@ def test_desired_and_initial_poses_follow_the_format(tmp_path):
         (lambda t: t.replace("[initial]", "[inital]"), r"unknown section \[inital\].*did you mean 'initial'"),
         (lambda t: t.replace("distance = 0.5", "distanse = 0.5"), r"unknown key \[desired\] distanse.*'distance'"),
         (lambda t: t.replace("distance = 0.5", "distance = -0.5"), r"\[desired\] distance = -0.5.*> 0"),
-        (lambda t: t.replace("distance = 0.5", 'distance = "far"'), r"distance = 'far': not a finite number"),
-        (lambda t: t.replace("up = [0, 0, 1]", "up = [0, 1]"), r"\[desired\] up = \[0, 1\]: not 3 finite numbers"),
+        (lambda t: t.replace("distance = 0.5", 'distance = "far"'), r"'far': must be a finite number > 0 and ≤ 10"),
+        (lambda t: t.replace("up = [0, 0, 1]", "up = [0, 1]"), r"\[desired\] up = \[0, 1\]: must be 3 finite numbers$"),
         (lambda t: t.replace("up = [0, 0, 1]", ""), r"\[desired\] up is missing"),
         (lambda t: t + "[camera]\nfovy = 200\n", r"\[camera\] fovy = 200.*≤ 179"),
-        (lambda t: t + "[camera]\nwidth = 64.5\n", r"\[camera\] width = 64.5: not an integer"),
+        (lambda t: t + "[camera]\nwidth = 64.5\n", r"\[camera\] width = 64.5: must be an integer ≥ 16"),
         (lambda t: t + "[control]\nactivation = \"cascade\"\n", r"activation = 'cascade'.*sequential, simultaneous"),
-        (lambda t: t + "[control]\nmu_u = 0\n", r"\[control\] mu_u = 0"),
-        (lambda t: t + "[run]\nmax_steps = true\n", r"\[run\] max_steps = True: not an integer"),
+        (lambda t: t + "[control]\nmu_u = 0\n", r"\[control\] mu_u = 0: must be a finite number > 0 \[1/s\]"),
+        (lambda t: t + "[run]\nmax_steps = true\n", r"\[run\] max_steps = True: must be an integer"),
         (lambda t: t.replace("up = [0, 0, 1]", "up = [-1, -1, -1]"), r"\[desired\].*parallel"),
         (lambda t: t + "[camera\n", r"not valid TOML"),
     ],
@@ -74,6 +75,37 @@ def test_bad_scenarios_raise_clear_errors(tmp_path, edit, message):
     with pytest.raises(ScenarioError, match=message) as info:
         load_scenario(path).desired_pose()
     assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize(("section", "key", "value", "message"), [
+    ("control", "mu_u", -1.0, r"^SRC: \[control\] mu_u = -1.0: must be a finite number > 0 \[1/s\]$"),
+    ("control", "activation", "cascade", r"^SRC: \[control\] activation: mode = 'cascade': must be one of seq"),
+    ("camera", "fovy", 200.0, r"^SRC: \[camera\] fovy: fovy_deg = 200.0: must be a finite number > 0 and ≤ 179"),
+    ("laser", "baseline", 0.0, r"^SRC: \[laser\] baseline: baseline_m = 0.0: must be a finite number > 0"),
+    ("baseline", "interaction_at", "nowhere", r"^SRC: \[baseline\] interaction_at = 'nowhere': must be one of"),
+])
+def test_library_errors_get_the_scenario_context(section, key, value, message):
+    """A value the schema let through but a library dataclass refuses (here: put in after validation) is
+    reported with the file and the [section] key it came from, the library's own message kept."""
+    scenario = load_scenario("complex")
+    values = {name: dict(keys) for name, keys in scenario.values.items()}
+    values[section][key] = value
+    broken = dataclasses.replace(scenario, source="SRC", values=values)
+    with pytest.raises(ScenarioError, match=message):
+        broken.kinematic_setup()
+
+
+def test_the_schema_takes_ranges_and_defaults_from_the_library():
+    """The scenario keys of values that the library also validates share its Spec: same range, same default."""
+    from vs_lines import settings
+    from vs_lines.control.gains import GAIN
+
+    camera, laser, control = SCHEMA["camera"], SCHEMA["laser"], SCHEMA["control"]
+    for key, spec in (("fovy", settings.FOVY_DEG), ("width", settings.WIDTH_PX), ("height", settings.HEIGHT_PX)):
+        assert (camera[key].low, camera[key].high, camera[key].default) == (spec.low, spec.high, spec.default)
+    assert laser["baseline"].describe() == settings.LASER_BASELINE_M.describe()
+    assert laser["tilt_deg"].default == settings.LASER_TILT_DEG.default
+    assert control["mu_u"].describe() == GAIN.describe()
 
 
 def test_unknown_scenario_name_lists_the_builtins():

@@ -4,6 +4,10 @@
 class VsLinesError(Exception):
     """Root of every error vs-lines raises on purpose (bad input, impossible geometry)."""
 
+    #: The configuration field the error is about ("" if none), set by :func:`vs_lines.validation.invalid`, so
+    #: that a caller that knows where the value came from (a scenario file) can name its own key.
+    field: str = ""
+
 
 class GeometryError(VsLinesError, ValueError):
     """A geometric value violates its constraints (non-unit vector, line through the optical centre, ...)."""

@@ -15,44 +15,33 @@ from typing import Any, Literal
 
 import numpy as np
 
+from vs_lines import settings
 from vs_lines.arm import ArmRig
 from vs_lines.cell.errors import CellError
 from vs_lines.geometry import so3_exp
 from vs_lines.geometry.vectors import Array
+from vs_lines.validation import Spec, check_fields, invalid
 
 #: Camera centre to junction of the default view (``vs-lines snapshot``), which must be within reach [m].
 DEFAULT_VIEW_DISTANCE = 0.55
-DRIVINGS = ("physics", "kinematic")
+DRIVINGS = settings.DRIVING.choices
 
-
-def _positive(owner: str, name: str, value: float, upper: float = math.inf) -> None:
-    if not isinstance(value, (int, float)) or not math.isfinite(value) or not 0.0 < value < upper:
-        bound = f"(0, {upper:g})" if math.isfinite(upper) else "(0, ∞)"
-        raise CellError(f"{owner}.{name} must be in {bound}, got {value!r}")
-
-
-def _vector3(owner: str, name: str, value: object) -> Array:
-    array = np.asarray(value, dtype=float)
-    if array.shape != (3,) or not np.all(np.isfinite(array)):
-        raise CellError(f"{owner}.{name} must be 3 finite numbers, got {value!r}")
-    array.setflags(write=False)
-    return array
+_VECTOR = {"position": Spec("vec3", unit="m"), "rotation_vector": Spec("vec3", unit="rad")}
+_LASER = {"baseline_m": settings.LASER_BASELINE_M, "tilt_deg": settings.LASER_TILT_DEG,
+          "spot_radius_m": settings.LASER_SPOT_RADIUS_M}
+_CELL = {"driving": settings.DRIVING, "timestep": settings.TIMESTEP_S}
 
 
 @dataclass(frozen=True)
 class CameraConfig:
-    """The eye-in-hand camera: vertical field of view [deg] and resolution [px]."""
+    """The eye-in-hand camera: vertical field of view [deg] and resolution [px] (ranges: :mod:`vs_lines.settings`)."""
 
-    fovy_deg: float = 60.0
-    width: int = 640
-    height: int = 480
+    fovy_deg: float = settings.FOVY_DEG.default
+    width: int = settings.WIDTH_PX.default
+    height: int = settings.HEIGHT_PX.default
 
     def __post_init__(self) -> None:
-        _positive("camera", "fovy_deg", self.fovy_deg, 180.0)
-        for name in ("width", "height"):
-            value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or not 1 <= value <= 8192:
-                raise CellError(f"camera.{name} must be an integer in [1, 8192] px, got {value!r}")
+        check_fields(self, settings.CAMERA, CellError)
 
 
 @dataclass(frozen=True)
@@ -61,15 +50,12 @@ class LaserConfig:
     tilted by ``tilt_deg`` about the camera's y axis towards the optical axis (crossing it at a depth of
     baseline / tan(tilt)); the spot marker is a sphere of radius ``spot_radius_m`` [m]."""
 
-    baseline_m: float = 0.06
-    tilt_deg: float = 3.0
-    spot_radius_m: float = 0.004
+    baseline_m: float = settings.LASER_BASELINE_M.default
+    tilt_deg: float = settings.LASER_TILT_DEG.default
+    spot_radius_m: float = settings.LASER_SPOT_RADIUS_M.default
 
     def __post_init__(self) -> None:
-        _positive("laser", "baseline_m", self.baseline_m, 0.5)
-        if not math.isfinite(self.tilt_deg) or not -60.0 <= self.tilt_deg <= 60.0:
-            raise CellError(f"laser.tilt_deg must be in [-60, 60] degrees, got {self.tilt_deg!r}")
-        _positive("laser", "spot_radius_m", self.spot_radius_m, 0.05)
+        check_fields(self, _LASER, CellError)
 
 
 @dataclass(frozen=True)
@@ -90,8 +76,7 @@ class PartConfig:
     rotation_vector: Array = field(default_factory=lambda: np.array([0.0, 0.0, math.pi]))
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "position", _vector3("part", "position", self.position))
-        object.__setattr__(self, "rotation_vector", _vector3("part", "rotation_vector", self.rotation_vector))
+        check_fields(self, _VECTOR, CellError)
 
     @property
     def T_world_part(self) -> Array:
@@ -118,15 +103,16 @@ class CellConfig:
     laser: LaserConfig = field(default_factory=LaserConfig)
     part: PartConfig = field(default_factory=PartConfig)
     rig: ArmRig = field(default_factory=ArmRig)
-    driving: Literal["physics", "kinematic"] = "physics"
-    timestep: float = 0.002
+    driving: Literal["physics", "kinematic"] = settings.DRIVING.default
+    timestep: float = settings.TIMESTEP_S.default
     offscreen: tuple[int, int] = (640, 480)
 
     def __post_init__(self) -> None:
-        if self.driving not in DRIVINGS:
-            raise CellError(f"driving must be one of {DRIVINGS}, got {self.driving!r}")
-        _positive("cell", "timestep", self.timestep, 0.05)
-        width, height = self.offscreen
+        check_fields(self, _CELL, CellError)
+        if not (isinstance(self.offscreen, tuple) and len(self.offscreen) == 2):
+            raise invalid(CellError, "offscreen", self.offscreen, "(width, height) [px]")
+        width = settings.WIDTH_PX.check(self.offscreen[0], "offscreen width", CellError)
+        height = settings.HEIGHT_PX.check(self.offscreen[1], "offscreen height", CellError)
         if self.camera.width > width or self.camera.height > height:
             raise CellError(
                 f"camera resolution {self.camera.width}×{self.camera.height} exceeds the offscreen buffer "
@@ -158,7 +144,10 @@ def _build(cls: type, section: str, values: Mapping[str, Any]) -> Any:
     for key in values:
         if key not in valid:
             raise CellError(f"unknown key {key!r} in [{section}]; valid keys: {', '.join(valid)}")
-    return cls(**values)
+    try:
+        return cls(**values)
+    except CellError as exc:
+        raise CellError(f"[{section}] {exc}") from None
 
 
 _POSE_SECTIONS = {"mount": "T_flange_camera", "base": "T_world_base"}
@@ -173,9 +162,11 @@ def _pose_section(section: str, values: Mapping[str, Any], default: Array) -> Ar
             raise CellError(f"unknown key {key!r} in [{section}]; valid keys: position, rotation_vector")
     T = np.array(default, dtype=float)
     if "position" in values:
-        T[:3, 3] = _vector3(section, "position", values["position"])
+        T[:3, 3] = _VECTOR["position"].check(values["position"], f"[{section}] position", CellError)
     if "rotation_vector" in values:
-        T[:3, :3] = so3_exp(_vector3(section, "rotation_vector", values["rotation_vector"]))
+        rotation_vector = _VECTOR["rotation_vector"].check(values["rotation_vector"], f"[{section}] rotation_vector",
+                                                           CellError)
+        T[:3, :3] = so3_exp(rotation_vector)
     return T
 
 

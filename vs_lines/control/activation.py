@@ -23,6 +23,7 @@ import numpy as np
 
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.vectors import Array
+from vs_lines.validation import Spec, check_fields
 
 
 class Activation(StrEnum):
@@ -31,6 +32,15 @@ class Activation(StrEnum):
     SEQUENTIAL = "sequential"
     SIMULTANEOUS = "simultaneous"
     SMOOTH = "smooth"
+
+
+#: Ranges of :class:`ScheduleConfig`'s fields.
+SCHEDULE_FIELDS = {
+    "mode": Spec("choice", choices=tuple(a.value for a in Activation)),
+    "translation_threshold": Spec("float", low=0.0, open_low=True),
+    "depth_threshold": Spec("float", low=0.0, open_low=True),
+    "ramp_time": Spec("float", low=0.0, open_low=True, unit="s"),
+}
 
 
 @dataclass(frozen=True)
@@ -43,15 +53,8 @@ class ScheduleConfig:
     ramp_time: float = 1.0
 
     def __post_init__(self) -> None:
-        try:
-            object.__setattr__(self, "mode", Activation(self.mode))
-        except ValueError:
-            choices = ", ".join(a.value for a in Activation)
-            raise ScenarioError(f"[control] activation = {self.mode!r}: choose one of {choices}") from None
-        for name in ("translation_threshold", "depth_threshold", "ramp_time"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not np.isfinite(value) or value <= 0:
-                raise ScenarioError(f"[control] {name} = {value!r}: must be a finite number > 0")
+        check_fields(self, SCHEDULE_FIELDS, ScenarioError)
+        object.__setattr__(self, "mode", Activation(self.mode))
 
 
 class ScheduleState(NamedTuple):

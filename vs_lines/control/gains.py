@@ -8,6 +8,10 @@ import numpy as np
 
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.vectors import Array
+from vs_lines.validation import Spec, check_fields
+
+#: A gain of the paper's laws: a finite number > 0 [1/s].
+GAIN = Spec("float", low=0.0, open_low=True, unit="1/s")
 
 
 def broadcast_gain(mu: float | Array) -> Array:
@@ -27,7 +31,4 @@ class Gains:
     mu_l: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("mu_u", "mu_h", "mu_l"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not np.isfinite(value) or value <= 0:
-                raise ScenarioError(f"[control] {name} = {value!r}: gains must be finite numbers > 0 [1/s]")
+        check_fields(self, dict.fromkeys(("mu_u", "mu_h", "mu_l"), GAIN), ScenarioError)

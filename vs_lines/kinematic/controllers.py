@@ -16,8 +16,12 @@ from vs_lines.geometry.camera import view_line
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.observe import Observation
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
+from vs_lines.validation import Spec, check_fields
 
 CONTROLLERS = ("plucker", "line-ibvs", "point-ibvs", "pbvs")
+#: Ranges of :class:`BaselineConfig`'s fields.
+BASELINE_FIELDS = {"gain": Spec("float", low=0.0, open_low=True, unit="1/s"),
+                   "interaction_at": Spec("choice", choices=INTERACTION_AT)}
 
 
 @dataclass(frozen=True)
@@ -29,11 +33,7 @@ class BaselineConfig:
     interaction_at: str = "desired"
 
     def __post_init__(self) -> None:
-        if not np.isfinite(self.gain) or self.gain <= 0:
-            raise ScenarioError(f"[baseline] gain = {self.gain!r}: must be a finite number > 0 [1/s]")
-        if self.interaction_at not in INTERACTION_AT:
-            raise ScenarioError(f"[baseline] interaction_at = {self.interaction_at!r}: choose one of "
-                                f"{', '.join(INTERACTION_AT)}")
+        check_fields(self, BASELINE_FIELDS, ScenarioError)
 
 
 def baseline_command(name: str, config: BaselineConfig, current: Observation, desired: Observation,

@@ -17,6 +17,19 @@ from vs_lines.geometry.laser import LaserLine
 from vs_lines.geometry.orientation import INSIDE_OCTANT, edge_orientations
 from vs_lines.geometry.se3 import make_pose, so3_exp
 from vs_lines.geometry.vectors import Array, cross, normalize, skew
+from vs_lines.validation import Spec, check_fields, invalid
+
+_FINITE = Spec("float")
+#: Ranges of :class:`Perturbation`'s scalar fields.
+PERTURBATION_FIELDS = {
+    "pixel_noise_px": Spec("float", low=0.0, unit="px"),
+    "focal_error": Spec("float", low=-0.5, high=0.5, open_low=True, open_high=True),
+    "hand_eye_rotation_deg": Spec("float", unit="deg"),
+    "hand_eye_translation_m": Spec("float", unit="m"),
+    "laser_line_error_deg": Spec("float", unit="deg"),
+    "drop_rate": Spec("float", low=0.0, high=1.0, open_high=True),
+    "latency_steps": Spec("int", low=0),
+}
 
 
 @dataclass(frozen=True)
@@ -44,10 +57,12 @@ class Perturbation:
     latency_steps: int = 0
 
     def __post_init__(self) -> None:
-        if not (self.pixel_noise_px >= 0 and -0.5 < self.focal_error < 0.5 and 0 <= self.drop_rate < 1
-                and self.latency_steps >= 0):
-            raise ScenarioError(f"invalid perturbation {self}: noise ≥ 0 px, |focal error| < 0.5, "
-                                "0 ≤ drop rate < 1, latency ≥ 0 steps")
+        check_fields(self, PERTURBATION_FIELDS, ScenarioError)
+        point = self.principal_point_error_px
+        if not (isinstance(point, (tuple, list)) and len(point) == 2):
+            raise invalid(ScenarioError, "principal_point_error_px", point, "2 finite numbers [px]")
+        object.__setattr__(self, "principal_point_error_px",
+                           tuple(_FINITE.check(v, "principal_point_error_px", ScenarioError) for v in point))
 
     @property
     def measures_from_pixels(self) -> bool:

@@ -9,15 +9,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vs_lines import settings
 from vs_lines.errors import GeometryError
 from vs_lines.geometry.camera import in_image, intrinsics, project
 from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.se3 import transform_points
-from vs_lines.geometry.vectors import Array, as_vector3, cross, dot, unit
+from vs_lines.geometry.vectors import Array, cross, dot, unit
+from vs_lines.validation import Spec, check_fields
 
-#: The default laser mount, as in the MuJoCo cell: 6 cm right of the optical centre, tilted 3° towards the axis.
-DEFAULT_LASER_BASELINE_M = 0.06
-DEFAULT_LASER_TILT_DEG = 3.0
+_CAMERA_FIELDS = {**settings.CAMERA, "unbounded": Spec("bool"), "min_visible_fraction": settings.MIN_VISIBLE_FRACTION}
+_POINT = Spec("vec3", unit="m")
 #: Samples along each segment for the field-of-view test.
 _FOV_SAMPLES = 16
 
@@ -31,16 +32,14 @@ class IdealCamera:
     camera, and the junction must be in view too.
     """
 
-    fovy_deg: float = 60.0
-    width: int = 640
-    height: int = 480
+    fovy_deg: float = settings.FOVY_DEG.default
+    width: int = settings.WIDTH_PX.default
+    height: int = settings.HEIGHT_PX.default
     unbounded: bool = False
-    min_visible_fraction: float = 0.25
+    min_visible_fraction: float = settings.MIN_VISIBLE_FRACTION.default
 
     def __post_init__(self) -> None:
-        intrinsics(self.fovy_deg, self.width, self.height)  # validates
-        if not 0.0 < self.min_visible_fraction <= 1.0:
-            raise GeometryError(f"min_visible_fraction must be in (0, 1], got {self.min_visible_fraction}")
+        check_fields(self, _CAMERA_FIELDS, GeometryError)
 
     @property
     def K(self) -> Array:
@@ -62,14 +61,24 @@ class IdealCamera:
 
 @dataclass(frozen=True)
 class LaserPointer:
-    """A laser beam rigidly linked to the camera: ``origin`` [m] and ``direction`` in the camera frame."""
+    """A laser beam rigidly linked to the camera: ``origin`` [m] and ``direction`` in the camera frame (default:
+    the cell's mount, see :meth:`mounted`)."""
 
-    origin: Array = field(default_factory=lambda: laser_beam(DEFAULT_LASER_BASELINE_M, DEFAULT_LASER_TILT_DEG)[0])
-    direction: Array = field(default_factory=lambda: laser_beam(DEFAULT_LASER_BASELINE_M, DEFAULT_LASER_TILT_DEG)[1])
+    origin: Array = field(default_factory=lambda: LaserPointer.mounted().origin)
+    direction: Array = field(default_factory=lambda: LaserPointer.mounted().direction)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "origin", as_vector3(self.origin, "[laser] origin"))
-        object.__setattr__(self, "direction", unit(self.direction, "[laser] direction"))
+        object.__setattr__(self, "origin", _POINT.check(self.origin, "origin", GeometryError))
+        object.__setattr__(self, "direction", unit(self.direction, "direction"))
+
+    @classmethod
+    def mounted(cls, baseline_m: float = settings.LASER_BASELINE_M.default,
+                tilt_deg: float = settings.LASER_TILT_DEG.default) -> LaserPointer:
+        """The pointer ``baseline_m`` [m] along the camera's +x axis, tilted by ``tilt_deg`` [deg] about its y
+        axis towards the optical axis (:func:`vs_lines.geometry.laser.laser_beam`), both validated."""
+        baseline_m = settings.LASER_BASELINE_M.check(baseline_m, "baseline_m", GeometryError)
+        tilt_deg = settings.LASER_TILT_DEG.check(tilt_deg, "tilt_deg", GeometryError)
+        return cls(*laser_beam(baseline_m, tilt_deg))
 
     def cast(self, T_part_camera: Array, faces: Array) -> Array:
         """The spot (..., 3) in the part frame [m]: the nearest hit of the beam on a face; NaN if it misses.

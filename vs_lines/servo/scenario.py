@@ -6,31 +6,36 @@ The README documents every key; :data:`SCHEMA` is the single source of their typ
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 import numpy as np
 
-from vs_lines.cell.config import CameraConfig, CellConfig, LaserConfig
-from vs_lines.control.activation import Activation, ScheduleConfig
-from vs_lines.control.gains import Gains
+from vs_lines import settings
+from vs_lines.control.activation import SCHEDULE_FIELDS, ScheduleConfig
+from vs_lines.control.gains import GAIN, Gains
 from vs_lines.errors import GeometryError, ScenarioError, VsLinesError
-from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.se3 import look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
-from vs_lines.kinematic.controllers import INTERACTION_AT, BaselineConfig
+from vs_lines.kinematic.controllers import BASELINE_FIELDS, BaselineConfig
 from vs_lines.kinematic.part import orthogonal_trihedron
-from vs_lines.kinematic.sensors import DEFAULT_LASER_BASELINE_M, DEFAULT_LASER_TILT_DEG, IdealCamera, LaserPointer
+from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.kinematic.simulator import KinematicSetup, Tolerances
 from vs_lines.resources import data_dir
 from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.schema import Key, validate
 
+if TYPE_CHECKING:  # the cell imports MuJoCo: only cell_config() loads it
+    from vs_lines.cell.config import CellConfig
+
+T = TypeVar("T")
 _SCHEDULE = ScheduleConfig()
 _GAINS = Gains()
 _TOL = Tolerances()
 _CAMERA = IdealCamera()
+_BASELINE = BaselineConfig()
 
 SCHEMA: dict[str, dict[str, Key]] = {
     "": {
@@ -47,44 +52,41 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "rotation_vector": Key("vec3", None, unit="rad", doc="initial camera orientation, same frame"),
     },
     "control": {
-        "mu_u": Key("float", _GAINS.mu_u, 0.0, None, True, unit="1/s", doc="rotation gain, eq (43)"),
-        "mu_h": Key("float", _GAINS.mu_h, 0.0, None, True, unit="1/s", doc="translation gain, eq (49)"),
-        "mu_l": Key("float", _GAINS.mu_l, 0.0, None, True, unit="1/s", doc="depth gain, eq (53)"),
-        "activation": Key("choice", _SCHEDULE.mode.value, choices=tuple(a.value for a in Activation),
-                          doc="when translation acts (§3.2, §4.5)"),
+        "mu_u": Key.of(GAIN, "rotation gain, eq (43)", default=_GAINS.mu_u),
+        "mu_h": Key.of(GAIN, "translation gain, eq (49)", default=_GAINS.mu_h),
+        "mu_l": Key.of(GAIN, "depth gain, eq (53)", default=_GAINS.mu_l),
+        "activation": Key.of(SCHEDULE_FIELDS["mode"], "when translation acts (§3.2, §4.5)",
+                             default=_SCHEDULE.mode.value),
         "translation_law": Key("choice", "trihedron", choices=("trihedron", "depth_weighted"),
                                doc="eq (49), or eq (47) with the desired depths"),
         "translation_threshold": Key("float", _SCHEDULE.translation_threshold, 0.0, None, True,
                                      doc="orientation error Σ‖u−u*‖ that ends the rotation phase (T_Ω)"),
         "depth_threshold": Key("float", _SCHEDULE.depth_threshold, 0.0, None, True,
                                doc="partial-pose error Σ‖u−u*‖ + Σ‖h−h*‖ that starts depth control"),
-        "ramp_time": Key("float", _SCHEDULE.ramp_time, 0.0, None, True, unit="s", doc="smooth schedule ramp"),
+        "ramp_time": Key.of(SCHEDULE_FIELDS["ramp_time"], "smooth schedule ramp", default=_SCHEDULE.ramp_time),
     },
     "camera": {
-        "fovy": Key("float", _CAMERA.fovy_deg, 0.0, 179.0, True, unit="deg", doc="vertical field of view"),
-        "width": Key("int", _CAMERA.width, 16, 8192, unit="px"),
-        "height": Key("int", _CAMERA.height, 16, 8192, unit="px"),
+        "fovy": Key.of(settings.FOVY_DEG, "vertical field of view"),
+        "width": Key.of(settings.WIDTH_PX),
+        "height": Key.of(settings.HEIGHT_PX),
         "unbounded": Key("bool", _CAMERA.unbounded, doc="infinite image plane: features never leave the view"),
-        "min_visible_fraction": Key("float", _CAMERA.min_visible_fraction, 0.0, 1.0, True,
-                                    doc="share of each edge that must stay in the image"),
+        "min_visible_fraction": Key.of(settings.MIN_VISIBLE_FRACTION, "share of each edge that must stay in the "
+                                       "image"),
     },
     "laser": {
         "enabled": Key("bool", True, doc="depth control from the laser spot (§4.2)"),
-        "baseline": Key("float", DEFAULT_LASER_BASELINE_M, 0.0, 0.5, True, unit="m",
-                        doc="laser origin along the camera's +x axis"),
-        "tilt_deg": Key("float", DEFAULT_LASER_TILT_DEG, -60.0, 60.0, unit="deg",
-                        doc="beam tilt about the camera's y axis, towards the optical axis"),
+        "baseline": Key.of(settings.LASER_BASELINE_M, "laser origin along the camera's +x axis"),
+        "tilt_deg": Key.of(settings.LASER_TILT_DEG, "beam tilt about the camera's y axis, towards the optical axis"),
     },
     "baseline": {
-        "gain": Key("float", BaselineConfig.gain, 0.0, None, True, unit="1/s", doc="λ of the baseline laws"),
-        "interaction_at": Key("choice", BaselineConfig.interaction_at, choices=INTERACTION_AT,
-                              doc="IBVS interaction matrix at the current, desired or mean features"),
+        "gain": Key.of(BASELINE_FIELDS["gain"], "λ of the baseline laws", default=_BASELINE.gain),
+        "interaction_at": Key.of(BASELINE_FIELDS["interaction_at"], "IBVS interaction matrix at the current, "
+                                 "desired or mean features", default=_BASELINE.interaction_at),
     },
     "cell": {
         "render": Key("choice", "quality", choices=("quality", "fast"),
                       doc="render profile: anti-aliased, or no multisampling and no shadows"),
-        "driving": Key("choice", "physics", choices=("physics", "kinematic"),
-                       doc="joint velocities through actuators and physics, or integrated directly"),
+        "driving": Key.of(settings.DRIVING, "joint velocities through actuators and physics, or integrated directly"),
         "max_steps": Key("int", 1500, 1, 1_000_000, doc="step budget in the cell"),
         "tol_orientation": Key("float", 2e-4, 0.0, None, True, doc="converged in the cell: Σ‖u−u*‖ below"),
         "tol_image": Key("float", 1e-4, 0.0, None, True, doc="converged in the cell: Σ‖h−h*‖ below"),
@@ -136,50 +138,76 @@ class Scenario:
                         controller: str = "plucker") -> KinematicSetup:
         """The ideal-camera simulator's setup, with optional overrides from the command line."""
         c, cam, las, run, base = (self.values[k] for k in ("control", "camera", "laser", "run", "baseline"))
-        try:
-            laser = LaserPointer(*laser_beam(las["baseline"], las["tilt_deg"])) if las["enabled"] else None
-            return KinematicSetup(
-                lines=orthogonal_trihedron(self.values["part"]["plate_size"]),
-                camera=IdealCamera(cam["fovy"], cam["width"], cam["height"], cam["unbounded"],
-                                   cam["min_visible_fraction"]),
-                laser=laser,
-                gains=Gains(c["mu_u"], c["mu_h"], c["mu_l"]),
-                schedule=ScheduleConfig(Activation(activation or c["activation"]), c["translation_threshold"],
-                                        c["depth_threshold"], c["ramp_time"]),
-                translation_law=c["translation_law"],
-                controller=controller,
-                baseline=BaselineConfig(base["gain"], base["interaction_at"]),
-                dt=run["dt"],
-                max_steps=max_steps if max_steps is not None else run["max_steps"],
-                tolerances=Tolerances(run["tol_orientation"], run["tol_image"], run["tol_laser_px"]),
-            )
-        except GeometryError as exc:
-            raise ScenarioError(f"{self.source}: {exc}") from None
-
+        laser = self._build("laser", LaserPointer.mounted, las["baseline"], las["tilt_deg"],
+                            keys={"baseline_m": "[laser] baseline"}) if las["enabled"] else None
+        camera = self._build("camera", IdealCamera, cam["fovy"], cam["width"], cam["height"], cam["unbounded"],
+                             cam["min_visible_fraction"], keys={"fovy_deg": "[camera] fovy"})
+        baseline = self._build("baseline", BaselineConfig, base["gain"], base["interaction_at"])
+        return self._build("", KinematicSetup,
+            lines=orthogonal_trihedron(self.values["part"]["plate_size"]), camera=camera, laser=laser,
+            gains=self._gains(), schedule=self._schedule(activation, "control"),
+            translation_law=c["translation_law"], controller=controller, baseline=baseline, dt=run["dt"],
+            max_steps=max_steps if max_steps is not None else run["max_steps"],
+            tolerances=Tolerances(run["tol_orientation"], run["tol_image"], run["tol_laser_px"]),
+        )
 
     def cell_config(self, driving: Literal["physics", "kinematic"] | None = None) -> CellConfig:
         """The MuJoCo cell: the scenario's camera and laser, the default part pose and arm rig."""
+        from vs_lines.cell.config import CameraConfig, CellConfig, LaserConfig  # MuJoCo: only for the cell
+
         cam, las, cell = self.values["camera"], self.values["laser"], self.values["cell"]
-        try:
-            return CellConfig(camera=CameraConfig(cam["fovy"], cam["width"], cam["height"]),
-                              laser=LaserConfig(baseline_m=las["baseline"], tilt_deg=las["tilt_deg"]),
-                              driving=driving or cell["driving"],
-                              offscreen=(max(640, cam["width"]), max(480, cam["height"])))
-        except VsLinesError as exc:
-            raise ScenarioError(f"{self.source}: {exc}") from None
+        camera = self._build("camera", CameraConfig, cam["fovy"], cam["width"], cam["height"],
+                             keys={"fovy_deg": "[camera] fovy"})
+        laser = self._build("laser", LaserConfig, baseline_m=las["baseline"], tilt_deg=las["tilt_deg"],
+                            keys={"baseline_m": "[laser] baseline"})
+        return self._build("cell", CellConfig, camera=camera, laser=laser, driving=driving or cell["driving"],
+                           offscreen=(max(640, cam["width"]), max(480, cam["height"])))
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
                   render: Literal["quality", "fast"] | None = None) -> CellLoopConfig:
         """The closed loop's settings in the cell, with optional overrides from the command line."""
-        c, cell, run = self.values["control"], self.values["cell"], self.values["run"]
+        cell, run = self.values["cell"], self.values["run"]
         return CellLoopConfig(
-            gains=Gains(c["mu_u"], c["mu_h"], c["mu_l"]),
-            schedule=ScheduleConfig(Activation(activation or c["activation"]), cell["translation_threshold"],
-                                    cell["depth_threshold"], c["ramp_time"]),
+            gains=self._gains(),
+            schedule=self._schedule(activation, "cell"),
             dt=run["dt"], max_steps=max_steps if max_steps is not None else cell["max_steps"],
             tol_orientation=cell["tol_orientation"], tol_image=cell["tol_image"],
             tol_laser_px=cell["tol_laser_px"], profile=render or cell["render"], lost_cycles=cell["lost_cycles"],
         )
+
+    def _gains(self) -> Gains:
+        c = self.values["control"]
+        return self._build("control", Gains, c["mu_u"], c["mu_h"], c["mu_l"])
+
+    def _schedule(self, activation: str | None, thresholds: str) -> ScheduleConfig:
+        """The schedule of [control], with its thresholds from the section ``thresholds`` ([control], [cell])."""
+        c, t = self.values["control"], self.values[thresholds]
+        return self._build("control", ScheduleConfig, activation or c["activation"], t["translation_threshold"],
+                           t["depth_threshold"], c["ramp_time"],
+                           keys={"mode": "[control] activation",
+                                 "translation_threshold": f"[{thresholds}] translation_threshold",
+                                 "depth_threshold": f"[{thresholds}] depth_threshold"})
+
+    def _build(self, section: str, factory: Callable[..., T], *args: Any, keys: Mapping[str, str] | None = None,
+               **kwargs: Any) -> T:
+        """``factory(*args, **kwargs)``; a library error it raises becomes a :class:`ScenarioError` that names
+        this file and the ``[section] key`` its field comes from (``keys`` maps a field to its ``"[section] key"``
+        where the names differ)."""
+        try:
+            return factory(*args, **kwargs)
+        except VsLinesError as exc:
+            raise ScenarioError(f"{self.source}: {_in_context(exc, section, keys or {})}") from None
+
+
+def _in_context(exc: VsLinesError, section: str, keys: Mapping[str, str]) -> str:
+    """The error's message prefixed by the ``[section] key`` of its field: ``[control] mu_u = 0: must be ...``,
+    or ``[camera] fovy: fovy_deg = 200: must be ...`` where the field and the key differ."""
+    label = keys.get(exc.field) or (f"[{section}] {exc.field}" if section and exc.field else "")
+    if not label:
+        return str(exc)
+    if label.endswith(f"] {exc.field}"):
+        return f"{label[: -len(exc.field)]}{exc}"
+    return f"{label}: {exc}"
 
 
 def builtin_scenarios() -> dict[str, Path]:

@@ -1,77 +1,34 @@
 """A small declarative validator for scenario files: every key typed, ranged and documented, unknown keys
-answered with a did-you-mean. Messages name the file, the key, the bad value and the valid range."""
+answered with a did-you-mean. Messages name the file, the key, the bad value and the valid range; the kinds
+and ranges are :mod:`vs_lines.validation`'s, shared with the library's config dataclasses."""
 
 from __future__ import annotations
 
 import difflib
-import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
-from vs_lines.errors import ScenarioError
+from vs_lines.errors import ScenarioError, VsLinesError
+from vs_lines.validation import Spec
 
 
 @dataclass(frozen=True)
-class Key:
-    """One scenario key: its kind, its range or choices, its default (None: required) and unit."""
+class Key(Spec):
+    """One scenario key: a :class:`~vs_lines.validation.Spec` (kind, range or choices, default — None:
+    required —, unit) and its documentation."""
 
-    kind: str  #: "float", "int", "bool", "str", "vec3" or "choice"
-    default: Any = None
-    low: float | None = None  #: inclusive lower bound (floats, ints)
-    high: float | None = None  #: inclusive upper bound
-    open_low: bool = False  #: lower bound excluded
-    choices: tuple[str, ...] = ()
-    unit: str = ""
     doc: str = ""
 
-    def describe(self) -> str:
-        """The valid range in words, for messages and the README."""
-        if self.kind == "choice":
-            return "one of " + ", ".join(self.choices)
-        if self.kind == "vec3":
-            return "a list of 3 numbers" + (f" [{self.unit}]" if self.unit else "")
-        if self.kind in ("bool", "str"):
-            return {"bool": "true or false", "str": "a string"}[self.kind]
-        low = "" if self.low is None else f"{'>' if self.open_low else '≥'} {self.low:g}"
-        high = "" if self.high is None else f"≤ {self.high:g}"
-        bounds = " and ".join(b for b in (low, high) if b)
-        name = "an integer" if self.kind == "int" else "a number"
-        return f"{name}{' ' + bounds if bounds else ''}{f' [{self.unit}]' if self.unit else ''}"
+    @classmethod
+    def of(cls, spec: Spec, doc: str = "", **changes: Any) -> Key:
+        """The key of a library value's ``spec`` (its range defined once, there), with ``changes`` (a default)."""
+        values = {f.name: getattr(spec, f.name) for f in fields(spec)}
+        return cls(**{**values, **changes}, doc=doc)
 
-    def check(self, value: Any, where: str) -> Any:
-        """The validated value, or a :class:`ScenarioError` naming ``where``."""
-        problem = self._problem(value)
-        if problem:
-            raise ScenarioError(f"{where} = {value!r}: {problem}; expected {self.describe()}")
-        if self.kind == "float":
-            return float(value)
-        if self.kind == "vec3":
-            return tuple(float(v) for v in value)
-        return value
-
-    def _problem(self, value: Any) -> str:
-        if self.kind == "bool":
-            return "" if isinstance(value, bool) else "not a boolean"
-        if self.kind == "str":
-            return "" if isinstance(value, str) else "not a string"
-        if self.kind == "choice":
-            return "" if value in self.choices else "unknown choice"
-        if self.kind == "vec3":
-            ok = isinstance(value, list) and len(value) == 3 and all(_is_number(v) for v in value)
-            return "" if ok and all(math.isfinite(v) for v in value) else "not 3 finite numbers"
-        if self.kind == "int" and not (isinstance(value, int) and not isinstance(value, bool)):
-            return "not an integer"
-        if not _is_number(value) or not math.isfinite(value):
-            return "not a finite number"
-        if self.low is not None and (value < self.low or (self.open_low and value == self.low)):
-            return "below the valid range"
-        if self.high is not None and value > self.high:
-            return "above the valid range"
-        return ""
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+    def check(self, value: Any, name: str, error: type[VsLinesError] = ScenarioError) -> Any:
+        """The validated value (3-vectors as tuples), or a :class:`ScenarioError` naming ``name``."""
+        checked = super().check(value, name, error)
+        return tuple(checked.tolist()) if self.kind == "vec3" else checked
 
 
 def validate(data: dict[str, Any], schema: dict[str, dict[str, Key]], source: str) -> dict[str, dict[str, Any]]:

@@ -1,0 +1,60 @@
+"""The one validator of configuration values: ranges, kinds and the message form shared by every dataclass."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vs_lines.control import Gains, ScheduleConfig
+from vs_lines.errors import GeometryError, ScenarioError, VsLinesError
+from vs_lines.validation import Spec
+
+POSITIVE = Spec("float", 1.0, 0.0, 2.0, open_low=True, unit="m")
+
+
+@pytest.mark.parametrize("value", [1e-9, 1, 2.0, np.float64(0.5)])
+def test_a_number_in_range_is_returned_as_float(value):
+    """Values inside (0, 2] pass, ints and numpy floats included, and come back as Python floats."""
+    checked = POSITIVE.check(value, "x")
+    assert checked == float(value) and type(checked) is float
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, 2.0001, float("nan"), float("inf"), True, "1", None, [1.0]])
+def test_a_number_out_of_range_or_of_the_wrong_kind_names_field_value_and_range(value):
+    """Bounds, NaN, infinities, booleans, strings all fail with one message form and the field kept."""
+    with pytest.raises(GeometryError, match=r"^x = .*: must be a finite number > 0 and ≤ 2 \[m\]$") as info:
+        POSITIVE.check(value, "x", GeometryError)
+    assert info.value.field == "x"
+
+
+def test_integers_vectors_choices_and_booleans():
+    """Each kind accepts its values and refuses the others."""
+    steps = Spec("int", low=1, high=10)
+    assert steps.check(3, "n") == 3
+    for bad in (0, 11, 3.0, True):
+        with pytest.raises(VsLinesError, match=r"^n = .*: must be an integer ≥ 1 and ≤ 10$"):
+            steps.check(bad, "n")
+    vector = Spec("vec3", unit="m")
+    checked = vector.check([1, 2, 3], "p")
+    assert checked.shape == (3,) and not checked.flags.writeable
+    for bad in ([1, 2], [1, 2, float("nan")], np.zeros((3, 1)), "abc", [1, 2, "3"]):
+        with pytest.raises(VsLinesError, match=r"must be 3 finite numbers \[m\]$"):
+            vector.check(bad, "p")
+    choice = Spec("choice", choices=("a", "b"))
+    assert choice.check("b", "c") == "b"
+    with pytest.raises(VsLinesError, match=r"^c = 'z': must be one of a, b$"):
+        choice.check("z", "c")
+    with pytest.raises(VsLinesError, match="true or false"):
+        Spec("bool").check(1, "flag")
+    assert Spec("float", high=1.0, open_high=True).describe() == "a finite number < 1"
+
+
+def test_library_messages_name_the_field_without_cli_or_scenario_wording():
+    """The dataclasses' errors name the field, the value and the range; the scenario layer adds the rest."""
+    with pytest.raises(ScenarioError) as info:
+        Gains(mu_u=-1)
+    assert str(info.value) == "mu_u = -1: must be a finite number > 0 [1/s]"
+    with pytest.raises(ScenarioError) as info:
+        ScheduleConfig("cascade")
+    assert str(info.value) == "mode = 'cascade': must be one of sequential, simultaneous, smooth"
+    assert "[" not in str(info.value).split(":")[0] and "--" not in str(info.value)

@@ -1,0 +1,33 @@
+"""Camera and laser settings shared by the MuJoCo cell (:mod:`vs_lines.cell.config`), the ideal-camera simulator
+(:mod:`vs_lines.kinematic.sensors`) and the scenario files (:data:`vs_lines.servo.scenario.SCHEMA`): each
+default and valid range is written here once and read by all three.
+
+Units: degrees for user-facing angles, metres, pixels. Imports numpy only (through :mod:`vs_lines.validation`).
+"""
+
+from __future__ import annotations
+
+from vs_lines.validation import Spec
+
+#: Vertical field of view of the eye-in-hand camera [deg]; f = (H / 2) / tan(fovy / 2) needs fovy < 180°.
+FOVY_DEG = Spec("float", 60.0, 0.0, 179.0, open_low=True, unit="deg")
+#: Image width and height [px]; the vision needs a few pixels per edge, the renderer's buffer caps the size.
+WIDTH_PX = Spec("int", 640, 16, 8192, unit="px")
+HEIGHT_PX = Spec("int", 480, 16, 8192, unit="px")
+#: Share of an edge's segment that must project inside the image for the edge to count as seen.
+MIN_VISIBLE_FRACTION = Spec("float", 0.25, 0.0, 1.0, open_low=True)
+
+#: The camera's fields, by the name the camera dataclasses give them.
+CAMERA = {"fovy_deg": FOVY_DEG, "width": WIDTH_PX, "height": HEIGHT_PX}
+
+#: How the cell's arm follows joint velocities: through actuators and physics, or integrated directly.
+DRIVING = Spec("choice", "physics", choices=("physics", "kinematic"))
+#: Physics time step of the cell [s].
+TIMESTEP_S = Spec("float", 0.002, 0.0, 0.05, open_low=True, open_high=True, unit="s")
+
+#: The laser mount, as in the MuJoCo cell: origin 6 cm along the camera's +x axis [m] ...
+LASER_BASELINE_M = Spec("float", 0.06, 0.0, 0.5, open_low=True, unit="m")
+#: ... and the beam tilted 3° about the camera's y axis, towards the optical axis [deg].
+LASER_TILT_DEG = Spec("float", 3.0, -60.0, 60.0, unit="deg")
+#: Radius of the rendered laser spot [m].
+LASER_SPOT_RADIUS_M = Spec("float", 0.004, 0.0, 0.05, open_low=True, unit="m")

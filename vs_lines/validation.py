@@ -1,0 +1,138 @@
+"""The one validator of configuration values: a :class:`Spec` says what a value may be (a number in a range, an
+integer in a range, a boolean, a string, a 3-vector or a choice), its default and its unit, and checks it.
+
+Every config dataclass (gains, schedules, sensors, cell, perturbations) and the scenario schema check their
+values through it, so a range is written once and every message has one form::
+
+    mu_u = -1: must be a finite number > 0 [1/s]
+
+Messages name the field and the value, never where it came from (an option, a file): the caller that knows
+adds that context (see :mod:`vs_lines.servo.scenario`). The error type is the caller's; the field is kept on
+the error (:attr:`vs_lines.errors.VsLinesError.field`) so the caller can map it to its own key.
+
+Imports numpy only: every room may use it.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from vs_lines.errors import VsLinesError
+
+KINDS = ("float", "int", "bool", "str", "vec3", "choice")
+
+
+@dataclass(frozen=True)
+class Spec:
+    """What one configuration value may be.
+
+    Attributes:
+        kind: one of :data:`KINDS`.
+        default: the default value (None: the value is required).
+        low, high: bounds of a number or integer (None: unbounded).
+        open_low, open_high: whether ``low`` / ``high`` themselves are excluded.
+        choices: the valid values of a ``choice``.
+        unit: SI unit shown in messages, e.g. ``"m"``, ``"1/s"``, ``"deg"``.
+    """
+
+    kind: str
+    default: Any = None
+    low: float | None = None
+    high: float | None = None
+    open_low: bool = False
+    open_high: bool = False
+    choices: tuple[str, ...] = ()
+    unit: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"Spec kind must be one of {KINDS}, got {self.kind!r}")
+
+    def with_default(self, default: Any) -> Spec:
+        """The same range with another default."""
+        return replace(self, default=default)
+
+    def describe(self) -> str:
+        """The valid values in words: ``a finite number > 0 and ≤ 179 [deg]``."""
+        unit = f" [{self.unit}]" if self.unit else ""
+        if self.kind == "choice":
+            return "one of " + ", ".join(self.choices)
+        if self.kind == "vec3":
+            return f"3 finite numbers{unit}"
+        if self.kind == "bool":
+            return "true or false"
+        if self.kind == "str":
+            return "a string"
+        low = "" if self.low is None else f"{'>' if self.open_low else '≥'} {self.low:g}"
+        high = "" if self.high is None else f"{'<' if self.open_high else '≤'} {self.high:g}"
+        bounds = " and ".join(b for b in (low, high) if b)
+        name = "an integer" if self.kind == "int" else "a finite number"
+        return f"{name}{' ' + bounds if bounds else ''}{unit}"
+
+    def check(self, value: Any, name: str, error: type[VsLinesError] = VsLinesError) -> Any:
+        """``value`` validated and normalised (floats as float, 3-vectors as read-only (3,) arrays), or an
+        ``error`` ``"<name> = <value>: must be <describe()>"`` with ``error.field = name``."""
+        if not self._valid(value):
+            raise invalid(error, name, value, self.describe())
+        if self.kind == "float":
+            return float(value)
+        if self.kind == "vec3":
+            array = np.array(value, dtype=float)
+            array.setflags(write=False)
+            return array
+        return value
+
+    def _valid(self, value: Any) -> bool:
+        if self.kind == "bool":
+            return isinstance(value, (bool, np.bool_))
+        if self.kind == "str":
+            return isinstance(value, str)
+        if self.kind == "choice":
+            return isinstance(value, str) and value in self.choices
+        if self.kind == "vec3":
+            return _is_vector3(value)
+        if self.kind == "int" and not _is_integer(value):
+            return False
+        if not _is_number(value) or not math.isfinite(value):
+            return False
+        return self._in_range(value)
+
+    def _in_range(self, value: float) -> bool:
+        if self.low is not None and (value < self.low or (self.open_low and value == self.low)):
+            return False
+        return self.high is None or not (value > self.high or (self.open_high and value == self.high))
+
+
+def invalid(error: type[VsLinesError], name: str, value: Any, expected: str) -> VsLinesError:
+    """The error ``"<name> = <value>: must be <expected>"``, remembering ``name`` as its field."""
+    shown = value.tolist() if isinstance(value, np.ndarray) else value
+    exc = error(f"{name} = {shown!r}: must be {expected}")
+    exc.field = name
+    return exc
+
+
+def check_fields(obj: Any, specs: Mapping[str, Spec], error: type[VsLinesError]) -> None:
+    """Check the fields of the frozen dataclass ``obj`` named in ``specs`` and store their normalised values."""
+    for name, spec in specs.items():
+        object.__setattr__(obj, name, spec.check(getattr(obj, name), name, error))
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def _is_integer(value: Any) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+
+
+def _is_vector3(value: Any) -> bool:
+    if isinstance(value, np.ndarray):
+        return value.shape == (3,) and value.dtype.kind in "iuf" and bool(np.all(np.isfinite(value)))
+    return (isinstance(value, (list, tuple)) and len(value) == 3
+            and all(_is_number(v) and math.isfinite(v) for v in value))
