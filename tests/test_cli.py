@@ -3,9 +3,14 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
+import vs_lines
 from vs_lines.cli import main
 
 SUMMARY_KEYS = {"scenario", "sim", "controller", "activation", "status", "converged", "steps", "sim_time_s",
@@ -95,3 +100,24 @@ def test_baseline_controllers_run_from_the_command_line(controller, code, capsys
     summary = json.loads(capsys.readouterr().out)
     assert summary["controller"] == controller
     assert summary["status"] == ("converged" if code == 0 else "max_steps")
+
+
+def test_version_option_prints_the_version(capsys):
+    """`vs-lines --version` exits 0 after printing `vs-lines <version>`."""
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0 and capsys.readouterr().out.strip() == f"vs-lines {vs_lines.__version__}"
+
+
+def test_version_and_python_dash_m(tmp_path):
+    """`vs-lines --version` prints vs_lines.__version__; `python -m vs_lines` is the same program."""
+    root = Path(__file__).resolve().parents[1]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")])}
+    for args in (["--version"], ["scenarios"]):
+        result = subprocess.run([sys.executable, "-m", "vs_lines", *args], cwd=tmp_path, env=env,
+                                capture_output=True, text=True, timeout=120, check=False)
+        assert result.returncode == 0, result.stderr
+        if args == ["--version"]:
+            assert result.stdout.strip() == f"vs-lines {vs_lines.__version__}"
+        else:
+            assert "complex" in result.stdout

@@ -8,6 +8,7 @@ import os
 import sys
 from pathlib import Path
 
+from vs_lines import __version__
 from vs_lines.errors import VsLinesError
 from vs_lines.progress import ProgressBar
 from vs_lines.servo.run import CONTROLLERS, SIMULATORS, run_scenario
@@ -30,6 +31,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="vs-lines", description="Visual servoing from lines (Andreff et al.).")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     commands = parser.add_subparsers(required=True, metavar="COMMAND")
     run = commands.add_parser("run", help="servo one scenario and print its JSON summary")
     run.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
