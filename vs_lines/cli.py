@@ -8,6 +8,7 @@ import os
 import sys
 from pathlib import Path
 
+from vs_lines import __version__
 from vs_lines.errors import VsLinesError
 from vs_lines.progress import ProgressBar
 from vs_lines.servo.run import CONTROLLERS, SIMULATORS, run_scenario
@@ -30,6 +31,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="vs-lines", description="Visual servoing from lines (Andreff et al.).")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     commands = parser.add_subparsers(required=True, metavar="COMMAND")
     run = commands.add_parser("run", help="servo one scenario and print its JSON summary")
     run.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
@@ -169,7 +171,7 @@ def _sweep(args: argparse.Namespace) -> int:
 def _snapshot(args: argparse.Namespace) -> int:
     if args.out.exists() and not args.out.is_dir():
         raise VsLinesError(f"--out {args.out}: exists and is not a folder")
-    from vs_lines.cell.snapshot import write_snapshots  # imports MuJoCo: only for this command
+    from vs_lines.servo.snapshot import write_snapshots  # imports MuJoCo and Pinocchio: only here
 
     for path in write_snapshots(args.out).values():
         print(path)

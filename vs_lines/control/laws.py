@@ -23,9 +23,15 @@ from vs_lines.control.pbvs import pbvs_control
 from vs_lines.control.point_ibvs import point_ibvs_control, stacked_point_interaction
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.vectors import Array
+from vs_lines.validation import Spec, check_fields
 
 #: The errors a law can drive to zero (fields of :class:`~vs_lines.geometry.features.FeatureErrors`).
 ERRORS = ("orientation", "image", "laser_px")
+
+
+#: Ranges of :class:`BaselineConfig`'s fields.
+BASELINE_FIELDS = {"gain": Spec("float", low=0.0, open_low=True, unit="1/s"),
+                   "interaction_at": Spec("choice", choices=INTERACTION_AT)}
 
 
 @dataclass(frozen=True)
@@ -37,11 +43,7 @@ class BaselineConfig:
     interaction_at: str = "desired"
 
     def __post_init__(self) -> None:
-        if not np.isfinite(self.gain) or self.gain <= 0:
-            raise ScenarioError(f"gain = {self.gain!r}: must be a finite number > 0 [1/s]")
-        if self.interaction_at not in INTERACTION_AT:
-            raise ScenarioError(f"interaction_at = {self.interaction_at!r}: choose one of "
-                                f"{', '.join(INTERACTION_AT)}")
+        check_fields(self, BASELINE_FIELDS, ScenarioError)
 
 
 class LawContext(NamedTuple):

@@ -20,7 +20,7 @@ import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.cell.snapshot import READY_Q
+from vs_lines.arm import READY_Q
 from vs_lines.control.depth import identify_depth_gain
 from vs_lines.control.law import PluckerCommand
 from vs_lines.control.laws import LawContext, law_spec
