@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -74,6 +75,30 @@ def test_bad_scenarios_raise_clear_errors(tmp_path, edit, message):
     with pytest.raises(ScenarioError, match=message) as info:
         load_scenario(path).desired_pose()
     assert str(path) in str(info.value)
+
+
+def test_every_mistake_of_a_file_is_reported_at_once(tmp_path):
+    """A file with three mistakes (a misspelt key, a value out of range, a missing key) gets one error that lists
+    all three, one per line, each naming the file, the section and key, the value and the valid range."""
+    text = VALID.replace("distance = 0.5", "distance = -0.5").replace("up = [0, 0, 1]", "")
+    path = write(tmp_path, text + "[camera]\nfovy = 60\nwidht = 800\n")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    header, *problems = str(info.value).splitlines()
+    assert header == f"{path}: 3 problems"
+    assert len(problems) == 3 and all(line.startswith(f"{path}: ") for line in problems)
+    assert any(re.search(r"unknown key \[camera\] widht \(did you mean 'width'\?", line) for line in problems)
+    assert any(re.search(r"\[desired\] distance = -0\.5: below the valid range; expected a number > 0", line)
+               for line in problems)
+    assert any(re.search(r"\[desired\] up is missing; expected a list of 3 numbers", line) for line in problems)
+
+
+def test_a_single_mistake_is_reported_on_one_line(tmp_path):
+    """One mistake: one line, no count."""
+    path = write(tmp_path, VALID.replace("distance = 0.5", "distance = -0.5"))
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert str(info.value).startswith(f"{path}: [desired] distance = -0.5") and "\n" not in str(info.value)
 
 
 def test_unknown_scenario_name_lists_the_builtins():

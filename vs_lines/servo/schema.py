@@ -1,5 +1,6 @@
 """A small declarative validator for scenario files: every key typed, ranged and documented, unknown keys
-answered with a did-you-mean. Messages name the file, the key, the bad value and the valid range."""
+answered with a did-you-mean. Messages name the file, the key, the bad value and the valid range; all the
+problems of a file are reported together, one per line."""
 
 from __future__ import annotations
 
@@ -77,14 +78,18 @@ def _is_number(value: Any) -> bool:
 def validate(data: dict[str, Any], schema: dict[str, dict[str, Key]], source: str) -> dict[str, dict[str, Any]]:
     """Check ``data`` (a parsed TOML document) against ``schema`` and fill in defaults.
 
-    Top-level keys that are not tables belong to the section ``""``.
+    Top-level keys that are not tables belong to the section ``""``. Every problem is collected (unknown
+    sections and keys, bad values, missing keys) and reported together in one :class:`ScenarioError`, one
+    per line, so that a file with several mistakes is fixed in one pass.
     """
+    problems: list[str] = []
     sections: dict[str, dict[str, Any]] = {"": {}}
     for name, value in data.items():
         if isinstance(value, dict):
             if name not in schema or name == "":
-                raise ScenarioError(f"{source}: unknown section [{name}]{_did_you_mean(name, schema)}")
-            sections[name] = value
+                problems.append(f"{source}: unknown section [{name}]{_did_you_mean(name, schema)}")
+            else:
+                sections[name] = value
         else:
             sections[""][name] = value
     result: dict[str, dict[str, Any]] = {}
@@ -93,16 +98,23 @@ def validate(data: dict[str, Any], schema: dict[str, dict[str, Key]], source: st
         for key in given:
             if key not in keys:
                 label = f"[{section}] {key}" if section else key
-                raise ScenarioError(f"{source}: unknown key {label}{_did_you_mean(key, keys)}")
+                problems.append(f"{source}: unknown key {label}{_did_you_mean(key, keys)}")
         result[section] = {}
         for key, spec in keys.items():
             label = f"{source}: [{section}] {key}" if section else f"{source}: {key}"
             if key in given:
-                result[section][key] = spec.check(given[key], label)
+                try:
+                    result[section][key] = spec.check(given[key], label)
+                except ScenarioError as exc:
+                    problems.append(str(exc))
             elif spec.default is None:
-                raise ScenarioError(f"{label} is missing; expected {spec.describe()}")
+                problems.append(f"{label} is missing; expected {spec.describe()}")
             else:
                 result[section][key] = spec.default
+    if len(problems) > 1:
+        raise ScenarioError(f"{source}: {len(problems)} problems\n" + "\n".join(problems))
+    if problems:
+        raise ScenarioError(problems[0])
     return result
 
 
