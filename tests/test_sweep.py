@@ -75,6 +75,15 @@ def test_bad_sweep_options_are_refused():
         SweepSpec(scenario, max_rotation_deg=200.0)
 
 
+def test_a_backend_that_fails_to_start_leaves_no_results_file(tmp_path, monkeypatch, capsys):
+    """`sweep --backend ray` without Ray exits 2 with the install hint and writes no (empty) results file."""
+    monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` raises ImportError, installed or not
+    path = tmp_path / "sweep.jsonl"
+    assert main(["sweep", "--runs", "2", "--backend", "ray", "--results", str(path)]) == 2
+    assert 'pip install "vs-lines[ray]"' in capsys.readouterr().err
+    assert not path.exists()
+
+
 def test_killed_sweep_counts_every_run_exactly_once(tmp_path):
     """SIGKILL mid-sweep, then the same command again: every run is in the results exactly once."""
     path = tmp_path / "killed.jsonl"

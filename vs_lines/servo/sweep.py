@@ -13,6 +13,7 @@ summary totals them.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
@@ -23,7 +24,7 @@ from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
@@ -204,8 +205,11 @@ def sweep(spec: SweepSpec, results_path: Path, workers: int | None = None,
     _rewrite_complete(results_path, read_results(results_path))
     start, finished, total = time.perf_counter(), 0, sum(len(runs) for _, runs in todo)
     records = list(existing)
-    with results_path.open("a", encoding="utf-8") as out:
+    with contextlib.ExitStack() as stack:
+        out: IO[str] | None = None  # opened at the first record: a backend that fails leaves no empty file
         for chunk_records in _completed_chunks(backend, workers, spec, todo):
+            if out is None:
+                out = stack.enter_context(results_path.open("a", encoding="utf-8"))
             for record in chunk_records:
                 out.write(json.dumps(record) + "\n")
                 records.append(record)
