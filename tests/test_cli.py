@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
-from vs_lines.cli import main
+from vs_lines.cli import EXIT_BAD_INPUT, EXIT_CLOSED_PIPE, EXIT_CONVERGED, EXIT_NOT_CONVERGED, main
 
+ROOT = Path(__file__).resolve().parents[1]
 SUMMARY_KEYS = {"scenario", "sim", "controller", "activation", "status", "converged", "steps", "sim_time_s",
                 "final", "timing_ms", "lines_lost"}
 FINAL_KEYS = {"orientation_error", "image_error", "laser_error_px", "translation_error_m", "rotation_error_deg"}
@@ -66,6 +71,30 @@ def test_scenarios_lists_the_builtins(capsys):
     assert main(["scenarios"]) == 0
     names = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
     assert {"translation", "rotation", "complex"} <= set(names)
+
+
+def test_a_closed_output_pipe_ends_quietly_with_141():
+    """`vs-lines scenarios | head -1`: the reader has gone, so the command stops without a traceback and exits
+    128 + SIGPIPE, as a shell reports for any writer whose reader went away."""
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # every write to the pipe now fails with EPIPE
+    try:
+        done = subprocess.run([sys.executable, "-c", "import sys; from vs_lines.cli import main; sys.exit(main())",
+                               "scenarios"], stdout=write_end, stderr=subprocess.PIPE, text=True, timeout=120,
+                              env={**os.environ, "PYTHONPATH": str(ROOT)})
+    finally:
+        os.close(write_end)
+    assert (done.returncode, done.stderr) == (EXIT_CLOSED_PIPE, "") == (141, "")
+
+
+def test_help_lists_every_exit_status(capsys):
+    """`vs-lines --help` ends with the exit statuses, one line each."""
+    with pytest.raises(SystemExit) as info:
+        main(["--help"])
+    assert info.value.code == 0
+    lines = capsys.readouterr().out.split("exit status:\n")[1].splitlines()
+    assert [int(line.split()[0]) for line in lines] == [EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT,
+                                                        EXIT_CLOSED_PIPE] == [0, 1, 2, 141]
 
 
 def test_snapshot_writes_both_images(tmp_path, capsys):

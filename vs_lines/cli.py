@@ -1,4 +1,5 @@
-"""The ``vs-lines`` console script. Exit status: 0 converged, 1 ran but did not converge, 2 bad input."""
+"""The ``vs-lines`` console script. Exit status: 0 converged (or done), 1 ran but did not converge, 2 bad
+input, 141 output pipe closed early (see :data:`EXIT_STATUS_HELP`)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,12 @@ from vs_lines.servo.scenario import builtin_scenarios, load_scenario
 from vs_lines.servo.summary import write_json_atomically
 
 EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_CLOSED_PIPE = 128 + 13  #: 128 + SIGPIPE, what a shell reports for a writer whose reader went away
+EXIT_STATUS_HELP = f"""exit status:
+  {EXIT_CONVERGED:<3}  converged (run), or the command completed (scenarios, sweep, snapshot)
+  {EXIT_NOT_CONVERGED:<3}  run: ran but did not converge (max_steps, lost_features, diverged, unreachable, interrupted)
+  {EXIT_BAD_INPUT:<3}  bad input: an unknown option, a bad scenario file or value, an unwritable path
+  {EXIT_CLOSED_PIPE:<3}  the output pipe was closed early (e.g. `vs-lines scenarios | head -1`)"""
 DEFAULT_SCENARIO = "complex"
 
 
@@ -22,14 +29,27 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     args = _parser().parse_args(argv)
     try:
-        return int(args.command(args))
+        status = int(args.command(args))
+        sys.stdout.flush()  # here, not at exit, so that a closed pipe is caught below
+        return status
     except VsLinesError as exc:
         print(f"vs-lines: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        return _closed_pipe()
+
+
+def _closed_pipe() -> int:
+    """The reader of stdout went away (``| head``): stop quietly, without a traceback at interpreter exit."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())  # the final flush of the unwritten buffer then goes nowhere
+    os.close(devnull)
+    return EXIT_CLOSED_PIPE
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="vs-lines", description="Visual servoing from lines (Andreff et al.).")
+    parser = argparse.ArgumentParser(prog="vs-lines", description="Visual servoing from lines (Andreff et al.).",
+                                     epilog=EXIT_STATUS_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(required=True, metavar="COMMAND")
     run = commands.add_parser("run", help="servo one scenario and print its JSON summary")
     run.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
