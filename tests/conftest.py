@@ -31,3 +31,12 @@ def scene():
     rendered = make_scene()
     yield rendered
     rendered.renderer.close()
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    """Say which tests the default `-m 'not ray'` left out and how to run them (CI runs them in a step of their
+    own), so that a test needing Ray is never dropped without a word."""
+    ray_tests = [item for item in terminalreporter.stats.get("deselected", []) if item.get_closest_marker("ray")]
+    if ray_tests:
+        terminalreporter.write_line(f"{len(ray_tests)} test(s) marked ray deselected (they need Ray): "
+                                    'pip install ".[ray]" && python -m pytest -m ray')

@@ -104,6 +104,7 @@ def test_killed_sweep_counts_every_run_exactly_once(tmp_path):
     assert sorted(runs) == list(range(150))
 
 
+@pytest.mark.ray
 def test_ray_backend_gives_the_same_results_as_local_workers(tmp_path):
     """--backend ray on a local Ray instance: the same runs, statuses and steps as the local process pool."""
     import ray
