@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 
 import numpy as np
@@ -106,6 +107,28 @@ def test_the_schema_takes_ranges_and_defaults_from_the_library():
     assert laser["baseline"].describe() == settings.LASER_BASELINE_M.describe()
     assert laser["tilt_deg"].default == settings.LASER_TILT_DEG.default
     assert control["mu_u"].describe() == GAIN.describe()
+def test_every_mistake_of_a_file_is_reported_at_once(tmp_path):
+    """A file with three mistakes (a misspelt key, a value out of range, a missing key) gets one error that lists
+    all three, one per line, each naming the file, the section and key, the value and the valid range."""
+    text = VALID.replace("distance = 0.5", "distance = -0.5").replace("up = [0, 0, 1]", "")
+    path = write(tmp_path, text + "[camera]\nfovy = 60\nwidht = 800\n")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    header, *problems = str(info.value).splitlines()
+    assert header == f"{path}: 3 problems"
+    assert len(problems) == 3 and all(line.startswith(f"{path}: ") for line in problems)
+    assert any(re.search(r"unknown key \[camera\] widht \(did you mean 'width'\?", line) for line in problems)
+    assert any(re.search(r"\[desired\] distance = -0\.5: must be a finite number > 0", line)
+               for line in problems)
+    assert any(re.search(r"\[desired\] up is missing; expected 3 finite numbers", line) for line in problems)
+
+
+def test_a_single_mistake_is_reported_on_one_line(tmp_path):
+    """One mistake: one line, no count."""
+    path = write(tmp_path, VALID.replace("distance = 0.5", "distance = -0.5"))
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert str(info.value).startswith(f"{path}: [desired] distance = -0.5") and "\n" not in str(info.value)
 
 
 def test_unknown_scenario_name_lists_the_builtins():
