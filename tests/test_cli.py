@@ -1,4 +1,4 @@
-"""The `vs-lines` command line: exit statuses, the summary JSON of ARCHITECTURE.md, bad input."""
+"""The `vs-lines` command line: exit statuses, the summary JSON of docs/architecture.md, bad input."""
 
 from __future__ import annotations
 

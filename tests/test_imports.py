@@ -1,4 +1,4 @@
-"""Dependency edges (ARCHITECTURE.md): kinematic runs, kinematic sweeps and `vs-lines scenarios` need none of
+"""Dependency edges (docs/architecture.md): kinematic runs, kinematic sweeps and `vs-lines scenarios` need none of
 MuJoCo, Pinocchio, OpenCV or rerun, and only the rooms that own them import them.
 
 The commands run in subprocesses where those packages cannot be imported (a ``sys.meta_path`` finder that

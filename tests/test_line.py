@@ -72,7 +72,7 @@ def test_from_plucker_accepts_projective_coordinates():
 
 
 def test_reversing_a_line_flips_u_and_h_together():
-    """Orientation: q → p reverses u and h, keeps depth (ARCHITECTURE.md, frames and signs)."""
+    """Orientation: q → p reverses u and h, keeps depth (docs/architecture.md, frames and signs)."""
     p, q = np.array([0.1, 0.2, 1.0]), np.array([0.4, -0.3, 1.5])
     forward, backward = BinormalizedLine.from_points(p, q), BinormalizedLine.from_points(q, p)
     assert np.allclose(backward.u, -forward.u) and np.allclose(backward.h, -forward.h)

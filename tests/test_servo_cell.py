@@ -4,6 +4,7 @@ pose, translation does not rotate, depth control moves on a straight line, and `
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -71,3 +72,29 @@ def test_default_run_as_users_run_it(tmp_path, monkeypatch, capsys):
     assert summary["final"]["laser_error_px"] < LASER_TOL_PX and summary["lines_lost"] == 0
     assert all(summary["timing_ms"][k] > 0 for k in ("render", "vision", "control", "robot", "physics", "cycle"))
     assert (tmp_path / "vs-lines-run.rrd").stat().st_size > 100_000
+
+
+@pytest.mark.parametrize("controller", ["pbvs", "line-ibvs"])
+def test_baselines_servo_from_rendered_images(controller):
+    """The baselines run in the cell from the same frames: (ρ, θ) lines from the tracked edges, points and
+    pose from §4.4 and the calibrated laser. The 6-DoF laws reach the taught pose; line IBVS converges on
+    its lines and leaves the depth along u_l free (here the translation scenario barely moves along it)."""
+    scenario = load_scenario("translation")
+    result = teach_and_servo(scenario, scenario.cell_loop(controller=controller)).result
+    assert result.status == "converged", result.message
+    assert np.degrees(result.rotation_error_rad) < ANGLE_TOL_DEG
+    if controller != "line-ibvs":
+        assert result.translation_error_m < POSITION_TOL_M and result.errors.laser_px < LASER_TOL_PX
+
+
+def test_sensor_noise_converges_at_its_floor(tmp_path):
+    """σ = 5 grey levels on every frame: teaching measures a floor that is well above the ideal render's, the
+    stop rule follows it, and the run ends converged within the goal."""
+    path = tmp_path / "noisy.toml"
+    path.write_text(Path(load_scenario("translation").source).read_text() + "\n[imaging]\nnoise_sigma = 5.0\n")
+    scenario = load_scenario(path)
+    run = teach_and_servo(scenario, scenario.cell_loop())
+    assert run.result.status == "converged", run.result.message
+    assert run.teaching.floor.orientation > 5e-4 and run.result.tolerances.orientation == run.teaching.floor.orientation
+    assert run.result.translation_error_m < POSITION_TOL_M
+    assert np.degrees(run.result.rotation_error_rad) < ANGLE_TOL_DEG

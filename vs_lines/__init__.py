@@ -1,6 +1,6 @@
 """vs-lines: visual servoing from lines (Andreff, Espiau & Horaud) in a simulated welding cell.
 
-Rooms, dependency direction down only (see ARCHITECTURE.md):
+Rooms, dependency direction down only (see docs/architecture.md):
 ``geometry`` (numpy) -> ``control`` -> ``kinematic`` -> ``servo`` -> ``cli``.
 """
 

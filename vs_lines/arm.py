@@ -11,7 +11,7 @@ Frames (all 4×4 homogeneous matrices, ``T_ab`` maps coordinates in b to a, X_a 
 ==================  ==========================================================================================
 
 Numpy only: both :mod:`vs_lines.cell` (MuJoCo) and :mod:`vs_lines.robot` (Pinocchio) build from this, so
-neither imports the other (ARCHITECTURE.md); they meet in :mod:`vs_lines.servo`.
+neither imports the other (docs/architecture.md); they meet in :mod:`vs_lines.servo`.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Run one scenario and summarise it (ARCHITECTURE.md's summary JSON)."""
+"""Run one scenario and summarise it (docs/architecture.md's summary JSON)."""
 
 from __future__ import annotations
 
@@ -70,7 +70,7 @@ def run_in_cell(
     progress: Callable[[int, int], None] | None = None,
     controller: str | LawSpec = "plucker",
 ) -> dict[str, Any]:
-    """Servo ``scenario`` in the MuJoCo cell from rendered images; return the summary (ARCHITECTURE.md)."""
+    """Servo ``scenario`` in the MuJoCo cell from rendered images; return the summary (docs/architecture.md)."""
     law = law_spec(controller)
     loop = scenario.cell_loop(activation, max_steps, render, law, seed)
     run = teach_and_servo(scenario, loop, record=record, progress=progress)

@@ -1,4 +1,4 @@
-"""The run summary (ARCHITECTURE.md, "The summary JSON") and its atomic writing."""
+"""The run summary (docs/architecture.md, "The summary JSON") and its atomic writing."""
 
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ TIMING_KEYS = ("render", "vision", "control", "robot", "physics", "cycle")
 def build_summary(scenario: str, sim: str, controller: str, activation: str, seed: int, status: str, steps: int,
                   dt: float, final: dict[str, float | None], timing_ms: dict[str, float], lines_lost: int,
                   **extra: Any) -> dict[str, Any]:
-    """The summary of ARCHITECTURE.md, in its key order; stages a simulator does not have time as null,
+    """The summary of docs/architecture.md, in its key order; stages a simulator does not have time as null,
     ``extra`` keys follow."""
     timing: dict[str, float | None] = dict.fromkeys(TIMING_KEYS)
     timing.update({key: round(value, 4) for key, value in timing_ms.items()})
