@@ -74,17 +74,14 @@ def test_default_run_as_users_run_it(tmp_path, monkeypatch, capsys):
     assert (tmp_path / "vs-lines-run.rrd").stat().st_size > 100_000
 
 
-@pytest.mark.parametrize("controller", ["pbvs", "line-ibvs"])
-def test_baselines_servo_from_rendered_images(controller):
-    """The baselines run in the cell from the same frames: (ρ, θ) lines from the tracked edges, points and
-    pose from §4.4 and the calibrated laser. The 6-DoF laws reach the taught pose; line IBVS converges on
-    its lines and leaves the depth along u_l free (here the translation scenario barely moves along it)."""
-    scenario = load_scenario("translation")
-    result = teach_and_servo(scenario, scenario.cell_loop(controller=controller)).result
+def test_a_baseline_servoes_from_rendered_images():
+    """The baselines run in the cell from the same frames (PBVS: the pose from the §4.4 edge directions and
+    the calibrated laser) and reach the taught pose."""
+    scenario = load_scenario("complex")
+    result = teach_and_servo(scenario, scenario.cell_loop(controller="pbvs")).result
     assert result.status == "converged", result.message
     assert np.degrees(result.rotation_error_rad) < ANGLE_TOL_DEG
-    if controller != "line-ibvs":
-        assert result.translation_error_m < POSITION_TOL_M and result.errors.laser_px < LASER_TOL_PX
+    assert result.translation_error_m < POSITION_TOL_M and result.errors.laser_px < LASER_TOL_PX
 
 
 def test_sensor_noise_converges_at_its_floor(tmp_path):

@@ -13,6 +13,10 @@ import numpy as np
 from vs_lines.geometry.image_line import rho_theta
 from vs_lines.geometry.vectors import Array, cross
 
+#: Relative singular value below which L⁺ truncates. Lines through one point (the trihedron's edges meet at
+#: the junction) leave the translation along that point's view line unseen: L has rank 5, and from measured
+#: lines its sixth singular value is noise (~1e-4 of the first in the cell), which must not be inverted.
+PINV_RCOND = 1e-3
 #: Where an IBVS interaction matrix is taken: at the current, the desired, or the mean of both.
 INTERACTION_AT = ("current", "desired", "mean")
 
@@ -69,5 +73,5 @@ def line_ibvs_control(h: Array, h_star: Array, L: Array, gain: float | Array) ->
         gain: λ > 0 [1/s].
     """
     error = line_feature_error(h, h_star)
-    pinv = np.linalg.pinv(L, rcond=1e-8)
+    pinv = np.linalg.pinv(L, rcond=PINV_RCOND)
     return -np.asarray(gain)[..., None] * (pinv @ error[..., None])[..., 0]

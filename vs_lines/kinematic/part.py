@@ -5,6 +5,7 @@ planar faces. Everything in the part frame [m].
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -43,7 +44,7 @@ class LineSet:
         if self.junction is not None:
             object.__setattr__(self, "junction", np.asarray(self.junction, float).reshape(3))
 
-    @property
+    @cached_property
     def points(self) -> Array:
         """(m, 3) the distinct segment end points (for a trihedron: the junction and the three edge ends) [m]."""
         return np.unique(np.round(np.vstack([self.starts, self.ends]), 12), axis=0)

@@ -6,6 +6,7 @@ Poses are T_part_camera (..., 4, 4): X_part = R X_camera + t. Camera frame x rig
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -41,7 +42,7 @@ class IdealCamera:
     def __post_init__(self) -> None:
         check_fields(self, _CAMERA_FIELDS, GeometryError)
 
-    @property
+    @cached_property
     def K(self) -> Array:
         """Intrinsics (3, 3) [px]."""
         return intrinsics(self.fovy_deg, self.width, self.height)

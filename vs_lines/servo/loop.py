@@ -38,6 +38,8 @@ class Status(StrEnum):
     INTERRUPTED = "interrupted"  #: Ctrl-C
 
 
+_RUNNING, _CONVERGED, _MAX_STEPS, _LOST_FEATURES, _DIVERGED, _UNREACHABLE, _INTERRUPTED = Status  # fast access
+
 #: Every status a finished run can have, in the summary's wording.
 STATUSES = tuple(s.value for s in Status if s is not Status.RUNNING)
 
@@ -118,7 +120,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
              progress: Callable[[int, int], None] | None = None) -> LoopResult:
     """Servo the plant's runs towards the ``desired`` (taught) measurement with ``law``."""
     batch = plant.batch
-    status = np.full(batch, Status.RUNNING, dtype=object)
+    status = np.full(batch, _RUNNING, dtype=object)
     message = np.full(batch, "", dtype=object)
     steps, lost, lost_total, struggling = (np.zeros(batch, dtype=int) for _ in range(4))
     max_omega = np.zeros(batch)
@@ -136,7 +138,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
             m, complete = plant.measure(law.needs)
             t1 = time.perf_counter()
             errors = feature_errors(m.features, desired.features)
-            running = status == Status.RUNNING
+            running = status == _RUNNING
             steps[running] = i
             last = _where(running, errors, last)
             no_spot = complete & ~np.isfinite(m.spot_px).all(-1) if law.needs_spot else np.zeros(batch, bool)
@@ -144,14 +146,14 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
             lost = np.where(complete, 0, lost + 1)
             lost_total += running & ~complete
             for run in np.flatnonzero(running & (lost > settings.lost_cycles)):
-                status[run] = Status.LOST_FEATURES
+                status[run] = _LOST_FEATURES
                 message[run] = (f"laser spot not seen ({law.name} needs it)" if no_spot[run]
                                 else plant.why_lost(int(run)))
-            _stop(status, running & settling.update(errors, complete), Status.CONVERGED)
+            _stop(status, running & settling.update(errors, complete), _CONVERGED)
             if i == settings.max_steps:
-                _stop(status, status == Status.RUNNING, Status.MAX_STEPS)
-                message[status == Status.MAX_STEPS] = f"not converged within {settings.max_steps} steps"
-            acting = (status == Status.RUNNING) & complete
+                _stop(status, status == _RUNNING, _MAX_STEPS)
+                message[status == _MAX_STEPS] = f"not converged within {settings.max_steps} steps"
+            acting = (status == _RUNNING) & complete
             screw, command = np.zeros((batch, 6)), None
             if acting.any():
                 schedule = update_schedule(schedule, settings.schedule, t, errors.orientation, errors.image)
@@ -160,30 +162,30 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
                 command = law.command(m, desired, context)
                 screw = np.where(acting[:, None], command.screw, 0.0)
                 bad = acting & ~np.isfinite(screw).all(-1)
-                _stop(status, bad, Status.DIVERGED)
+                _stop(status, bad, _DIVERGED)
                 message[bad] = f"non-finite screw at step {i}"
-                screw = np.where((status == Status.RUNNING)[:, None], screw, 0.0)
+                screw = np.where((status == _RUNNING)[:, None], screw, 0.0)
                 max_omega = np.fmax(max_omega, np.abs(screw[:, 3:]).max(-1))
             t2 = time.perf_counter()
             if on_step is not None:
                 on_step(LoopStep(i, t, m, errors, command, screw, status))
-            if not (status == Status.RUNNING).any():
+            if not (status == _RUNNING).any():
                 break
             scale, reasons = plant.apply(screw, settings.dt)
             struggling = np.where(acting & (scale < settings.min_scale), struggling + 1, 0)
-            stuck = (status == Status.RUNNING) & (struggling >= settings.unreachable_steps)
-            _stop(status, stuck, Status.UNREACHABLE)
+            stuck = (status == _RUNNING) & (struggling >= settings.unreachable_steps)
+            _stop(status, stuck, _UNREACHABLE)
             message[stuck] = "; ".join(reasons) or "the arm cannot follow the screw"
             t3 = time.perf_counter()
             timing["control"].append((t2 - t1) * 1e3)
             timing["cycle"].append((t3 - t0) * 1e3)
             if progress is not None:
                 progress(i + 1, settings.max_steps)
-            if stuck.any() and not (status == Status.RUNNING).any():
+            if stuck.any() and not (status == _RUNNING).any():
                 break
     except KeyboardInterrupt:  # Ctrl-C: the runs still going end as interrupted, with what they reached
-        running = status == Status.RUNNING
-        status[running] = Status.INTERRUPTED
+        running = status == _RUNNING
+        status[running] = _INTERRUPTED
         message[running] = f"interrupted (Ctrl-C) at step {i}"
     medians = {key: float(np.median(values)) if values else 0.0
                for key, values in {**plant.timing, **timing}.items()}
@@ -191,7 +193,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
 
 
 def _stop(status: Array, mask: Array, reason: Status) -> None:
-    status[mask & (status == Status.RUNNING)] = reason
+    status[mask & (status == _RUNNING)] = reason
 
 
 def _where(mask: Array, new: FeatureErrors, old: FeatureErrors) -> FeatureErrors:
