@@ -12,6 +12,7 @@ from pathlib import Path
 from vs_lines import __version__
 from vs_lines.errors import VsLinesError
 from vs_lines.progress import ProgressBar
+from vs_lines.servo.conditions import CONDITIONS
 from vs_lines.servo.run import CONTROLLERS, SIMULATORS, run_scenario
 from vs_lines.servo.scenario import builtin_scenarios, load_scenario
 from vs_lines.servo.summary import write_json_atomically
@@ -82,8 +83,8 @@ def _parser() -> argparse.ArgumentParser:
                        help="law to sweep; repeat for several (default: plucker)")
     sweep.add_argument("--sim", choices=SIMULATORS, default="kinematic", help="simulator (default: %(default)s)")
     sweep.add_argument("--unbounded", action="store_true", help="no image borders (for very large rotations)")
-    sweep.add_argument("--condition", default="nominal", help="robustness condition (noise-0.5px, noise-1px, "
-                       "focal+5%%, principal-point-10px, hand-eye-5deg-2cm, laser-line-5deg, drop-30%%, latency-1)")
+    sweep.add_argument("--condition", default="nominal", help="robustness condition of the kinematic simulator: "
+                       + ", ".join(CONDITIONS).replace("%", "%%"))
     sweep.add_argument("--workers", type=_positive_int, help="parallel processes (default: one per CPU)")
     sweep.add_argument("--backend", choices=("local", "ray"), default="local",
                        help="local worker processes, or Ray tasks (RAY_ADDRESS or a local Ray instance)")
