@@ -20,11 +20,6 @@ class Imaging:
     exposure: float = 1.0
     seed: int = 0
 
-    @property
-    def ideal(self) -> bool:
-        """The render as it is."""
-        return self.noise_sigma == 0 and self.exposure == 1
-
 
 @dataclass(frozen=True)
 class CellLoopConfig:
