@@ -39,25 +39,25 @@ def observe(
 
     The laser coordinate is NaN while no ``laser_line`` has been learned yet.
     """
-    T_camera_part = inverse(T_part_camera)
-    R = T_camera_part[..., None, :3, :3]  # (..., 1, 3, 3)
-    starts = transform_points(T_camera_part[..., None, :, :], lines.starts)  # (..., n, 3)
-    ends = transform_points(T_camera_part[..., None, :, :], lines.ends)
-    u, h, depth = plucker_arrays(starts, (R @ lines.directions[..., None])[..., 0])
-    lines_in_view = camera.lines_in_view(starts, ends) & np.isfinite(h).all(-1)
-    in_view = np.asarray(lines_in_view.all(-1))
-    if lines.junction is not None:
-        junction_c = transform_points(T_camera_part, lines.junction)
-        junction = normalize(junction_c)
-        in_view = np.asarray(in_view & camera.sees(junction_c))
-    else:
-        junction_c = junction = np.full(T_part_camera.shape[:-2] + (3,), np.nan)
-    spot_c = transform_points(T_camera_part, laser.cast(T_part_camera, lines.faces))
+    R_pc, t_pc = T_part_camera[..., :3, :3], T_part_camera[..., None, :3, 3]
+    n, m = len(lines.starts), len(lines.points)
     with np.errstate(invalid="ignore", divide="ignore"):
+        # every part-frame point at once, as rows: X_camera = R_pcᵀ (X_part − t_pc)
+        camera_points = (lines.key_points - t_pc) @ R_pc  # (..., 2n + m [+ 1], 3)
+        starts, ends = camera_points[..., :n, :], camera_points[..., n:2 * n, :]
+        points = camera_points[..., 2 * n:2 * n + m, :]
+        u, h, depth = plucker_arrays(starts, lines.directions @ R_pc)
+        lines_in_view = camera.lines_in_view(starts, ends) & np.isfinite(h).all(-1)
+        in_view = np.asarray(lines_in_view.all(-1))
+        if lines.junction is not None:
+            junction_c = camera_points[..., -1, :]
+            junction = normalize(junction_c)
+            in_view = np.asarray(in_view & camera.sees(junction_c))
+        else:
+            junction_c = junction = np.full(T_part_camera.shape[:-2] + (3,), np.nan)
+        spot_c = laser.cast_camera(T_part_camera, lines.planes)
         spot_px = np.where(camera.sees(spot_c)[..., None], project(camera.K, spot_c), np.nan)
-    s = laser_line.coordinate(spot_px) if laser_line is not None else np.full(spot_px.shape[:-1], np.nan)
-    points = transform_points(T_camera_part[..., None, :, :], lines.points)  # (..., m, 3)
-    with np.errstate(invalid="ignore", divide="ignore"):
+        s = laser_line.coordinate(spot_px) if laser_line is not None else np.full(spot_px.shape[:-1], np.nan)
         points_xy = points[..., :2] / points[..., 2:3]
     features = LineFeatures(h=h, u=u, junction=junction, laser=s)
     return Observation(features, depth, lines_in_view, in_view, spot_px, points_xy, points[..., 2], starts, ends,

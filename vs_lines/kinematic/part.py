@@ -10,6 +10,7 @@ from functools import cached_property
 import numpy as np
 
 from vs_lines.errors import GeometryError
+from vs_lines.geometry.faces import FacePlanes, face_planes
 from vs_lines.geometry.vectors import Array
 
 
@@ -38,6 +39,8 @@ class LineSet:
             raise GeometryError("each line segment needs distinct start and end points")
         if not (np.all(np.isfinite(starts)) and np.all(np.isfinite(ends)) and np.all(np.isfinite(faces))):
             raise GeometryError("line set coordinates must be finite")
+        if len(faces) and np.any(np.linalg.norm(np.cross(faces[:, 1], faces[:, 2]), axis=1) <= 1e-12):
+            raise GeometryError("each face needs two non-parallel, non-zero edges (corner, edge a, edge b)")
         object.__setattr__(self, "starts", starts)
         object.__setattr__(self, "ends", ends)
         object.__setattr__(self, "faces", faces)
@@ -49,11 +52,23 @@ class LineSet:
         """(m, 3) the distinct segment end points (for a trihedron: the junction and the three edge ends) [m]."""
         return np.unique(np.round(np.vstack([self.starts, self.ends]), 12), axis=0)
 
-    @property
+    @cached_property
     def directions(self) -> Array:
         """(n, 3) unit directions, start → end."""
         d = self.ends - self.starts
         return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+    @cached_property
+    def planes(self) -> FacePlanes:
+        """The faces, precomputed for the laser's ray cast."""
+        return face_planes(self.faces)
+
+    @cached_property
+    def key_points(self) -> Array:
+        """(2n + m [+ 1], 3) the starts, the ends, :attr:`points` and the junction (if any), stacked so that a
+        simulator transforms them in one product [m]."""
+        junction = [] if self.junction is None else [self.junction[None]]
+        return np.vstack([self.starts, self.ends, self.points, *junction])
 
 
 def orthogonal_trihedron(plate_size: float = 0.4) -> LineSet:

@@ -13,15 +13,17 @@ import numpy as np
 from vs_lines import settings
 from vs_lines.errors import GeometryError
 from vs_lines.geometry.camera import in_image, intrinsics, project
+from vs_lines.geometry.faces import FacePlanes, face_planes, first_hit
 from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.se3 import transform_points
-from vs_lines.geometry.vectors import Array, cross, dot, unit
+from vs_lines.geometry.vectors import Array, unit
 from vs_lines.validation import Spec, check_fields
 
 _CAMERA_FIELDS = {**settings.CAMERA, "unbounded": Spec("bool"), "min_visible_fraction": settings.MIN_VISIBLE_FRACTION}
 _POINT = Spec("vec3", unit="m")
 #: Samples along each segment for the field-of-view test.
 _FOV_SAMPLES = 16
+_SAMPLES = np.linspace(0.0, 1.0, _FOV_SAMPLES)[:, None]
 
 
 @dataclass(frozen=True)
@@ -50,14 +52,18 @@ class IdealCamera:
     def sees(self, points_camera: Array) -> Array:
         """True where camera-frame points (..., 3) are in front of the camera and inside the image."""
         with np.errstate(invalid="ignore", divide="ignore"):
-            front = points_camera[..., 2] > 1e-9
-            return front & (self.unbounded | in_image(project(self.K, points_camera), self.width, self.height))
+            return self._sees(points_camera)
+
+    def _sees(self, points_camera: Array) -> Array:  # for callers already inside an errstate (it costs µs)
+        front = points_camera[..., 2] > 1e-9
+        return front & (self.unbounded | in_image(project(self.K, points_camera), self.width, self.height))
 
     def lines_in_view(self, starts_camera: Array, ends_camera: Array) -> Array:
         """Per line (..., n): True while enough of its segment (start, end in the camera frame) is in view."""
-        s = np.linspace(0.0, 1.0, _FOV_SAMPLES)[:, None]
+        s = _SAMPLES
         samples = starts_camera[..., None, :] * (1.0 - s) + ends_camera[..., None, :] * s  # (..., n, S, 3)
-        return self.sees(samples).mean(-1) >= self.min_visible_fraction
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return self._sees(samples).mean(-1) >= self.min_visible_fraction
 
 
 @dataclass(frozen=True)
@@ -81,27 +87,17 @@ class LaserPointer:
         tilt_deg = settings.LASER_TILT_DEG.check(tilt_deg, "tilt_deg", GeometryError)
         return cls(*laser_beam(baseline_m, tilt_deg))
 
-    def cast(self, T_part_camera: Array, faces: Array) -> Array:
+    def cast(self, T_part_camera: Array, faces: Array | FacePlanes) -> Array:
         """The spot (..., 3) in the part frame [m]: the nearest hit of the beam on a face; NaN if it misses.
 
-        Faces (m, 3, 3) are parallelograms (corner, edge a, edge b) in the part frame.
+        Faces (m, 3, 3) are parallelograms (corner, edge a, edge b) in the part frame, or their precomputed
+        :class:`~vs_lines.geometry.faces.FacePlanes` (``LineSet.planes``).
         """
-        origin = transform_points(T_part_camera, self.origin)  # (..., 3)
-        if len(faces) == 0:
-            return np.full(origin.shape, np.nan)
-        direction = (T_part_camera[..., :3, :3] @ self.direction)  # (..., 3)
-        corner, edge_a, edge_b = faces[:, 0], faces[:, 1], faces[:, 2]  # (m, 3)
-        normal = cross(edge_a, edge_b)
-        o, d = origin[..., None, :], direction[..., None, :]  # (..., 1, 3)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            distance = dot(corner - o, normal) / dot(d, normal)  # (..., m)
-            hit = o + distance[..., None] * d
-            rel = hit - corner
-            a = dot(rel, edge_a) / dot(edge_a, edge_a)
-            b = dot(rel, edge_b) / dot(edge_b, edge_b)
-        on_face = (distance > 1e-9) & (a >= 0) & (a <= 1) & (b >= 0) & (b <= 1)
-        distance = np.where(on_face, distance, np.inf)
-        nearest = np.argmin(distance, axis=-1)
-        best = np.take_along_axis(distance, nearest[..., None], -1)[..., 0]
-        spot = origin + best[..., None] * direction
-        return np.where(np.isfinite(best)[..., None], spot, np.nan)
+        return transform_points(T_part_camera, self.cast_camera(T_part_camera, faces))
+
+    def cast_camera(self, T_part_camera: Array, faces: Array | FacePlanes) -> Array:
+        """:meth:`cast`, the spot given in the camera frame [m] (it lies on the beam: origin + distance · d)."""
+        planes = faces if isinstance(faces, FacePlanes) else face_planes(faces)
+        R = T_part_camera[..., :3, :3]
+        distance = first_hit(R @ self.origin + T_part_camera[..., :3, 3], R @ self.direction, planes)
+        return self.origin + distance[..., None] * self.direction

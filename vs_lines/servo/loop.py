@@ -38,7 +38,10 @@ class Status(StrEnum):
     INTERRUPTED = "interrupted"  #: Ctrl-C
 
 
-_RUNNING, _CONVERGED, _MAX_STEPS, _LOST_FEATURES, _DIVERGED, _UNREACHABLE, _INTERRUPTED = Status  # fast access
+#: The loop keeps each run's status as a small integer (an index into ``_BY_CODE``): comparing enum members in
+#: object arrays costs more than the rest of a kinematic cycle's bookkeeping. Hooks and results get Status.
+_BY_CODE = np.array(list(Status), dtype=object)
+_RUNNING, _CONVERGED, _MAX_STEPS, _LOST_FEATURES, _DIVERGED, _UNREACHABLE, _INTERRUPTED = range(len(_BY_CODE))
 
 #: Every status a finished run can have, in the summary's wording.
 STATUSES = tuple(s.value for s in Status if s is not Status.RUNNING)
@@ -120,7 +123,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
              progress: Callable[[int, int], None] | None = None) -> LoopResult:
     """Servo the plant's runs towards the ``desired`` (taught) measurement with ``law``."""
     batch = plant.batch
-    status = np.full(batch, _RUNNING, dtype=object)
+    status = np.full(batch, _RUNNING, dtype=np.int8)
     message = np.full(batch, "", dtype=object)
     steps, lost, lost_total, struggling = (np.zeros(batch, dtype=int) for _ in range(4))
     max_omega = np.zeros(batch)
@@ -168,7 +171,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
                 max_omega = np.fmax(max_omega, np.abs(screw[:, 3:]).max(-1))
             t2 = time.perf_counter()
             if on_step is not None:
-                on_step(LoopStep(i, t, m, errors, command, screw, status))
+                on_step(LoopStep(i, t, m, errors, command, screw, _BY_CODE[status]))
             if not (status == _RUNNING).any():
                 break
             scale, reasons = plant.apply(screw, settings.dt)
@@ -189,10 +192,10 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
         message[running] = f"interrupted (Ctrl-C) at step {i}"
     medians = {key: float(np.median(values)) if values else 0.0
                for key, values in {**plant.timing, **timing}.items()}
-    return LoopResult(status, steps, last, message, lost_total, max_omega, medians)
+    return LoopResult(_BY_CODE[status], steps, last, message, lost_total, max_omega, medians)
 
 
-def _stop(status: Array, mask: Array, reason: Status) -> None:
+def _stop(status: Array, mask: Array, reason: int) -> None:
     status[mask & (status == _RUNNING)] = reason
 
 

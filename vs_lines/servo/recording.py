@@ -37,7 +37,7 @@ def record_kinematic_run(path: Path, setup: KinematicSetup, result: SimulationRe
         beam = np.full((len(T), 2, 3), np.nan)
         if setup.laser is not None:
             beam[:, 0] = transform_points(T, setup.laser.origin)
-            beam[:, 1] = setup.laser.cast(T, lines.faces)
+            beam[:, 1] = setup.laser.cast(T, lines.planes)
         errors = history.errors
         series = {
             paths.ROTATION_CONTROL: history.Omega[:, run],
