@@ -1,8 +1,11 @@
-"""Benchmark the welding cell: rendering, physics, laser ray, Jacobian + damped least squares, and the
-agreement of MuJoCo's and Pinocchio's camera poses. ``--json`` prints the figures as one JSON object on the
-last line.
+"""Benchmark the welding cell: rendering, physics, laser ray, Jacobian + damped least squares, the
+agreement of MuJoCo's and Pinocchio's camera poses, and the stages of real closed-loop cycles. ``--json``
+prints the figures as one JSON object on the last line.
 
 All timings are medians over repeated calls [ms], on whatever CPU/GPU runs this (``MUJOCO_GL``, default egl).
+The servo figures come from one run of the built-in ``translation`` scenario per render profile, without a
+recording: ``servo_<profile>_nonrender_share`` is (cycle − render) / render of that run, the part of a cycle
+that is not the render (imaging, vision, the law, the loop, damped least squares, physics).
 """
 
 from __future__ import annotations
@@ -80,14 +83,38 @@ def run(repeats: int, render_repeats: int) -> dict[str, float]:
     return figures
 
 
+def servo_figures(profile: str, max_steps: int) -> dict[str, float]:
+    """Median stage times [ms] of ``max_steps`` cycles of the ``translation`` scenario, and the non-render share."""
+    from vs_lines.servo import cell_run
+    from vs_lines.servo.scenario import load_scenario
+
+    scenario = load_scenario("translation")
+    loop = scenario.cell_loop(max_steps=max_steps, render=profile)  # type: ignore[arg-type]
+    config = scenario.cell_config()
+    session = cell_run.open_session(config, loop.profile, loop.imaging)
+    try:
+        T_world_part = config.part.T_world_part
+        teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())
+        result = cell_run.servo(session, loop, teaching, T_world_part @ scenario.initial_pose())
+    finally:
+        session.renderer.close()
+    timing = result.timing_ms
+    figures = {f"servo_{profile}_{stage}_ms": value for stage, value in timing.items()}
+    figures[f"servo_{profile}_nonrender_share"] = (timing["cycle"] - timing["render"]) / timing["render"]
+    return figures
+
+
 def main() -> None:
     """Command line entry point."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print the figures as JSON on the last line")
     parser.add_argument("--repeats", type=int, default=2000, help="calls per non-rendering figure")
     parser.add_argument("--render-repeats", type=int, default=30, help="renders per rendering figure")
+    parser.add_argument("--servo-steps", type=int, default=300, help="closed-loop cycles per render profile (0: none)")
     args = parser.parse_args()
     figures = run(args.repeats, args.render_repeats)
+    for profile in ("quality", "fast") if args.servo_steps > 0 else ():
+        figures.update(servo_figures(profile, args.servo_steps))
     if args.json:
         print(json.dumps(figures))
     else:

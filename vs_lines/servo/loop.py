@@ -115,7 +115,8 @@ class LoopResult(NamedTuple):
     message: Array  #: (B,) str, "" when converged
     lost_cycles: Array  #: (B,) cycles without a complete measurement
     max_abs_omega: Array  #: (B,) largest |ω| commanded [rad/s]
-    timing_ms: dict[str, float]  #: medians per cycle of the plant's stages, control and the whole cycle
+    timing_ms: dict[str, float]  #: medians per cycle [ms]: the plant's stages, control, the hook ("record", when
+    #: one is given) and the whole cycle (all of them)
 
 
 def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSettings,
@@ -130,7 +131,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
     controls = law.controls if settings.use_laser else tuple(c for c in law.controls if c != "laser_px")
     settling = Settling(settings.tolerances, controls, batch)
     schedule = initial_schedule(settings.schedule, (batch,))
-    timing: dict[str, list[float]] = {"control": [], "cycle": []}
+    timing: dict[str, list[float]] = {"control": [], "record": [], "cycle": []}
     errors = feature_errors(desired.features, desired.features)
     last = errors
     i = 0
@@ -172,6 +173,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
             t2 = time.perf_counter()
             if on_step is not None:
                 on_step(LoopStep(i, t, m, errors, command, screw, _BY_CODE[status]))
+                timing["record"].append((time.perf_counter() - t2) * 1e3)
             if not (status == _RUNNING).any():
                 break
             scale, reasons = plant.apply(screw, settings.dt)
@@ -191,7 +193,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
         status[running] = _INTERRUPTED
         message[running] = f"interrupted (Ctrl-C) at step {i}"
     medians = {key: float(np.median(values)) if values else 0.0
-               for key, values in {**plant.timing, **timing}.items()}
+               for key, values in {**plant.timing, **timing}.items() if values or key != "record"}
     return LoopResult(_BY_CODE[status], steps, last, message, lost_total, max_omega, medians)
 
 
