@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from vs_lines.cli import main
 from vs_lines.control.laws import LAWS, law_spec
 from vs_lines.errors import ScenarioError
-from vs_lines.kinematic.teach import STILL_FRAMES, TEACH_STEPS_M
+from vs_lines.kinematic.teach import DITHER_FRAMES, STILL_FRAMES, TEACH_STEPS_M
 from vs_lines.servo import cell_run
 from vs_lines.servo.cell_plant import Camera, CellPlant
 from vs_lines.servo.scenario import SCHEMA, load_scenario
@@ -211,7 +211,7 @@ def test_a_non_finite_screw_ends_as_diverged_with_its_step(taught):
 def test_ctrl_c_in_the_cell_writes_the_summary_and_closes_the_recording(tmp_path, monkeypatch, capsys):
     """Ctrl-C during `vs-lines run`: exit 1, summary status interrupted, a readable recording."""
     frame, count = Camera.frame, [0]
-    teaching_frames = 2 + len(TEACH_STEPS_M) + STILL_FRAMES  # taught, motion, detection, still frames
+    teaching_frames = 2 + len(TEACH_STEPS_M) + DITHER_FRAMES + STILL_FRAMES  # taught, motion, turns, detection, still
 
     def frame_then_interrupt(camera):
         count[0] += 1

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from vs_lines.cli import main
+from vs_lines.control.laws import law_spec
 from vs_lines.servo import cell_run
 from vs_lines.servo.run import teach_and_servo
 from vs_lines.servo.scenario import load_scenario
@@ -82,6 +83,16 @@ def test_a_baseline_servoes_from_rendered_images():
     assert result.status == "converged", result.message
     assert np.degrees(result.rotation_error_rad) < ANGLE_TOL_DEG
     assert result.translation_error_m < POSITION_TOL_M and result.errors.laser_px < LASER_TOL_PX
+
+
+def test_line_ibvs_in_the_cell_stops_when_its_lines_settle_and_names_what_it_leaves_free():
+    """(ρ, θ) line IBVS controls 5 DoF: from rendered images it converges on its lines (no laser) and the
+    summary names the depth along u̲_l as free."""
+    scenario = load_scenario("translation")
+    run = teach_and_servo(scenario, scenario.cell_loop(controller="line-ibvs", max_steps=2000))
+    assert run.result.status == "converged", run.result.message
+    assert run.result.steps < 2000 and np.degrees(run.result.rotation_error_rad) < ANGLE_TOL_DEG
+    assert "u_l" in law_spec("line-ibvs").free
 
 
 def test_sensor_noise_converges_at_its_floor(tmp_path):

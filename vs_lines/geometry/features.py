@@ -67,6 +67,16 @@ class FeatureErrors(NamedTuple):
     lyapunov_h: Array  #: L_h = ½ Σ‖h̲_i − h̲_i*‖² (eq 64)
 
 
+def turned_features(features: LineFeatures, R_old_new: Array) -> LineFeatures:
+    """The features after the camera turns about its optical centre by R_old_new (..., 3, 3) (the new camera's
+    axes in the old frame): every camera-frame direction x becomes Rᵀx, depths do not change (eqs 20–21 with
+    v = 0, integrated exactly), so no depth is needed; s is NaN (the spot moves with the beam)."""
+    R = np.asarray(R_old_new, dtype=float)
+    return LineFeatures(h=features.h @ R, u=features.u @ R,
+                        junction=(features.junction[..., None, :] @ R)[..., 0, :],
+                        laser=np.full(R.shape[:-2], np.nan))
+
+
 def feature_errors(current: LineFeatures, desired: LineFeatures) -> FeatureErrors:
     """The errors of ``current`` against ``desired`` features, over leading dimensions."""
     du = norm(current.u - desired.u)

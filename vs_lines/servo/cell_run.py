@@ -6,9 +6,10 @@ features → the law → camera screw → damped least squares → q̇ → physi
 
 Teaching by showing (§4.6, "bring back the camera to a prerecorded position"): at the taught pose the desired
 features are measured by the same pipeline; a short known motion along the junction's view line records the
-laser spots (the laser's image line, Remark 3) and identifies k (eq 51); then the camera is held still for
-``STILL_FRAMES`` frames. The mean of those frames is the taught reference, and the spread of the features over
-the still and the motion frames is the noise floor the stop rules come from (:mod:`vs_lines.servo.floor`).
+laser spots (the laser's image line, Remark 3) and identifies k (eq 51); small turns about the optical centre
+sample the render's quantisation; then the camera is held still for ``STILL_FRAMES`` frames. The mean of those
+frames is the taught reference, and the spread of the features over all those frames, each against what it
+should measure, is the noise floor the stop rules come from (:mod:`vs_lines.servo.floor`).
 """
 
 from __future__ import annotations
@@ -28,9 +29,9 @@ from vs_lines.control.measurement import NEEDS, Measurement
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry.features import FeatureErrors, LineFeatures
 from vs_lines.geometry.laser import LaserLine
-from vs_lines.geometry.se3 import make_pose, pose_error
+from vs_lines.geometry.se3 import pose_error
 from vs_lines.geometry.vectors import Array
-from vs_lines.kinematic.teach import STILL_FRAMES, TEACH_STEPS_M
+from vs_lines.kinematic.teach import STILL_FRAMES, TEACH_STEPS_M, teaching_poses
 from vs_lines.servo.cell_loop import CellLoopConfig, Imaging
 from vs_lines.servo.cell_plant import Camera, CellPlant, vision_measurement
 from vs_lines.servo.floor import (
@@ -38,8 +39,8 @@ from vs_lines.servo.floor import (
     Tolerances,
     laser_residuals,
     mean_features,
-    noise_floor,
     schedule_from_floor,
+    teaching_floor,
     tolerances_from_floor,
 )
 from vs_lines.servo.loop import LoopSettings, LoopStep, run_loop
@@ -145,15 +146,19 @@ def teach(session: CellSession, T_world_desired: Array) -> CellTeaching:
         raise VsLinesError(f"at the taught pose the vision does not see the trihedron: {result.message}")
     session.tracker.teach(image, result)
     learner, spots, motion = LaserLineLearner(), [], []
-    u_l = result.features.junction
-    for step in TEACH_STEPS_M:
-        go_to(session, T_world_desired @ make_pose(np.eye(3), step * u_l), q)
+    around = teaching_poses(T_world_desired, result.features.junction, float(vc.camera_intrinsics(session.cell)[1, 1]))
+    for T_world_camera in around.motion:
+        go_to(session, T_world_camera, q)
         seen = measure(session)[1]
         spots.append(seen.spot_px)
         motion.append(seen.features)
         learner.add(seen.spot_px)
     if not np.all(np.isfinite(spots)):
         raise VsLinesError("the laser spot is not seen around the taught pose: aim the laser at the part")
+    turned = []
+    for T_world_camera in around.turned:
+        go_to(session, T_world_camera, q)
+        turned.append(measure(session)[1].features)
     laser_line = learner.fit(origin_px=result.spot_px)
     s_motion = laser_line.coordinate(np.array(spots))
     k = identify_depth_gain(-TEACH_STEPS_M, s_motion)
@@ -167,11 +172,8 @@ def teach(session: CellSession, T_world_desired: Array) -> CellTeaching:
         raise VsLinesError(f"at the taught pose the vision loses the trihedron: {lost[0]}")
     still_features = _stack([f.features for f in still])
     desired = mean_features(still_features)
-    moving = _stack(motion)
-    frames = LineFeatures(*(np.concatenate([a, b]) for a, b in zip(
-        (still_features.h, still_features.u, still_features.junction, still_features.laser),
-        (moving.h, moving.u, moving.junction, np.full(len(motion), np.nan)), strict=True)))
-    floor = noise_floor(frames, desired, laser_residuals(-TEACH_STEPS_M, s_motion))
+    floor = teaching_floor(still_features, _stack(motion), _stack(turned), around.rotations, desired,
+                           laser_residuals(-TEACH_STEPS_M, s_motion))
     spot = np.nanmean([f.spot_px for f in still], axis=0)
     reference = vision_measurement(session.cell, desired, spot, frozenset(NEEDS))
     return CellTeaching(desired, laser_line, k, q, T_world_desired, still[-1], reference, floor)

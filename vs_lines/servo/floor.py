@@ -1,11 +1,19 @@
 """Stop rules from the measured noise floor.
 
-At the taught pose, teaching measures the features over a number of frames: frames of the camera held still
-(the sensor's temporal noise) and frames of the small teaching motion along the junction's view line u̲_l
-(§4.2), during which h̲_i, u̲_i and u̲_l do not change (a translation along the view line of a point of every
-line keeps each interpretation plane) and s moves linearly with the displacement (eq 51): what varies there is
-the measurement's own error, quantisation of a noise-free render included. The spread of each error over
-those frames is the **noise floor**: the error a perfectly placed camera still measures.
+At the taught pose, teaching measures the features over three kinds of frame, each against what it should
+measure:
+
+- the camera held still: the sensor's temporal noise (a noise-free render gives the same image every time);
+- the small teaching motion along the junction's view line u̲_l (§4.2), during which h̲_i, u̲_i and u̲_l do not
+  change (a translation along the view line of a point of every line keeps each interpretation plane) and s
+  moves smoothly with the displacement (eq 51): the laser's error;
+- the camera turned by a pixel or two about its optical centre (``kinematic.teach.dither_rotations``): every
+  image line crosses the pixel grid, which samples the quantisation of the render, most of a noise-free
+  render's error (still frames and the motion along u̲_l leave the lines where they are and miss it); the
+  true features of a turned camera are the taught ones rotated, known without depth.
+
+The spread of each error over those frames is the **noise floor**: the error a perfectly placed camera still
+measures.
 
 From it the loop derives, unless a scenario sets them:
 
@@ -29,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vs_lines.control.activation import ScheduleConfig
-from vs_lines.geometry.features import FeatureErrors, LineFeatures, feature_errors
+from vs_lines.geometry.features import FeatureErrors, LineFeatures, feature_errors, turned_features
 from vs_lines.geometry.vectors import Array, normalize
 
 #: No cycle of a settled window may exceed this many floors (the floor is a 95th percentile: a camera at the
@@ -114,8 +122,8 @@ def laser_residuals(displacements_m: Array, s_px: Array) -> Array:
 
 
 def noise_floor(frames: LineFeatures, reference: LineFeatures, laser_residuals_px: Array) -> NoiseFloor:
-    """The floor from N frames (leading axis) whose true features equal ``reference``'s, and the residuals [px]
-    of s about its fit over the teaching motion (eq 51)."""
+    """The floor from N frames (leading axis) whose true features are ``reference``'s (one for all, or one per
+    frame), and the residuals [px] of s about its fit over the teaching motion (eq 51)."""
     errors = feature_errors(frames, reference)
     laser = np.concatenate([np.atleast_1d(errors.laser_px), np.abs(np.ravel(laser_residuals_px))])
 
@@ -125,6 +133,27 @@ def noise_floor(frames: LineFeatures, reference: LineFeatures, laser_residuals_p
 
     return NoiseFloor(percentile(errors.orientation), percentile(errors.image), percentile(laser),
                       int(np.shape(frames.h)[0]))
+
+
+def teaching_floor(still: LineFeatures, motion: LineFeatures, turned: LineFeatures, rotations: Array,
+                   reference: LineFeatures, laser_residuals_px: Array) -> NoiseFloor:
+    """The floor over teaching's three kinds of frame (each with a leading axis), every frame against what it
+    should have measured: the ``reference`` (one run's features) for the still and the motion frames (the
+    motion's s only through its residuals about the fit, eq 51), the reference turned by ``rotations``
+    (N, 3, 3) for the turned frames (:func:`vs_lines.geometry.features.turned_features`)."""
+    n_still, n_motion = len(still.h), len(motion.h)
+    frames = LineFeatures(*(np.concatenate([getattr(still, f), getattr(motion, f), getattr(turned, f)])
+                            for f in ("h", "u", "junction")),
+                          laser=np.concatenate([still.laser, np.full(n_motion + len(turned.h), np.nan)]))
+    same = np.broadcast_to
+    count = n_still + n_motion
+    expected = turned_features(reference, rotations)
+    references = LineFeatures(
+        h=np.concatenate([same(reference.h, (count,) + reference.h.shape), expected.h]),
+        u=np.concatenate([same(reference.u, (count,) + reference.u.shape), expected.u]),
+        junction=np.concatenate([same(reference.junction, (count, 3)), expected.junction]),
+        laser=np.concatenate([same(reference.laser, (count,)), expected.laser]))
+    return noise_floor(frames, references, laser_residuals_px)
 
 
 def tolerances_from_floor(floor: NoiseFloor, resolution: Tolerances, given: StopOverrides,

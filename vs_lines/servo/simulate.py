@@ -37,8 +37,8 @@ from vs_lines.servo.floor import (
     laser_residuals,
     mean_features,
     nanmean,
-    noise_floor,
     schedule_from_floor,
+    teaching_floor,
     tolerances_from_floor,
 )
 from vs_lines.servo.loop import STATUSES, LoopSettings, LoopStep, Status, run_loop
@@ -134,17 +134,20 @@ def teach_with_floor(setup: KinematicSetup, T_part_desired: Array) -> Taught:
     teaching = teach(T_part_desired, setup.lines, setup.camera, setup.laser)
     laser = setup.laser or LaserPointer()
     perturbation = dataclasses.replace(setup.perturbation, drop_rate=0.0, latency_steps=0)
-    still_poses, motion_poses = teaching_poses(T_part_desired, teaching.desired.junction)
-    poses = np.concatenate([still_poses, motion_poses])
+    around = teaching_poses(T_part_desired, teaching.desired.junction, float(setup.camera.K[1, 1]))
+    poses = np.concatenate([around.still, around.motion, around.turned])
     measurer = Measurer(perturbation, setup.camera.K, teaching.laser_line, len(poses), setup.seed + 1)
     seen = measurer(observe(poses, setup.lines, setup.camera, laser, teaching.laser_line))
-    still, motion = len(still_poses), seen.features
+    still, moved = len(around.still), len(around.still) + len(around.motion)
     reference = _mean_observation(seen, still)
-    laser_in_motion = np.asarray(motion.laser[still:])
-    residuals = laser_residuals(-TEACH_STEPS_M, laser_in_motion) if teaching.laser_line is not None else np.zeros(0)
-    frames = LineFeatures(motion.h, motion.u, motion.junction,
-                          np.concatenate([motion.laser[:still], np.full(len(poses) - still, np.nan)]))
-    floor = noise_floor(frames, reference.features, residuals)
+    f = seen.features
+    residuals = (laser_residuals(-TEACH_STEPS_M, np.asarray(f.laser[still:moved]))
+                 if teaching.laser_line is not None else np.zeros(0))
+    part = [LineFeatures(f.h[a:b], f.u[a:b], f.junction[a:b], f.laser[a:b])
+            for a, b in ((0, still), (still, moved), (moved, len(poses)))]
+    one = reference.features
+    floor = teaching_floor(*part, around.rotations,
+                           LineFeatures(one.h[0], one.u[0], one.junction[0], one.laser[0]), residuals)
     desired = measurement_of(reference, frozenset(NEEDS), setup.camera, laser)
     return Taught(teaching._replace(desired=desired.features), desired, floor)
 
