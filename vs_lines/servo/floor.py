@@ -37,8 +37,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from vs_lines.control.activation import ScheduleConfig
+from vs_lines.errors import ScenarioError
 from vs_lines.geometry.features import FeatureErrors, LineFeatures, feature_errors, turned_features
 from vs_lines.geometry.vectors import Array, normalize
+from vs_lines.validation import Spec, check_fields
 
 #: No cycle of a settled window may exceed this many floors (the floor is a 95th percentile: a camera at the
 #: taught pose measures errors below 3 floors with near certainty).
@@ -63,6 +65,12 @@ class NoiseFloor:
         return dataclasses.asdict(self)
 
 
+_TOLERANCE_FIELDS = {"orientation": Spec("float", low=0.0, open_low=True),
+                     "image": Spec("float", low=0.0, open_low=True),
+                     "laser_px": Spec("float", low=0.0, open_low=True, unit="px"),
+                     "settle_steps": Spec("int", low=1)}
+
+
 @dataclass(frozen=True)
 class Tolerances:
     """Convergence thresholds on the measured errors: Σ‖u̲−u̲*‖, Σ‖h̲−h̲*‖ and |s − s*| [px]: their median over
@@ -74,10 +82,7 @@ class Tolerances:
     settle_steps: int = 10
 
     def __post_init__(self) -> None:
-        for name in ("orientation", "image", "laser_px"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0:
-                raise ValueError(f"tol_{name.removesuffix('_px')} = {value!r}: must be a finite number > 0")
+        check_fields(self, _TOLERANCE_FIELDS, ScenarioError)
 
     def as_dict(self) -> dict[str, float | int]:
         """For the summary JSON."""
@@ -142,9 +147,11 @@ def teaching_floor(still: LineFeatures, motion: LineFeatures, turned: LineFeatur
     motion's s only through its residuals about the fit, eq 51), the reference turned by ``rotations``
     (N, 3, 3) for the turned frames (:func:`vs_lines.geometry.features.turned_features`)."""
     n_still, n_motion = len(still.h), len(motion.h)
-    frames = LineFeatures(*(np.concatenate([getattr(still, f), getattr(motion, f), getattr(turned, f)])
-                            for f in ("h", "u", "junction")),
-                          laser=np.concatenate([still.laser, np.full(n_motion + len(turned.h), np.nan)]))
+    def joined(name: str) -> Array:
+        return np.concatenate([getattr(still, name), getattr(motion, name), getattr(turned, name)])
+
+    frames = LineFeatures(joined("h"), joined("u"), joined("junction"),
+                          np.concatenate([still.laser, np.full(n_motion + len(turned.h), np.nan)]))
     same = np.broadcast_to
     count = n_still + n_motion
     expected = turned_features(reference, rotations)

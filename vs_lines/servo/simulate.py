@@ -143,10 +143,11 @@ def teach_with_floor(setup: KinematicSetup, T_part_desired: Array) -> Taught:
     f = seen.features
     residuals = (laser_residuals(-TEACH_STEPS_M, np.asarray(f.laser[still:moved]))
                  if teaching.laser_line is not None else np.zeros(0))
-    part = [LineFeatures(f.h[a:b], f.u[a:b], f.junction[a:b], f.laser[a:b])
-            for a, b in ((0, still), (still, moved), (moved, len(poses)))]
+    def frames(a: int, b: int) -> LineFeatures:
+        return LineFeatures(f.h[a:b], f.u[a:b], f.junction[a:b], f.laser[a:b])
+
     one = reference.features
-    floor = teaching_floor(*part, around.rotations,
+    floor = teaching_floor(frames(0, still), frames(still, moved), frames(moved, len(poses)), around.rotations,
                            LineFeatures(one.h[0], one.u[0], one.junction[0], one.laser[0]), residuals)
     desired = measurement_of(reference, frozenset(NEEDS), setup.camera, laser)
     return Taught(teaching._replace(desired=desired.features), desired, floor)

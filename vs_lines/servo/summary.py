@@ -7,7 +7,12 @@ import math
 import os
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # types only: the summary itself needs nothing but the standard library
+    from vs_lines.control.activation import ScheduleConfig
+    from vs_lines.control.laws import LawSpec
+    from vs_lines.servo.floor import NoiseFloor, Tolerances
 
 
 def final_errors(orientation: float, image: float, laser_px: float, translation_m: float, rotation_rad: float
@@ -40,7 +45,8 @@ def build_summary(scenario: str, sim: str, controller: str, activation: str, see
     }
 
 
-def stop_rule_summary(law: Any, floor: Any, tolerances: Any, schedule: Any) -> dict[str, Any]:
+def stop_rule_summary(law: LawSpec, floor: NoiseFloor, tolerances: Tolerances, schedule: ScheduleConfig
+                      ) -> dict[str, Any]:
     """The summary's account of the stop rule: the noise floor measured when teaching, the tolerances and
     latches derived from it, the errors the law drives to zero and what it leaves free."""
     return {
