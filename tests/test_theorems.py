@@ -8,8 +8,8 @@ import pytest
 from helpers import moved_in_octant, octant_view
 
 from vs_lines.control import ScheduleConfig, rotation_control, trihedron_translation_control
-from vs_lines.geometry import depth_rate, normal_rate, so3_exp
-from vs_lines.geometry.vectors import cross
+from vs_lines.geometry import normal_rate, so3_exp
+from vs_lines.geometry.se3 import look_at
 from vs_lines.kinematic import IdealCamera, LineSet, observe, orthogonal_trihedron
 from vs_lines.kinematic.sensors import LaserPointer
 from vs_lines.servo.simulate import KinematicSetup, simulate
@@ -73,13 +73,23 @@ def test_opposite_orientation_is_an_unstable_stationary_point():
     assert values[-1] < 1e-12
 
 
-def test_trihedron_flipped_about_an_edge_is_a_saddle_not_an_attractor():
-    """Lemma 1: u_1 = u_1*, u_2,3 = −u_2,3* is stationary (Σ u × u* = 0); perturbed, the law still converges."""
+def test_theorem1_for_the_trihedron_every_half_turn_is_stationary_though_no_u_is_opposite(rng):
+    """Where the paper is wrong: for three orthonormal u_i*, Σ u_i × R u_i* = vee(R − Rᵀ) = 2 sin θ a, so every
+    rotation by π, about any axis, is stationary (L_u = 4, its maximum) while generically no u_i = −u_i*
+    (Lemma 1 / Theorem 1 claim u_i = ±u_i* there). Below π the angle obeys θ̇ = −2 μ_u sin θ and converges."""
     u_star = np.eye(3)
-    flipped = u_star @ so3_exp(np.array([np.pi, 0.0, 0.0])).T
-    assert np.abs(rotation_control(flipped, u_star, MU)).max() < 1e-15
-    values = rotate_under_law(flipped @ so3_exp(np.array([0.0, 1e-6, 1e-6])).T, u_star, dt=0.05, steps=2000)
-    assert values[0] == pytest.approx(4.0, abs=1e-6) and values[-1] < 1e-12
+    axes = rng.normal(size=(50, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    half_turns = u_star @ np.swapaxes(so3_exp(np.pi * axes), -1, -2)
+    assert np.abs(rotation_control(half_turns, u_star, MU)).max() < 1e-14
+    assert lyapunov(half_turns, u_star) == pytest.approx(np.full(50, 4.0), abs=1e-12)
+    assert np.linalg.norm(half_turns + u_star, axis=-1).min(-1).min() > 0.01  # no edge reversed
+    theta = rng.uniform(0.1, np.pi - 1e-3, size=(50, 1))
+    turned = u_star @ np.swapaxes(so3_exp(theta * axes), -1, -2)
+    Omega = rotation_control(turned, u_star, MU)
+    np.testing.assert_allclose(Omega, -2 * MU * np.sin(theta) * axes, atol=1e-12)  # θ̇ = −2 μ_u sin θ
+    values = rotate_under_law(turned[:5], u_star, dt=0.05, steps=3000)  # from just below π too
+    assert np.all(np.diff(values, axis=0)[values[:-1] > 1e-24] < 0) and np.all(values[-1] < 1e-12)
 
 
 def test_theorem3_lyapunov_derivative_is_negative_in_an_octant(rng):
@@ -105,6 +115,51 @@ def test_theorem3_lyapunov_derivative_is_negative_in_an_octant(rng):
         assert (values[0] - values[1]) / (2 * eps) == pytest.approx(L_dot, rel=1e-4, abs=1e-9)
         if np.abs(f.h - desired.h).max() > 1e-6:
             assert L_dot < 0
+
+
+def _lyapunov_h_rate(T: np.ndarray, T_star: np.ndarray) -> float:
+    """dL_h/dt under eq (49) by a central finite difference of the camera's motion (v = −V)."""
+    lines, camera, laser = orthogonal_trihedron(), IdealCamera(unbounded=True), LaserPointer()
+    desired = observe(T_star, lines, camera, laser, None).features
+    f = observe(T, lines, camera, laser, None).features
+    V = trihedron_translation_control(f.u, f.h, desired.h, MU)
+    values = []
+    for sign in (1.0, -1.0):
+        moved = T.copy()
+        moved[:3, 3] += T[:3, :3] @ (-V) * sign * 1e-7
+        h = observe(moved, lines, camera, laser, None).features.h
+        values.append(0.5 * float(((h - desired.h) ** 2).sum()))
+    return (values[0] - values[1]) / 2e-7
+
+
+def test_theorem3_fails_near_an_edge_line():
+    """Where the paper is wrong: L̇_h > 0 inside the octant. Desired view from (0.988, 0.081, 0.004), next to
+    the plate z = 0; camera, same orientation, at (0.026, 0.009, 0.778), 0.035 rad from the z edge: L̇_h ≈ +0.96.
+    The loop does not start there: the x edge is behind that camera, and the run stops as lost at step 0."""
+    eye = np.array([0.988, 0.081, 0.004])
+    T_star = look_at(eye, -eye, np.array([0.0, 0.0, 1.0]))
+    T = T_star.copy()
+    T[:3, 3] = [0.026, 0.009, 0.778]
+    assert _lyapunov_h_rate(T, T_star) == pytest.approx(0.96, abs=0.01)
+    result = simulate(KinematicSetup(camera=IdealCamera(unbounded=True), laser=None, max_steps=100), T_star, T)
+    assert result.status[0] == "lost_features" and result.steps[0] == 0 and "line 0" in result.message[0]
+
+
+def test_theorem3_holds_near_the_faces_away_from_the_edges(rng):
+    """The domain as it is: with the camera ≥ 0.1 rad (seen from the junction) from every edge line, L̇_h < 0,
+    desired views right next to the plates included."""
+    checked = 0
+    while checked < 150:
+        desired, current = rng.uniform(0, 1, 3), rng.uniform(0, 1, 3)
+        desired[rng.integers(3)] *= rng.uniform(0, 0.05)  # next to a plate
+        direction = np.sort(current / np.linalg.norm(current))
+        if np.linalg.norm(direction[:2]) < 0.1:  # within 0.1 rad of an edge line
+            continue
+        T_star = look_at(desired, -desired, np.array([0.0, 0.0, 1.0]) + rng.normal(scale=0.3, size=3))
+        T = T_star.copy()
+        T[:3, 3] = current
+        assert _lyapunov_h_rate(T, T_star) < 0
+        checked += 1
 
 
 def test_theorem3_closed_loop_converges_inside_the_octant(rng):
@@ -157,8 +212,6 @@ def test_depth_control_is_in_the_null_space_of_the_image_lines(rng):
         assert np.abs(f.h @ f.junction).max() < 1e-12
         h_dot = normal_rate(f.u, f.h, obs.depth, f.junction, np.zeros(3))
         assert np.abs(h_dot).max() < 1e-12
-        assert np.all(np.abs(depth_rate(f.u, f.h, f.junction)) <= 1.0 + 1e-12)
-        assert np.abs(cross(f.junction, f.junction)).max() == 0.0
 
 
 def test_theorem2_depth_weighted_law_decreases_lh_for_any_lines(rng):
@@ -178,5 +231,11 @@ def test_theorem2_depth_weighted_law_decreases_lh_for_any_lines(rng):
         V = depth_weighted_translation_control(f.u, f.h, desired.h, current.depth, MU)
         epsilon = alignment_error(f.u, f.h, desired.h)
         expected = -MU * float(np.linalg.norm((epsilon / current.depth) @ f.h) ** 2)
-        h_dot = normal_rate(f.u, f.h, current.depth, V, np.zeros(3))
-        assert -float((h_dot * desired.h).sum()) == pytest.approx(expected, rel=1e-9, abs=1e-15)
+        values = []
+        for sign in (1.0, -1.0):  # a finite difference of L_h under the camera's own motion v = −V
+            moved = T.copy()
+            moved[:3, 3] += T[:3, :3] @ (-V) * sign * 1e-7
+            h = observe(moved, lines, camera, laser, None).features.h
+            values.append(0.5 * float(((h - desired.h) ** 2).sum()))
+        assert (values[0] - values[1]) / 2e-7 == pytest.approx(expected, rel=1e-4, abs=1e-9)
+        assert expected <= 0

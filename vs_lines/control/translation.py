@@ -54,7 +54,12 @@ def trihedron_translation_control(u: Array, h: Array, h_star: Array, mu_h: float
     """Eq (49) (= eq 54, and eq 39 for n = 1): V = −μ_h Σ_i ε_i h̲_i, independent of the depths.
 
     Theorem 3: for the orthogonal trihedron, once u̲_i = u̲_i*, L_h = ½ Σ‖h̲_i − h̲_i*‖² strictly decreases
-    unless h̲_i = ±h̲_i*, as long as the camera stays in one octant of the trihedron.
+    unless h̲_i = ±h̲_i*, as long as the camera stays in one octant of the trihedron — the paper's domain, too
+    large: close to an edge line (a depth h_i small against the distance to the junction) L̇_h > 0 occurs, e.g.
+    +0.96 with the desired view from (0.988, 0.081, 0.004) and the camera at (0.026, 0.009, 0.778), 0.035 rad
+    from the z edge (part frame). Numerically L̇_h < 0 holds wherever the camera is at least 0.1 rad, seen
+    from the junction, from every edge line, desired views next to the plates included
+    (``tests/test_theorems.py``).
     """
     return weighted_translation_control(u, h, h_star, mu_h)
 

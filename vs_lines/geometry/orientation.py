@@ -15,6 +15,12 @@ Orthogonality u̲_i ᵀu̲_j = 0 (i ≠ j) gives cot θ_i cot θ_j = −v̲_iᵀ
 and cos θ_i = ε √cos² θ_i with one sign ε for the three edges when the faces are opaque (§4.4). This corrects
 the extracted text, which swaps cos and sin and drops the minus sign. Seen from inside the octant (the concave
 corner), the edges come towards the camera: ε = −1, and every d_ij < 0 (image angles above 90°).
+
+Where the paper is silent: "every d_ij < 0" is the in-octant test, and the formulas do not enforce it. From
+outside the octant a view with d₁₂ d₁₃ d₂₃ < 0 (one image angle below 90°, two above) still puts every cos² θ_i
+in [0, 1] and gives three unit, orthogonal — and wrong — directions. :func:`edge_orientations` therefore
+returns NaN unless every d_ij < ``OCTANT_MARGIN`` (:func:`inside_octant`), and the loop stops with a message
+rather than servo on them.
 """
 
 from __future__ import annotations
@@ -30,24 +36,42 @@ INSIDE_OCTANT = -1.0
 NOISE_MARGIN = 0.02
 
 
+#: How far above 0 a d_ij may be measured and the view still count as inside the octant: at the octant's
+#: boundary (a plate's plane through the optical centre) an image angle passes 90°, where d_ij = 0 and noise
+#: decides its sign.
+OCTANT_MARGIN = 0.02
+
 _PREVIOUS, _NEXT = np.array([2, 0, 1]), np.array([1, 2, 0])  # i − 1 and i + 1 modulo 3
+
+
+def image_angle_cosines(h: Array, junction: Array) -> Array:
+    """d_{i,i+1} = v̲_iᵀv̲_{i+1} (..., 3): the cosines of the image angles between the edges at the junction."""
+    v = normalize(cross(h, normalize(junction)[..., None, :]))
+    return dot(v, v[..., _NEXT, :])
+
+
+def inside_octant(h: Array, junction: Array) -> Array:
+    """(...) True where the view is from inside the trihedron's octant: every image angle above 90°, i.e.
+    every d_ij < 0 (to ``OCTANT_MARGIN``)."""
+    return np.asarray((image_angle_cosines(h, junction) < OCTANT_MARGIN).all(-1))
 
 
 def edge_orientations(h: Array, junction: Array, epsilon: float = INSIDE_OCTANT) -> Array:
     """Unit edge directions u̲_i (..., 3, 3) from the normals h̲_i (..., 3, 3) (eq 55 orientation) and the
     junction view line u̲_l (..., 3); NaN where the three image lines do not form a valid junction (cos² θ_i
-    or sin² θ_i below −``NOISE_MARGIN``: some image angle clearly under 90°).
+    or sin² θ_i below −``NOISE_MARGIN``) or the view is not from inside the octant (some d_ij ≥
+    ``OCTANT_MARGIN``: an image angle under 90°, see the module's note).
 
     With c_i = d_{i,i+1}, the three products are d_{i,i+1} = c_i, d_{i−1,i} = c_{i−1}, d_{i−1,i+1} = c_{i+1};
     sin² θ_i = 1 − cos² θ_i, so u̲_i is unit once cos² θ_i is clipped to [0, 1]."""
     u_l = normalize(junction)[..., None, :]  # (..., 1, 3)
     v = normalize(cross(h, u_l))  # (..., 3, 3)
-    c = dot(v, v[..., _NEXT, :])  # (..., 3) c_i = v̲_iᵀv̲_{i+1}
+    c = dot(v, v[..., _NEXT, :])  # (..., 3) c_i = v̲_iᵀv̲_{i+1} (as image_angle_cosines, v reused below)
     product = c[..., _PREVIOUS] * c  # d_{i−1,i} d_{i,i+1}
     denominator = c[..., _NEXT] - product  # d_{i−1,i+1} − d_{i−1,i} d_{i,i+1}
     cos2 = -product / np.where(denominator == 0.0, np.nan, denominator)  # NaN: no junction, and no warning
     valid = (cos2 >= -NOISE_MARGIN) & (cos2 <= 1.0 + NOISE_MARGIN)  # sin² θ_i = 1 − cos² θ_i ≥ −margin
     cos2 = np.minimum(np.maximum(cos2, 0.0), 1.0)
     u = (epsilon * np.sqrt(cos2))[..., None] * u_l + np.sqrt(1.0 - cos2)[..., None] * v
-    junction_valid: Array = np.asarray(valid.all(-1))
+    junction_valid: Array = np.asarray(valid.all(-1) & (c < OCTANT_MARGIN).all(-1))
     return np.where(junction_valid[..., None, None], u, np.nan)
