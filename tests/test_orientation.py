@@ -42,3 +42,17 @@ def test_views_from_other_octants_are_refused_not_answered_wrongly(rng):
         refused += bool(np.isnan(edge_orientations(f.h, f.junction)).all())
         assert not inside_octant(f.h, f.junction)
     assert refused == checked > 300 and wrong_before > 50
+
+
+def test_the_cell_says_why_section_4_4_gave_no_directions(rng):
+    """A lost run's message names the octant when that is the reason, the singular view otherwise."""
+    from vs_lines.servo.cell_plant import _orientation_failure
+    from vs_lines.vision.result import Status, VisionResult
+
+    def result(eye):
+        f = _view(eye, rng)
+        return VisionResult(Status.TRACKED, "", (), f, np.zeros((3, 3)), np.zeros(2), np.zeros(2), np.zeros(3))
+
+    assert "outside the trihedron's octant" in _orientation_failure(result(np.array([0.5, -0.4, 0.6])))
+    assert "plate's plane" in _orientation_failure(result(np.array([0.5, 0.4, 0.6])))
+    assert "plate's plane" in _orientation_failure(None)

@@ -22,6 +22,7 @@ from vs_lines.geometry.camera import view_line
 from vs_lines.geometry.features import LineFeatures
 from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.motion import propagate_directions
+from vs_lines.geometry.orientation import inside_octant
 from vs_lines.geometry.vectors import Array
 from vs_lines.servo.cell_loop import CellLoopConfig, Imaging
 from vs_lines.vision import Tracker, VisionResult
@@ -53,6 +54,14 @@ def vision_measurement(cell: vc.Cell, features: LineFeatures, spot_px: Array, ne
         xy, depth = trihedron_points(T, vc.EDGE_LENGTH)
         extra = {"points_xy": xy, "points_depth": depth, "line_depth": trihedron_line_depths(T), "T_camera_part": T}
     return Measurement(batched, np.asarray(spot_px, dtype=float)[None], **extra)
+
+
+def _orientation_failure(vision: VisionResult | None) -> str:
+    """Why §4.4 gave no edge directions: a view from outside the octant, or a singular one."""
+    if vision is not None and np.isfinite(vision.features.h).all() and not inside_octant(
+            vision.features.h, vision.features.junction):
+        return "the view is outside the trihedron's octant (§4.4: an image angle under 90°)"
+    return "edge orientations not computable (§4.4: a plate's plane through the optical centre)"
 
 
 class CellPlant:
@@ -106,7 +115,7 @@ class CellPlant:
 
     def why_lost(self, run: int) -> str:
         """What the vision misses and, when the arm's own body hides the trihedron (ground truth), that too."""
-        message = (self.vision.message if self.vision is not None else "") or "edge orientations not computable (§4.4)"
+        message = (self.vision.message if self.vision is not None else "") or _orientation_failure(self.vision)
         self.self_occlusion = vc.arm_occlusion(self.cell).describe()
         return f"{message}; self-occlusion: {self.self_occlusion}" if self.self_occlusion else message
 
