@@ -8,13 +8,15 @@ import json
 import os
 import sys
 from pathlib import Path
+from typing import Any
 
 from vs_lines import __version__
 from vs_lines.errors import VsLinesError
-from vs_lines.progress import ProgressBar
+from vs_lines.progress import SERVOING, SWEEPING, ProgressBar
+from vs_lines.record.viewing import Viewing, add_viewing_args, viewing_from_args
 from vs_lines.servo.conditions import CONDITIONS
-from vs_lines.servo.run import CONTROLLERS, SIMULATORS, run_scenario
-from vs_lines.servo.scenario import builtin_scenarios, load_scenario
+from vs_lines.servo.run import CONTROLLERS, SIMULATORS, run_in_cell, run_scenario
+from vs_lines.servo.scenario import Scenario, builtin_scenarios, load_scenario
 from vs_lines.servo.summary import write_json_atomically
 
 EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
@@ -25,6 +27,7 @@ EXIT_STATUS_HELP = f"""exit status:
   {EXIT_BAD_INPUT:<3}  bad input: an unknown option, a bad scenario file or value, an unwritable path
   {EXIT_CLOSED_PIPE:<3}  the output pipe was closed early (e.g. `vs-lines scenarios | head -1`)"""
 DEFAULT_SCENARIO = "complex"
+CELL_SUMMARY, CELL_RECORDING = Path("vs-lines-run.json"), Path("vs-lines-run.rrd")  #: a cell run's defaults
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -64,12 +67,11 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--activation", choices=("sequential", "simultaneous", "smooth"),
                      help="override the scenario's activation schedule")
     run.add_argument("--summary", type=Path, default=None,
-                     help="also write the JSON summary to this file (default in the cell: vs-lines-run.json)")
-    run.add_argument("--record", type=Path, default=None,
-                     help="write a rerun recording (.rrd) of the run (default in the cell: vs-lines-run.rrd)")
+                     help=f"also write the JSON summary to this file (default in the cell: {CELL_SUMMARY})")
     run.add_argument("--max-steps", type=_positive_int, help="override the scenario's step budget")
     run.add_argument("--seed", type=int, default=0, help="random seed, recorded in the summary (the built-in "
                      "scenarios are deterministic)")
+    add_viewing_args(run, f"default in the cell: {CELL_RECORDING}; a kinematic run records only when asked")
     run.set_defaults(command=_run)
     scenarios = commands.add_parser("scenarios", help="list the built-in scenarios")
     scenarios.set_defaults(command=_scenarios)
@@ -122,48 +124,59 @@ def _check_writable(path: Path | None, option: str) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    if args.sim == "mujoco":
-        return _run_in_cell(args)
-    _check_writable(args.summary, "--summary")
-    _check_writable(args.record, "--record")
-    if args.record is not None and args.record.suffix != ".rrd":
-        raise VsLinesError(f"--record {args.record}: a rerun recording file must end in .rrd")
+    in_cell = args.sim == "mujoco"
+    summary_path = args.summary or (CELL_SUMMARY if in_cell else None)
+    viewing = viewing_from_args(args, CELL_RECORDING if in_cell else None)
+    _check_writable(summary_path, "--summary")
+    _check_writable(viewing.path if viewing is not None else None, "--record")
+    if viewing is not None:
+        viewing.check_reachable()
     scenario = load_scenario(args.scenario)
     bar = ProgressBar(f"{scenario.name} ({args.sim})")
     try:
-        outcome = run_scenario(scenario, args.sim, args.controller, args.activation, args.max_steps, args.seed,
-                               progress=bar)
+        summary = (_servo_in_cell if in_cell else _servo_kinematic)(args, scenario, viewing, bar)
     finally:
         bar.close()
-    if args.record is not None:
+    if summary_path is not None:
+        write_json_atomically(summary_path, summary)
+    live_stdout = viewing is not None and viewing.mode == "stdout"
+    print(json.dumps(summary), file=sys.stderr if live_stdout else sys.stdout)
+    _say_what_was_written(summary_path, viewing)
+    if viewing is not None and viewing.mode == "serve":
+        from vs_lines.record import keep_serving  # imports rerun, which is already serving
+
+        keep_serving(_notice)
+    return EXIT_CONVERGED if summary["converged"] else EXIT_NOT_CONVERGED
+
+
+def _servo_kinematic(args: argparse.Namespace, scenario: Scenario, viewing: Viewing | None,
+                     bar: ProgressBar) -> dict[str, Any]:
+    bar.phase(SERVOING)
+    outcome = run_scenario(scenario, args.sim, args.controller, args.activation, args.max_steps, args.seed,
+                           progress=bar)
+    if viewing is not None:
         from vs_lines.servo.recording import record_kinematic_run  # imports rerun: only when recording
 
-        record_kinematic_run(args.record, outcome.setup, outcome.result, outcome.T_part_desired)
-    if args.summary is not None:
-        write_json_atomically(args.summary, outcome.summary)
-    print(json.dumps(outcome.summary))
-    return EXIT_CONVERGED if outcome.summary["converged"] else EXIT_NOT_CONVERGED
+        record_kinematic_run(viewing, outcome.setup, outcome.result, outcome.T_part_desired)
+    return outcome.summary
 
 
-def _run_in_cell(args: argparse.Namespace) -> int:
-    from vs_lines.servo.run import run_in_cell
+def _servo_in_cell(args: argparse.Namespace, scenario: Scenario, viewing: Viewing | None,
+                   bar: ProgressBar) -> dict[str, Any]:
+    return run_in_cell(scenario, args.activation, args.max_steps, args.render, args.seed, viewing, progress=bar,
+                       controller=args.controller, on_phase=bar.phase)
 
-    summary_path = args.summary or Path("vs-lines-run.json")
-    record_path = args.record or Path("vs-lines-run.rrd")
-    _check_writable(summary_path, "--summary")
-    _check_writable(record_path, "--record")
-    if record_path.suffix != ".rrd":
-        raise VsLinesError(f"--record {record_path}: a rerun recording file must end in .rrd")
-    scenario = load_scenario(args.scenario)
-    bar = ProgressBar(f"{scenario.name} (mujoco)")
-    try:
-        summary = run_in_cell(scenario, args.activation, args.max_steps, args.render, args.seed, record_path,
-                              progress=bar, controller=args.controller)
-    finally:
-        bar.close()
-    write_json_atomically(summary_path, summary)
-    print(json.dumps(summary))
-    return EXIT_CONVERGED if summary["converged"] else EXIT_NOT_CONVERGED
+
+def _say_what_was_written(summary_path: Path | None, viewing: Viewing | None) -> None:
+    """One line on stderr: the files (and viewers) a run wrote to."""
+    said = ([f"wrote {summary_path} (summary)"] if summary_path is not None else []) + (
+        [viewing.describe()] if viewing is not None else [])
+    if said:
+        _notice("; ".join(said))
+
+
+def _notice(text: str) -> None:
+    print(f"vs-lines: {text}", file=sys.stderr, flush=True)
 
 
 def _scenarios(args: argparse.Namespace) -> int:
@@ -180,7 +193,8 @@ def _sweep(args: argparse.Namespace) -> int:
     spec = SweepSpec(load_scenario(args.scenario), tuple(args.controller or ("plucker",)), args.runs, args.seed,
                      args.max_translation, args.max_rotation_deg, args.unbounded,
                      chunk=50 if args.sim == "kinematic" else 10, sim=args.sim, condition=args.condition)
-    bar = ProgressBar(f"sweep {spec.scenario.name}")
+    bar = ProgressBar(f"sweep {spec.scenario.name} ({spec.sim})")
+    bar.phase(SWEEPING)
     try:
         summary = sweep(spec, args.results, args.workers, progress=bar, backend=args.backend)
     finally:

@@ -1,16 +1,26 @@
-"""Rerun recordings (.rrd): every rerun call of vs-lines lives in this room, with one entity-path scheme
-(:mod:`vs_lines.record.paths`) and a blueprint written in code."""
+"""Rerun recordings (.rrd) and live viewing: every rerun call of vs-lines lives in this room, with one
+entity-path scheme (:mod:`vs_lines.record.paths`) and a blueprint written in code.
 
-from vs_lines.record.blueprint import servo_blueprint
-from vs_lines.record.recorder import (
-    log_camera_path,
-    log_cycle,
-    log_desired_lines,
-    log_scene,
-    log_series_styles,
-    log_trajectory,
-    open_recording,
-)
+The names below load rerun on first use only (PEP 562), so that :mod:`vs_lines.record.viewing` and
+:mod:`vs_lines.record.paths` stay importable where rerun is not wanted (the command line of a kinematic run).
+"""
 
-__all__ = ["log_camera_path", "log_cycle", "log_desired_lines", "log_scene", "log_series_styles",
-           "log_trajectory", "open_recording", "servo_blueprint"]
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_HOMES = {
+    "servo_blueprint": "blueprint",
+    **dict.fromkeys(("close_recording", "keep_serving", "log_camera_path", "log_cycle", "log_desired_lines",
+                     "log_scene", "log_series_styles", "log_trajectory", "open_recording"), "recorder"),
+}
+
+__all__ = ["close_recording", "keep_serving", "log_camera_path", "log_cycle", "log_desired_lines", "log_scene",
+           "log_series_styles", "log_trajectory", "open_recording", "servo_blueprint"]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _HOMES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f"{__name__}.{_HOMES[name]}"), name)

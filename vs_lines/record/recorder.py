@@ -1,8 +1,10 @@
-"""Every rerun call of vs-lines: open a recording, log the static scene, log a whole trajectory (columnar) or
-one servo cycle. Inputs are plain arrays in the frames of :mod:`vs_lines.record.paths`."""
+"""Every rerun call of vs-lines: open a recording (to a file or a live viewer), log the static scene, log a whole
+trajectory (columnar) or one servo cycle. Inputs are plain arrays in the frames of :mod:`vs_lines.record.paths`."""
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -12,17 +14,67 @@ from vs_lines.errors import VsLinesError
 from vs_lines.geometry.vectors import Array
 from vs_lines.record import paths
 from vs_lines.record.blueprint import servo_blueprint
+from vs_lines.record.viewing import Viewing
+
+WEB_PORT = 9090  #: rerun's default port of the web viewer
+#: Streams served over gRPC (and their URLs): they live until :func:`keep_serving` ends.
+_SERVED: list[tuple[rr.RecordingStream, str]] = []
 
 
-def open_recording(path: Path, application_id: str = "vs-lines") -> rr.RecordingStream:
-    """A recording stream saving to ``path`` (.rrd), with the vs-lines blueprint."""
-    path = Path(path)
-    if path.suffix != ".rrd":
-        raise VsLinesError(f"--record {path}: a rerun recording file must end in .rrd")
+def open_recording(target: Path | Viewing, application_id: str = "vs-lines") -> rr.RecordingStream:
+    """A recording stream to ``target`` (a .rrd path, or a :class:`Viewing`), with the vs-lines blueprint."""
+    viewing = target if isinstance(target, Viewing) else Viewing("file", path=Path(target))
     stream = rr.RecordingStream(application_id)
-    stream.save(str(path))
+    _connect(stream, viewing)
     stream.send_blueprint(servo_blueprint())
     return stream
+
+
+def _connect(stream: rr.RecordingStream, viewing: Viewing) -> None:
+    """Point ``stream`` at its destination, as ``rr.script_setup`` does for each of rerun's options."""
+    if viewing.mode == "file":
+        stream.save(str(viewing.path))
+    elif viewing.mode == "spawn":
+        stream.spawn()
+    elif viewing.mode == "connect":
+        stream.connect_grpc(viewing.url)
+    elif viewing.mode == "stdout":
+        stream.stdout()
+    else:
+        url = stream.serve_grpc(grpc_port=viewing.grpc_port)
+        rr.serve_web_viewer(web_port=viewing.web_port, open_browser=viewing.open_browser, connect_to=url)
+        web = f"http://localhost:{viewing.web_port or WEB_PORT}/?url={url}"
+        _SERVED.append((stream, f"{url} (open {web} in a browser, or run: rerun --connect {url})"))
+
+
+def close_recording(stream: rr.RecordingStream) -> None:
+    """Flush ``stream`` and close it, unless it is served: a served stream stays up for :func:`keep_serving`.
+
+    Raises:
+        VsLinesError: the data could not be delivered (a viewer that went away).
+    """
+    try:
+        stream.flush()
+    except RuntimeError as error:  # rerun reports an unreachable gRPC sink so
+        raise VsLinesError(f"the recording could not be delivered: {error}") from None
+    if all(served is not stream for served, _ in _SERVED):
+        stream.disconnect()
+
+
+def keep_serving(notice: Callable[[str], None], sleep: Callable[[float], None] = time.sleep) -> None:
+    """Keep the served recordings up until Ctrl-C (as ``rr.script_teardown``), then close them; ``notice``
+    gets the line that says where to look."""
+    if not _SERVED:
+        return
+    notice(f"serving the recording at {'; '.join(where for _, where in _SERVED)}; Ctrl-C to stop")
+    try:
+        while True:
+            sleep(1.0)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        while _SERVED:
+            _SERVED.pop()[0].disconnect()
 
 
 def log_scene(stream: rr.RecordingStream, starts: Array, ends: Array, faces: Array, K: Array, width: int,

@@ -13,6 +13,7 @@ from vs_lines.geometry.se3 import inverse, transform_points
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.record import (
+    close_recording,
     log_camera_path,
     log_cycle,
     log_desired_lines,
@@ -21,6 +22,7 @@ from vs_lines.record import (
     open_recording,
     paths,
 )
+from vs_lines.record.viewing import Viewing
 from vs_lines.servo.cell_run import CellSession, CellStep, CellTeaching
 from vs_lines.vision.image import encode_jpeg
 
@@ -37,7 +39,8 @@ class CellRecorder:
     """Records every cycle of a closed loop in the cell (``on_step`` of :func:`vs_lines.servo.cell_run.servo`):
     the JPEG image, the detected and taught lines, the junction, the spot, the beam, the paper's plots."""
 
-    def __init__(self, path: Path, session: CellSession, teaching: CellTeaching, jpeg_quality: int = 80) -> None:
+    def __init__(self, path: Path | Viewing, session: CellSession, teaching: CellTeaching,
+                 jpeg_quality: int = 80) -> None:
         self.session, self.quality = session, jpeg_quality
         self.T_part_world = inverse(session.cell.config.part.T_world_part)
         self.stream = open_recording(path)
@@ -73,5 +76,4 @@ class CellRecorder:
         """Write the camera path and close the file."""
         if self.positions:
             log_camera_path(self.stream, np.array(self.positions))
-        self.stream.flush()
-        self.stream.disconnect()
+        close_recording(self.stream)

@@ -13,6 +13,7 @@ the still and the motion frames is the noise floor the stop rules come from (:mo
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from typing import Literal, NamedTuple
 
@@ -48,6 +49,8 @@ from vs_lines.vision import LaserLineLearner, Tracker, VisionResult
 #: The cell resolves what its vision measures: its floor is measured, never assumed (this only keeps a
 #: tolerance positive if a floor came out exactly zero).
 RESOLUTION = Tolerances(orientation=1e-12, image=1e-12, laser_px=1e-9)
+#: Frames :func:`teach` renders: the taught frame, the teaching motion, a re-detection, the still frames.
+TEACH_FRAMES = 1 + len(TEACH_STEPS_M) + 1 + STILL_FRAMES
 
 
 class CellSession(NamedTuple):
@@ -135,12 +138,21 @@ def go_to(session: CellSession, T_world_camera: Array, q_start: Array = READY_Q)
     return q
 
 
-def teach(session: CellSession, T_world_desired: Array) -> CellTeaching:
+def teach(session: CellSession, T_world_desired: Array,
+          progress: Callable[[int, int], None] | None = None) -> CellTeaching:
     """Measure the desired features at the taught pose, learn the laser line, identify k (§4.2) and measure
-    the noise floor."""
+    the noise floor; ``progress`` hears (frames taken, TEACH_FRAMES)."""
+    frames = itertools.count(1)
+
+    def take() -> tuple[np.ndarray, VisionResult]:
+        frame = measure(session)
+        if progress is not None:
+            progress(next(frames), TEACH_FRAMES)
+        return frame
+
     q = go_to(session, T_world_desired)
     session.tracker.reset()
-    image, result = measure(session)
+    image, result = take()
     if not result.ok:
         raise VsLinesError(f"at the taught pose the vision does not see the trihedron: {result.message}")
     session.tracker.teach(image, result)
@@ -148,7 +160,7 @@ def teach(session: CellSession, T_world_desired: Array) -> CellTeaching:
     u_l = result.features.junction
     for step in TEACH_STEPS_M:
         go_to(session, T_world_desired @ make_pose(np.eye(3), step * u_l), q)
-        seen = measure(session)[1]
+        seen = take()[1]
         spots.append(seen.spot_px)
         motion.append(seen.features)
         learner.add(seen.spot_px)
@@ -160,8 +172,8 @@ def teach(session: CellSession, T_world_desired: Array) -> CellTeaching:
     go_to(session, T_world_desired, q)
     session.tracker.laser_line = laser_line
     session.tracker.reset()
-    measure(session)  # a detection: the servo's frames are tracked, so the taught ones are too
-    still = [measure(session)[1] for _ in range(STILL_FRAMES)]
+    take()  # a detection: the servo's frames are tracked, so the taught ones are too
+    still = [take()[1] for _ in range(STILL_FRAMES)]
     lost = [frame.message for frame in still if not frame.ok]
     if lost:
         raise VsLinesError(f"at the taught pose the vision loses the trihedron: {lost[0]}")

@@ -11,6 +11,7 @@ from vs_lines.geometry.se3 import transform_points
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.observe import image_segments, junction_pixels
 from vs_lines.record import (
+    close_recording,
     log_desired_lines,
     log_scene,
     log_series_styles,
@@ -18,12 +19,14 @@ from vs_lines.record import (
     open_recording,
     paths,
 )
+from vs_lines.record.viewing import Viewing
 from vs_lines.servo.simulate import KinematicSetup, SimulationResult
 
 
-def record_kinematic_run(path: Path, setup: KinematicSetup, result: SimulationResult, T_part_desired: Array,
+def record_kinematic_run(path: Path | Viewing, setup: KinematicSetup, result: SimulationResult, T_part_desired: Array,
                          run: int = 0) -> None:
-    """Record run ``run`` of a kinematic simulation (which must have kept its history) to ``path``."""
+    """Record run ``run`` of a kinematic simulation (which must have kept its history) to ``path`` (a
+    .rrd file or a live viewer)."""
     history = result.history
     if history is None:
         raise VsLinesError("recording needs the run's history: simulate(..., keep_history=True)")
@@ -51,5 +54,4 @@ def record_kinematic_run(path: Path, setup: KinematicSetup, result: SimulationRe
         log_trajectory(stream, history.time, T, image_segments(T, lines, camera), junction_pixels(T, lines, camera),
                        history.spot_px[:, run], beam, series)
     finally:
-        stream.flush()
-        stream.disconnect()
+        close_recording(stream)

@@ -10,6 +10,8 @@ from typing import Any, Literal, NamedTuple
 from vs_lines.control.laws import LAWS, LawSpec, law_spec
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.vectors import Array
+from vs_lines.progress import BUILDING, SERVOING, TEACHING, Phase
+from vs_lines.record.viewing import Viewing
 from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.scenario import Scenario
 from vs_lines.servo.simulate import KinematicSetup, SimulationResult, simulate
@@ -66,14 +68,16 @@ def run_in_cell(
     max_steps: int | None = None,
     render: Literal["quality", "fast"] | None = None,
     seed: int = 0,
-    record: Path | None = None,
+    record: Path | Viewing | None = None,
     progress: Callable[[int, int], None] | None = None,
     controller: str | LawSpec = "plucker",
+    on_phase: Callable[[Phase], None] | None = None,
 ) -> dict[str, Any]:
-    """Servo ``scenario`` in the MuJoCo cell from rendered images; return the summary (docs/architecture.md)."""
+    """Servo ``scenario`` in the MuJoCo cell from rendered images; return the summary (docs/architecture.md).
+    ``record`` is a .rrd path or a live viewer; ``on_phase`` hears each phase start, ``progress`` its counts."""
     law = law_spec(controller)
     loop = scenario.cell_loop(activation, max_steps, render, law, seed)
-    run = teach_and_servo(scenario, loop, record=record, progress=progress)
+    run = teach_and_servo(scenario, loop, record=record, progress=progress, on_phase=on_phase)
     result = run.result
     errors = result.errors
     final = final_errors(float(errors.orientation), float(errors.image), float(errors.laser_px),
@@ -93,20 +97,26 @@ def teach_and_servo(
     scenario: Scenario,
     loop: CellLoopConfig,
     on_step: Callable[[Any], None] | None = None,
-    record: Path | None = None,
+    record: Path | Viewing | None = None,
     progress: Callable[[int, int], None] | None = None,
+    on_phase: Callable[[Phase], None] | None = None,
 ) -> Any:
     """Build the cell, teach the scenario's desired pose, servo from its initial pose; ``on_step`` sees every
-    cycle, ``record`` writes them to a rerun file. Returns the loop's ``CellRun`` (result, teaching, config)."""
+    cycle, ``record`` sends them to a rerun file or viewer; ``on_phase`` hears each phase (building, teaching,
+    servoing) start and ``progress`` counts its frames or cycles. Returns the loop's ``CellRun`` (result,
+    teaching, config)."""
     from vs_lines.servo import cell_run  # MuJoCo, Pinocchio and OpenCV: only for this simulator
     from vs_lines.servo.cell_recording import CellRecorder
 
+    phase = on_phase or _ignore
     config = scenario.cell_config()
+    phase(BUILDING)
     session = cell_run.open_session(config, loop.profile, loop.imaging)
     recorder = None
     try:
         T_world_part = config.part.T_world_part
-        teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())
+        phase(TEACHING)
+        teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose(), progress=progress)
         recorder = CellRecorder(record, session, teaching) if record is not None else None
         observers = [f for f in (recorder, on_step) if f is not None]
 
@@ -114,6 +124,7 @@ def teach_and_servo(
             for observer in observers:
                 observer(step)
 
+        phase(SERVOING)
         result = cell_run.servo(session, loop, teaching, T_world_part @ scenario.initial_pose(),
                                 on_step=observe_step if observers else None, progress=progress)
     finally:
@@ -121,3 +132,7 @@ def teach_and_servo(
             recorder.close()
         session.renderer.close()
     return cell_run.CellRun(result, teaching, config)
+
+
+def _ignore(phase: Phase) -> None:
+    """No one listens to the phases."""
