@@ -124,3 +124,13 @@ def test_the_ast_scan_sees_module_level_imports_only(tmp_path):
     source.write_text("import a.b\nfrom c import d\ntry:\n    import e\nexcept ImportError:\n    pass\n"
                       "def f():\n    import g\nclass H:\n    import i\n", encoding="utf-8")
     assert module_level_imports(source) == {"a", "c", "e", "i"}
+
+
+def test_report_needs_no_heavy_package(tmp_path):
+    """`vs-lines report` prints the tables of a results file."""
+    results = tmp_path / "r.jsonl"
+    results.write_text(json.dumps({"controller": "plucker", "converged": True, "status": "converged", "steps": 9})
+                       + "\n", encoding="utf-8")
+    result = run_blocked(["report", str(results)], tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "| plucker | 1/1 (100.0 %) | 9 |" in result.stdout

@@ -22,9 +22,9 @@ from vs_lines.servo.summary import write_json_atomically
 EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_CLOSED_PIPE = 128 + 13  #: 128 + SIGPIPE, what a shell reports for a writer whose reader went away
 EXIT_STATUS_HELP = f"""exit status:
-  {EXIT_CONVERGED:<3}  converged (run), or the command completed (scenarios, sweep, snapshot)
+  {EXIT_CONVERGED:<3}  converged (run), or the command completed (scenarios, sweep, report, snapshot)
   {EXIT_NOT_CONVERGED:<3}  run: ran but did not converge (max_steps, lost_features, diverged, unreachable, interrupted)
-  {EXIT_BAD_INPUT:<3}  bad input: an unknown option, a bad scenario file or value, an unwritable path
+  {EXIT_BAD_INPUT:<3}  bad input: an unknown option, a bad scenario or results file or value, an unwritable path
   {EXIT_CLOSED_PIPE:<3}  the output pipe was closed early (e.g. `vs-lines scenarios | head -1`)"""
 DEFAULT_SCENARIO = "complex"
 CELL_SUMMARY, CELL_RECORDING = Path("vs-lines-run.json"), Path("vs-lines-run.rrd")  #: a cell run's defaults
@@ -93,6 +93,11 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--results", type=Path, default=Path("vs-lines-sweep.jsonl"),
                        help="JSON-lines results, appended; an interrupted sweep resumes (default: %(default)s)")
     sweep.set_defaults(command=_sweep)
+    report = commands.add_parser("report", help="markdown tables (stdout) and plots (--out) of a sweep's results")
+    report.add_argument("results", type=Path, metavar="RESULTS.jsonl", help="a results file of `vs-lines sweep`")
+    report.add_argument("--out", type=Path, default=None,
+                        help="also draw comparison.png into this folder (needs matplotlib: vs-lines[figures])")
+    report.set_defaults(command=_report)
     snapshot = commands.add_parser("snapshot", help="write camera.png (eye-in-hand view) and cell.png (overview)")
     snapshot.add_argument("--out", type=Path, default=Path("."), help="output folder (default: %(default)s)")
     snapshot.set_defaults(command=_snapshot)
@@ -200,6 +205,16 @@ def _sweep(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     print(json.dumps(summary))
+    return EXIT_CONVERGED
+
+
+def _report(args: argparse.Namespace) -> int:
+    from vs_lines.servo.report import write_report
+
+    if args.out is not None and args.out.exists() and not args.out.is_dir():
+        raise VsLinesError(f"--out {args.out}: exists and is not a folder")
+    for path in write_report(args.results, args.out, print):
+        _notice(f"wrote {path}")
     return EXIT_CONVERGED
 
 
