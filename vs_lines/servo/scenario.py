@@ -238,6 +238,16 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot be read: {exc.strerror}") from None
-    values = validate(data, SCHEMA, str(path))
+    return scenario_from_dict(data, str(path), default_name=path.stem)
+
+
+def scenario_from_dict(data: Mapping[str, Any], source: str = "<python>", default_name: str = "custom") -> Scenario:
+    """A scenario built in code: ``data`` has the sections and keys of a scenario file (``{"desired":
+    {"distance": 0.5, ...}, ...}``), validated the same way; ``source`` names it in error messages.
+
+    Raises:
+        ScenarioError: every mistake at once, as for a file.
+    """
+    values = validate(dict(data), SCHEMA, source)
     top = values.pop("")
-    return Scenario(top["name"] or path.stem, top["description"], str(path), values)
+    return Scenario(top["name"] or default_name, top["description"], source, values)

@@ -1,0 +1,95 @@
+"""The examples in examples/ and the Python blocks of the README run as documented (short budgets here)."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+
+
+def run_python(args: list[str], cwd: Path, extra_path: Path | None = None) -> subprocess.CompletedProcess[str]:
+    """``python ARGS`` with this checkout first on the path (and ``extra_path`` before it)."""
+    paths = [str(p) for p in (extra_path, ROOT) if p is not None] + [os.environ.get("PYTHONPATH", "")]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(paths), "MUJOCO_GL": "egl"}
+    return subprocess.run([sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300,
+                          check=False)
+
+
+def test_your_own_law_runs_next_to_the_papers(tmp_path):
+    """Both laws converge on the lines; the hand-written one, without the laser, leaves the depth off (mm)."""
+    result = run_python([str(EXAMPLES / "your_own_law.py")], tmp_path)
+    assert result.returncode == 0, result.stderr
+    rows = {line.split()[0]: line.split() for line in result.stdout.splitlines()[1:]}
+    assert rows["plucker"][1] == rows["lines_only"][1] == "converged"
+    assert float(rows["plucker"][-1]) < 1e-6 < 1e-3 < float(rows["lines_only"][-1])
+
+
+def test_a_scenario_built_in_code_converges(tmp_path):
+    """The scenario from a dictionary runs in the kinematic simulator to the taught pose."""
+    result = run_python([str(EXAMPLES / "scenario_in_code.py")], tmp_path)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout.splitlines()[-1])
+    assert summary["scenario"] == "tilted-start" and summary["status"] == "converged"
+    assert summary["final"]["translation_error_m"] < 1e-6
+
+
+def test_a_scenario_built_in_code_runs_in_the_cell(tmp_path):
+    """--cell runs the same dictionary in the MuJoCo cell from rendered images (a few cycles here)."""
+    result = run_python([str(EXAMPLES / "scenario_in_code.py"), "--cell", "--max-steps", "5"], tmp_path)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout.splitlines()[-1])
+    assert summary["sim"] == "mujoco" and summary["steps"] == 5
+
+
+def test_the_batch_study_tabulates_and_plots(tmp_path):
+    """The sweep's records come back as a table (a row per law) and a PNG plot."""
+    result = run_python([str(EXAMPLES / "batch_study.py"), "--runs", "3", "--workers", "1"], tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert re.search(r"^\| plucker \| \d/3 ", result.stdout, re.MULTILINE)
+    assert (tmp_path / "study.png").read_bytes().startswith(b"\x89PNG")
+    assert len((tmp_path / "study.jsonl").read_text().splitlines()) == 6
+
+
+def test_the_batch_study_says_when_matplotlib_is_missing(tmp_path):
+    """Without matplotlib the table is still printed and the example names the package to install."""
+    fake = tmp_path / "no-matplotlib" / "matplotlib"
+    fake.mkdir(parents=True)
+    (fake / "__init__.py").write_text("raise ImportError('matplotlib hidden by the test')\n", encoding="utf-8")
+    result = run_python([str(EXAMPLES / "batch_study.py"), "--runs", "2", "--workers", "1"], tmp_path,
+                        extra_path=fake.parent)
+    assert result.returncode == 0, result.stderr
+    assert 'pip install "vs-lines[figures]"' in result.stderr and "| plucker |" in result.stdout
+    assert not (tmp_path / "study.png").exists()
+
+
+def readme_python_blocks() -> list[str]:
+    """The ```python blocks of the README, in order."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    return re.findall(r"^```python\n(.*?)^```", text, re.MULTILINE | re.DOTALL)
+
+
+def test_the_readme_has_python_examples():
+    """Sanity: the extraction finds the README's Python blocks."""
+    assert len(readme_python_blocks()) >= 3
+
+
+def test_the_readme_python_blocks_run(tmp_path):
+    """Every ```python block of the README runs, in order, as one session (later blocks use earlier names)."""
+    script = tmp_path / "readme.py"
+    script.write_text("\n".join(readme_python_blocks()), encoding="utf-8")
+    result = run_python([str(script)], tmp_path)
+    assert result.returncode == 0, result.stderr
+
+
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.py")), ids=lambda p: p.name)
+def test_every_example_is_run_by_a_test(path):
+    """No example goes untested: each file in examples/ is named by a test above."""
+    assert path.name in Path(__file__).read_text(encoding="utf-8")
