@@ -142,12 +142,12 @@ def teach(session: CellSession, T_world_desired: Array,
           progress: Callable[[int, int], None] | None = None) -> CellTeaching:
     """Measure the desired features at the taught pose, learn the laser line, identify k (§4.2) and measure
     the noise floor; ``progress`` hears (frames taken, TEACH_FRAMES)."""
-    frames = itertools.count(1)
+    taken = itertools.count(1)
 
     def take() -> tuple[np.ndarray, VisionResult]:
         frame = measure(session)
         if progress is not None:
-            progress(next(frames), TEACH_FRAMES)
+            progress(next(taken), TEACH_FRAMES)
         return frame
 
     q = go_to(session, T_world_desired)
