@@ -211,3 +211,33 @@ def test_a_cell_run_reports_its_phases_and_teaching_frames():
     teaching = heard[heard.index(TEACHING) + 1:heard.index(SERVOING)]
     assert teaching == [(i, TEACH_FRAMES) for i in range(1, TEACH_FRAMES + 1)]
     assert heard[heard.index(SERVOING) + 1:] == [(1, 2), (2, 2)]
+
+
+def port_taken(port: int) -> bool:
+    with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", port), timeout=0.5):
+        return True
+    return False
+
+
+def test_serve_from_the_command_line_until_ctrl_c(tmp_path):
+    """`vs-lines run --serve` (rerun's default ports) serves the run to a viewer connecting after it ended,
+    says where, and exits with the run's status on Ctrl-C."""
+    if port_taken(9876) or port_taken(9090):
+        pytest.skip("rerun's default ports 9876/9090 are in use here")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+           "BROWSER": "true"}  # webbrowser opens nothing
+    process = subprocess.Popen([sys.executable, "-m", "vs_lines", "run", "--sim", "kinematic", "--scenario",
+                                "translation", "--max-steps", "20", "--serve"], cwd=tmp_path, env=env,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        wait_listening(9876)
+        pulled = tmp_path / "pulled.rrd"
+        time.sleep(2.0)  # the run (20 cycles) has ended; the server stays up
+        with rerun_process(["--connect", "rerun+http://127.0.0.1:9876/proxy", "--save", str(pulled)]):
+            time.sleep(4.0)
+    finally:
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=30)
+    assert process.returncode == 1, err  # max_steps
+    assert json.loads(out)["steps"] == 20 and "Ctrl-C to stop" in err
+    assert temporal_rows(pulled)["/" + paths.CAMERA] == 21
