@@ -14,6 +14,7 @@ should measure, is the noise floor the stop rules come from (:mod:`vs_lines.serv
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from typing import Literal, NamedTuple
 
@@ -31,7 +32,7 @@ from vs_lines.geometry.features import FeatureErrors, LineFeatures
 from vs_lines.geometry.laser import LaserLine
 from vs_lines.geometry.se3 import pose_error
 from vs_lines.geometry.vectors import Array
-from vs_lines.kinematic.teach import STILL_FRAMES, TEACH_STEPS_M, teaching_poses
+from vs_lines.kinematic.teach import DITHER_FRAMES, STILL_FRAMES, TEACH_STEPS_M, teaching_poses
 from vs_lines.servo.cell_loop import CellLoopConfig, Imaging
 from vs_lines.servo.cell_plant import Camera, CellPlant, vision_measurement
 from vs_lines.servo.floor import (
@@ -49,6 +50,9 @@ from vs_lines.vision import LaserLineLearner, Tracker, VisionResult
 #: The cell resolves what its vision measures: its floor is measured, never assumed (this only keeps a
 #: tolerance positive if a floor came out exactly zero).
 RESOLUTION = Tolerances(orientation=1e-12, image=1e-12, laser_px=1e-9)
+#: Frames :func:`teach` renders: the taught frame, the teaching motion, the turns, a re-detection, the still
+#: frames.
+TEACH_FRAMES = 1 + len(TEACH_STEPS_M) + DITHER_FRAMES + 1 + STILL_FRAMES
 
 
 class CellSession(NamedTuple):
@@ -136,12 +140,21 @@ def go_to(session: CellSession, T_world_camera: Array, q_start: Array = READY_Q)
     return q
 
 
-def teach(session: CellSession, T_world_desired: Array) -> CellTeaching:
+def teach(session: CellSession, T_world_desired: Array,
+          progress: Callable[[int, int], None] | None = None) -> CellTeaching:
     """Measure the desired features at the taught pose, learn the laser line, identify k (§4.2) and measure
-    the noise floor."""
+    the noise floor; ``progress`` hears (frames taken, TEACH_FRAMES)."""
+    taken = itertools.count(1)
+
+    def take() -> tuple[np.ndarray, VisionResult]:
+        frame = measure(session)
+        if progress is not None:
+            progress(next(taken), TEACH_FRAMES)
+        return frame
+
     q = go_to(session, T_world_desired)
     session.tracker.reset()
-    image, result = measure(session)
+    image, result = take()
     if not result.ok:
         raise VsLinesError(f"at the taught pose the vision does not see the trihedron: {result.message}")
     session.tracker.teach(image, result)
@@ -149,7 +162,7 @@ def teach(session: CellSession, T_world_desired: Array) -> CellTeaching:
     around = teaching_poses(T_world_desired, result.features.junction, float(vc.camera_intrinsics(session.cell)[1, 1]))
     for T_world_camera in around.motion:
         go_to(session, T_world_camera, q)
-        seen = measure(session)[1]
+        seen = take()[1]
         spots.append(seen.spot_px)
         motion.append(seen.features)
         learner.add(seen.spot_px)
@@ -158,15 +171,15 @@ def teach(session: CellSession, T_world_desired: Array) -> CellTeaching:
     turned = []
     for T_world_camera in around.turned:
         go_to(session, T_world_camera, q)
-        turned.append(measure(session)[1].features)
+        turned.append(take()[1].features)
     laser_line = learner.fit(origin_px=result.spot_px)
     s_motion = laser_line.coordinate(np.array(spots))
     k = identify_depth_gain(-TEACH_STEPS_M, s_motion)
     go_to(session, T_world_desired, q)
     session.tracker.laser_line = laser_line
     session.tracker.reset()
-    measure(session)  # a detection: the servo's frames are tracked, so the taught ones are too
-    still = [measure(session)[1] for _ in range(STILL_FRAMES)]
+    take()  # a detection: the servo's frames are tracked, so the taught ones are too
+    still = [take()[1] for _ in range(STILL_FRAMES)]
     lost = [frame.message for frame in still if not frame.ok]
     if lost:
         raise VsLinesError(f"at the taught pose the vision loses the trihedron: {lost[0]}")
