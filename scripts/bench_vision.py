@@ -1,6 +1,9 @@
 """Benchmark the vision pipeline on rendered cell images against ground truth: detection and tracking times
-per 640×480 frame, accuracy medians (h_i, image line distance, u_i, laser spot), identity swaps, and the error
-growth under Gaussian noise and illumination changes. ``--json`` prints one JSON object as the last line.
+per 640×480 frame, accuracy medians (h_i, image line distance, u_i, laser spot), identity swaps, the error
+growth under sensor noise and illumination changes, and the same figures per camera preset (``--imaging``:
+noise, defocus, lens distortion undone by the vision, JPEG; latency is the loop's, not the vision's, and is
+left out). ``--json`` prints one JSON object as the last line. Lines and spot are compared in ideal
+(undistorted) pixels, where the vision reports them.
 
 Detection runs from scratch on random IK views (the trihedron in view); tracking follows smooth joint paths
 (closed-loop-like sequences). Timings are medians [ms] of single calls on this machine's CPU.
@@ -22,6 +25,9 @@ from vs_lines import cell as vc
 from vs_lines import robot as vr
 from vs_lines.arm import READY_Q
 from vs_lines.geometry import project
+from vs_lines.servo.cell_camera import Camera
+from vs_lines.servo.cell_imaging import form_image
+from vs_lines.servo.imaging import PRESET, Imaging
 from vs_lines.vision import Status, Tracker, VisionResult
 
 NOISE = [(0.0, 1.0), (2.0, 1.0), (5.0, 1.0), (0.0, 0.8), (0.0, 1.2), (5.0, 0.8), (5.0, 1.2)]  # (σ, gain)
@@ -91,32 +97,28 @@ def summary(records: list[dict[str, np.ndarray]]) -> dict[str, float]:
             "u_error_deg_p95": float(np.nanpercentile(join["u"], 95)), "identity_swaps": int(join["swap"].sum())}
 
 
-def degrade(image: np.ndarray, sigma: float, gain: float, rng: np.random.Generator) -> np.ndarray:
-    """``image`` × gain + N(0, σ²), rounded and clipped to uint8."""
-    if sigma == 0.0 and gain == 1.0:
-        return image
-    noisy = image.astype(np.float64) * gain + rng.normal(scale=sigma, size=image.shape)
-    return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+def degrade(frames: list[tuple[np.ndarray, dict]], sigma: float, gain: float, seed: int) -> list[np.ndarray]:
+    """The frames with the camera's noise (σ at mid-grey, shot + read) and exposure ``gain``."""
+    rng, imaging = np.random.default_rng(seed), Imaging(noise_sigma=sigma, exposure=gain)
+    return [form_image(image, imaging, None, rng) for image, _ in frames]
 
 
-def run_sequences(frames: list[tuple[np.ndarray, dict]], starts: set[int], K: np.ndarray, sigma: float,
-                  gain: float, seed: int, repeats: int = 1) -> tuple[list, list[float], list[float], int]:
-    """Track the frames (a new tracker at each index in ``starts``) ``repeats`` times: error records and the
-    number of frames not measured although the trihedron was in view (:func:`in_view`), both from the first
-    pass (every pass gives the same), and the wall and CPU (thread) times [ms] of TRACKED frames of all passes
-    (the others were detected). This machine's speed drifts by up to 2× over seconds: pooling passes steadies
-    the median."""
-    rng = np.random.default_rng(seed)
-    degraded = [degrade(image, sigma, gain, rng) for image, _ in frames]  # first: degrading floods the caches
+def run_sequences(frames: list[tuple[np.ndarray, dict]], degraded: list[np.ndarray], starts: set[int],
+                  make_tracker: object, repeats: int = 1) -> tuple[list, list[float], list[float], int]:
+    """Track the ``degraded`` frames (a new ``make_tracker()`` at each index in ``starts``) ``repeats`` times
+    against the truth of ``frames``: error records and the number of frames not measured although the
+    trihedron was in view (:func:`in_view`), both from the first pass (every pass gives the same), and the wall
+    and CPU (thread) times [ms] of TRACKED frames of all passes (the others were detected). This machine's
+    speed drifts by up to 2× over seconds: pooling passes steadies the median."""
     records: list[dict[str, np.ndarray]] = []
     times: list[float] = []
     cpu: list[float] = []
     lost = 0
     for repeat in range(repeats):
-        tracker = Tracker(K)
+        tracker = make_tracker()
         for index, ((image, truth), frame) in enumerate(zip(frames, degraded, strict=True)):
             if index in starts:
-                tracker = Tracker(K)
+                tracker = make_tracker()
             start, start_cpu = time.perf_counter_ns(), time.thread_time_ns()
             result = tracker.track(frame)
             elapsed = (time.perf_counter_ns() - start) * 1e-6
@@ -150,6 +152,45 @@ def reference_ms(image: np.ndarray, repeats: int = 15) -> dict[str, float]:
     return out
 
 
+def condition_row(frames: list[tuple[np.ndarray, dict]], degraded: list[np.ndarray], starts: set[int],
+                  make_tracker: object, repeats: int) -> dict[str, object]:
+    """One condition's figures over the tracked paths: frames tracked, detected, missed (in view but not
+    measured), out of view, tracking times [ms] and the accuracy :func:`summary`."""
+    records, times, cpu, lost = run_sequences(frames, degraded, starts, make_tracker, repeats)
+    tracked = len(times) // repeats
+    return {"frames": len(frames), "not_measured": lost, "out_of_view": len(frames) - len(records) - lost,
+            "tracked": tracked, "detected": len(records) - tracked,
+            "track_ms": float(np.median(times)) if times else None,
+            "track_cpu_ms": float(np.median(cpu)) if cpu else None, "_records": records, **summary(records)}
+
+
+def imaging_rows(cell: vc.Cell, K: np.ndarray, paths: list[np.ndarray], starts: set[int], views: list[np.ndarray],
+                 presets: list[str], seed: int, repeats: int) -> list[dict[str, object]]:
+    """Per camera preset (latency left out: it is the loop's): the tracking figures over the paths' joint
+    positions ``paths``, and how many of the detection ``views`` are detected, with their accuracy."""
+    rows = []
+    for preset in presets:
+        imaging = Imaging.from_preset(preset, seed, latency_cycles=0)
+        camera = Camera(cell, "quality", imaging)
+        formed: list[tuple[np.ndarray, dict]] = []
+        for q in list(views) + list(paths):
+            vc.set_joint_positions(cell, q)
+            formed.append((camera.frame(), truth_of(cell, K)))
+        camera.close()
+        detected = []
+        for image, truth in formed[:len(views)]:
+            result = Tracker(K, distortion=imaging.distortion).track(image)
+            if result.ok:
+                detected.append(errors(result, truth, image.shape[:2]))
+        tracked = formed[len(views):]
+        row = condition_row(tracked, [image for image, _ in tracked], starts,
+                            lambda lens=imaging.distortion: Tracker(K, distortion=lens), repeats)
+        row.pop("_records")
+        rows.append({"imaging": preset, **row,
+                     "detection": {"views": len(views), "found": len(detected), **summary(detected)}})
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--views", type=int, default=50, help="random views for detection")
@@ -157,15 +198,19 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=40, help="frames per path")
     parser.add_argument("--seed", type=int, default=2026)
     parser.add_argument("--repeats", type=int, default=5, help="tracking passes over each condition's frames")
+    parser.add_argument("--imaging", action="append", choices=PRESET.choices,
+                        help="camera preset to bench; repeat for several (default: all)")
+    parser.add_argument("--no-noise", action="store_true", help="skip the noise and exposure conditions")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON on the last line")
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
-    config = vc.CellConfig()
+    config = vc.CellConfig(offscreen=(1024, 768))  # room for the wide renders a distorting lens samples
     cell, robot = vc.make_cell(config), vr.load_robot(config.rig)
     K, renderer = vc.camera_intrinsics(cell), vc.make_renderer(cell, profile="quality")
 
     detect_records, detect_ms = [], []
-    for q in random_views(cell, robot, K, args.views, rng):
+    views = random_views(cell, robot, K, args.views, rng)
+    for q in views:
         vc.set_joint_positions(cell, q)
         image, truth = renderer.render().copy(), truth_of(cell, K)
         tracker = Tracker(K)
@@ -177,25 +222,25 @@ def main() -> None:
 
     ends = random_views(cell, robot, K, 2 * args.paths, rng)
     frames: list[tuple[np.ndarray, dict]] = []
+    paths: list[np.ndarray] = []
     starts: set[int] = set()
     for q0, q1 in zip(ends[::2], ends[1::2], strict=True):
         starts.add(len(frames))
         for s in 0.5 - 0.5 * np.cos(np.linspace(0.0, np.pi, args.frames)):
-            vc.set_joint_positions(cell, q0 + s * (q1 - q0))
+            paths.append(q0 + s * (q1 - q0))
+            vc.set_joint_positions(cell, paths[-1])
             frames.append((renderer.render().copy(), truth_of(cell, K)))
     renderer.close()
 
     noise, track_records = [], []
-    for sigma, gain in NOISE:
-        records, times, cpu, lost = run_sequences(frames, starts, K, sigma, gain, args.seed, args.repeats)
-        tracked = len(times) // args.repeats
-        out_of_view = len(frames) - len(records) - lost
+    for sigma, gain in NOISE[:1] if args.no_noise else NOISE:
+        row = condition_row(frames, degrade(frames, sigma, gain, args.seed), starts, lambda: Tracker(K), args.repeats)
+        records = row.pop("_records")
         if (sigma, gain) == (0.0, 1.0):
             track_records = records
-        noise.append({"sigma": sigma, "gain": gain, "frames": len(frames), "not_measured": lost,
-                      "out_of_view": out_of_view, "tracked": tracked, "detected": len(records) - tracked,
-                      "track_ms": float(np.median(times)) if times else None,
-                      "track_cpu_ms": float(np.median(cpu)) if cpu else None, **summary(records)})
+        noise.append({"sigma": sigma, "gain": gain, **row})
+    imaging = imaging_rows(cell, K, paths, starts, views, args.imaging or list(PRESET.choices), args.seed,
+                           args.repeats)
     clean = noise[0]
     reference = reference_ms(frames[0][0])
     track_ms = clean["track_ms"]
@@ -206,17 +251,19 @@ def main() -> None:
         "tracking": {"frames": len(frames), "paths": len(starts), "tracked": clean["tracked"],
                      "detected": clean["detected"], "not_measured": clean["not_measured"],
                      "out_of_view": clean["out_of_view"], **summary(track_records)},
-        "noise": noise, "reference": reference,
+        "noise": noise, "imaging": imaging, "reference": reference,
         # tracking time over a full-frame LSD's, measured in the same run: comparable across machines and loads
         "track_per_lsd": track_ms / reference["lsd_full_frame_ms"] if track_ms is not None else None,
     }
     if not args.json:
-        for row in noise:
-            nan = float("nan")
-            print(f"σ={row['sigma']:.0f} gain={row['gain']:.1f}: h {row.get('h_error_deg', nan):.4f}° "
-                  f"line {row.get('line_distance_px', nan):.4f} px u {row.get('u_error_deg', nan):.4f}° "
-                  f"spot {row.get('spot_error_px', nan):.3f} px swaps {row.get('identity_swaps')} "
-                  f"not measured {row['not_measured']} track {row['track_ms']:.3f} ms")
+        nan = float("nan")
+        for row in noise + imaging:
+            label = (f"imaging {row['imaging']}:" if "imaging" in row
+                     else f"σ={row['sigma']:.0f} gain={row['gain']:.1f}:")
+            print(f"{label} h {row.get('h_error_deg', nan):.4f}° line {row.get('line_distance_px', nan):.4f} px "
+                  f"u {row.get('u_error_deg', nan):.4f}° spot {row.get('spot_error_px', nan):.3f} px "
+                  f"swaps {row.get('identity_swaps')} not measured {row['not_measured']} "
+                  f"track {row['track_ms'] or nan:.3f} ms")
     print(json.dumps(figures))
 
 

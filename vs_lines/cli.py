@@ -13,6 +13,7 @@ from vs_lines import __version__
 from vs_lines.errors import VsLinesError
 from vs_lines.progress import ProgressBar
 from vs_lines.servo.conditions import CONDITIONS
+from vs_lines.servo.imaging import PRESET
 from vs_lines.servo.run import CONTROLLERS, SIMULATORS, run_scenario
 from vs_lines.servo.scenario import builtin_scenarios, load_scenario
 from vs_lines.servo.summary import write_json_atomically
@@ -85,6 +86,8 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--unbounded", action="store_true", help="no image borders (for very large rotations)")
     sweep.add_argument("--condition", default="nominal", help="robustness condition of the kinematic simulator: "
                        + ", ".join(CONDITIONS).replace("%", "%%"))
+    sweep.add_argument("--imaging", choices=PRESET.choices, help="camera preset of --sim mujoco, replacing the "
+                       "scenario's [imaging] preset (its own [imaging] keys still override it)")
     sweep.add_argument("--workers", type=_positive_int, help="parallel processes (default: one per CPU)")
     sweep.add_argument("--backend", choices=("local", "ray"), default="local",
                        help="local worker processes, or Ray tasks (RAY_ADDRESS or a local Ray instance)")
@@ -179,7 +182,8 @@ def _sweep(args: argparse.Namespace) -> int:
     _check_writable(args.results, "--results")
     spec = SweepSpec(load_scenario(args.scenario), tuple(args.controller or ("plucker",)), args.runs, args.seed,
                      args.max_translation, args.max_rotation_deg, args.unbounded,
-                     chunk=50 if args.sim == "kinematic" else 10, sim=args.sim, condition=args.condition)
+                     chunk=50 if args.sim == "kinematic" else 10, sim=args.sim, condition=args.condition,
+                     imaging=args.imaging)
     bar = ProgressBar(f"sweep {spec.scenario.name}")
     try:
         summary = sweep(spec, args.results, args.workers, progress=bar, backend=args.backend)

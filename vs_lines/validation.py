@@ -1,5 +1,5 @@
 """The one validator of configuration values: a :class:`Spec` says what a value may be (a number in a range, an
-integer in a range, a boolean, a string, a 3-vector or a choice), its default and its unit, and checks it.
+integer in a range, a boolean, a string, a 3- or 5-vector or a choice), its default and its unit, and checks it.
 
 Every config dataclass (gains, schedules, sensors, cell, perturbations) and the scenario schema check their
 values through it, so a range is written once and every message has one form::
@@ -25,7 +25,8 @@ import numpy as np
 
 from vs_lines.errors import VsLinesError
 
-KINDS = ("float", "int", "bool", "str", "vec3", "choice")
+KINDS = ("float", "int", "bool", "str", "vec3", "vec5", "choice")
+_LENGTHS = {"vec3": 3, "vec5": 5}  # entries of each vector kind
 
 
 @dataclass(frozen=True)
@@ -63,8 +64,8 @@ class Spec:
         unit = f" [{self.unit}]" if self.unit else ""
         if self.kind == "choice":
             return "one of " + ", ".join(self.choices)
-        if self.kind == "vec3":
-            return f"3 finite numbers{unit}"
+        if self.kind in _LENGTHS:
+            return f"{_LENGTHS[self.kind]} finite numbers{unit}"
         if self.kind == "bool":
             return "true or false"
         if self.kind == "str":
@@ -76,13 +77,13 @@ class Spec:
         return f"{name}{' ' + bounds if bounds else ''}{unit}"
 
     def check(self, value: Any, name: str, error: type[VsLinesError] = VsLinesError) -> Any:
-        """``value`` validated and normalised (floats as float, 3-vectors as read-only (3,) arrays), or an
+        """``value`` validated and normalised (floats as float, vectors as read-only (3,) or (5,) arrays), or an
         ``error`` ``"<name> = <value>: must be <describe()>"`` with ``error.field = name``."""
         if not self._valid(value):
             raise invalid(error, name, value, self.describe())
         if self.kind == "float":
             return float(value)
-        if self.kind == "vec3":
+        if self.kind in _LENGTHS:
             array = np.array(value, dtype=float)
             array.setflags(write=False)
             return array
@@ -95,8 +96,8 @@ class Spec:
             return isinstance(value, str)
         if self.kind == "choice":
             return isinstance(value, str) and value in self.choices
-        if self.kind == "vec3":
-            return _is_vector3(value)
+        if self.kind in _LENGTHS:
+            return _is_vector(value, _LENGTHS[self.kind])
         if self.kind == "int" and not _is_integer(value):
             return False
         if not _is_number(value) or not math.isfinite(value):
@@ -131,8 +132,8 @@ def _is_integer(value: Any) -> bool:
     return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
 
 
-def _is_vector3(value: Any) -> bool:
+def _is_vector(value: Any, length: int) -> bool:
     if isinstance(value, np.ndarray):
-        return value.shape == (3,) and value.dtype.kind in "iuf" and bool(np.all(np.isfinite(value)))
-    return (isinstance(value, (list, tuple)) and len(value) == 3
+        return value.shape == (length,) and value.dtype.kind in "iuf" and bool(np.all(np.isfinite(value)))
+    return (isinstance(value, (list, tuple)) and len(value) == length
             and all(_is_number(v) and math.isfinite(v) for v in value))

@@ -40,10 +40,20 @@ class CellRenderer:
     profile: Profile
     renderer: mujoco.Renderer
     option: mujoco.MjvOption
+    fovy_deg: float | None = None  #: a vertical field of view other than the model's camera's [deg]
 
     def render(self, out: np.ndarray | None = None) -> np.ndarray:
         """The image of the camera at the cell's current state, (H, W, 3) uint8."""
-        self.renderer.update_scene(self.cell.data, camera=self.camera, scene_option=self.option)
+        if self.fovy_deg is None:
+            self.renderer.update_scene(self.cell.data, camera=self.camera, scene_option=self.option)
+        else:  # the scene's frustum is taken from the model's fovy when the scene is updated
+            index = self.cell.model.camera(self.camera).id
+            model_fovy = float(self.cell.model.cam_fovy[index])
+            self.cell.model.cam_fovy[index] = self.fovy_deg
+            try:
+                self.renderer.update_scene(self.cell.data, camera=self.camera, scene_option=self.option)
+            finally:
+                self.cell.model.cam_fovy[index] = model_fovy
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = self.profile == "quality"
         return self.renderer.render(out=out)
 
@@ -53,9 +63,10 @@ class CellRenderer:
 
 
 def make_renderer(cell: Cell, camera: str = EYE_CAMERA, profile: Profile = "quality",
-                  size: tuple[int, int] | None = None) -> CellRenderer:
+                  size: tuple[int, int] | None = None, fovy_deg: float | None = None) -> CellRenderer:
     """A renderer for ``camera`` (``eye`` or ``overview``) at ``size`` = (width, height) [px] (default: the
-    eye camera's configured resolution)."""
+    eye camera's configured resolution), with the vertical field of view ``fovy_deg`` [deg] (default: the
+    camera's; a wider one with a larger size renders the ideal image a distorting lens samples)."""
     if profile not in _SAMPLES:
         raise CellError(f"render profile must be one of {tuple(_SAMPLES)}, got {profile!r}")
     if camera not in (EYE_CAMERA, OVERVIEW_CAMERA):
@@ -78,7 +89,8 @@ def make_renderer(cell: Cell, camera: str = EYE_CAMERA, profile: Profile = "qual
             "libegl-mesa0, libgl1-mesa-dri, libgbm1), MUJOCO_GL=osmesa (libosmesa6) or MUJOCO_GL=glfw with "
             "a display.") from err
     option = mujoco.MjvOption()
-    return CellRenderer(cell=cell, camera=camera, profile=profile, renderer=renderer, option=option)
+    return CellRenderer(cell=cell, camera=camera, profile=profile, renderer=renderer, option=option,
+                        fovy_deg=fovy_deg)
 
 
 def camera_intrinsics(cell: Cell) -> Array:

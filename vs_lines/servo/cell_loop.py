@@ -9,16 +9,7 @@ from vs_lines.control.activation import ScheduleConfig
 from vs_lines.control.gains import Gains
 from vs_lines.control.laws import BaselineConfig, LawSpec
 from vs_lines.servo.floor import StopOverrides
-
-
-@dataclass(frozen=True)
-class Imaging:
-    """What the camera adds to every rendered frame (teaching included): Gaussian sensor noise of σ grey
-    levels, fresh every frame, and a gain (exposure); seeded by the run's seed."""
-
-    noise_sigma: float = 0.0
-    exposure: float = 1.0
-    seed: int = 0
+from vs_lines.servo.imaging import Imaging
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,6 @@ import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.cell.imaging import form_image
 from vs_lines.control.estimates import trihedron_line_depths, trihedron_points
 from vs_lines.control.measurement import Measurement, unmeasured
 from vs_lines.control.pbvs import estimate_pose
@@ -23,20 +22,9 @@ from vs_lines.geometry.features import LineFeatures
 from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.motion import propagate_directions
 from vs_lines.geometry.vectors import Array
-from vs_lines.servo.cell_loop import CellLoopConfig, Imaging
+from vs_lines.servo.cell_camera import Camera
+from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.vision import Tracker, VisionResult
-
-
-class Camera:
-    """The eye-in-hand camera of a cell: the renderer, then the imaging (noise, exposure) of every frame."""
-
-    def __init__(self, renderer: vc.CellRenderer, imaging: Imaging) -> None:
-        self.renderer, self.imaging = renderer, imaging
-        self.rng = np.random.default_rng(imaging.seed)
-
-    def frame(self) -> np.ndarray:
-        """One frame (H, W, 3) uint8."""
-        return form_image(self.renderer.render(), self.imaging.noise_sigma, self.imaging.exposure, self.rng)
 
 
 def vision_measurement(cell: vc.Cell, features: LineFeatures, spot_px: Array, needs: frozenset[str]) -> Measurement:

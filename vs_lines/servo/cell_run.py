@@ -32,8 +32,9 @@ from vs_lines.geometry.laser import LaserLine
 from vs_lines.geometry.se3 import pose_error
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.teach import STILL_FRAMES, TEACH_STEPS_M, teaching_poses
-from vs_lines.servo.cell_loop import CellLoopConfig, Imaging
-from vs_lines.servo.cell_plant import Camera, CellPlant, vision_measurement
+from vs_lines.servo.cell_camera import Camera
+from vs_lines.servo.cell_loop import CellLoopConfig
+from vs_lines.servo.cell_plant import CellPlant, vision_measurement
 from vs_lines.servo.floor import (
     NoiseFloor,
     Tolerances,
@@ -43,6 +44,7 @@ from vs_lines.servo.floor import (
     teaching_floor,
     tolerances_from_floor,
 )
+from vs_lines.servo.imaging import Imaging
 from vs_lines.servo.loop import LoopSettings, LoopStep, run_loop
 from vs_lines.vision import LaserLineLearner, Tracker, VisionResult
 
@@ -116,11 +118,13 @@ class CellRun(NamedTuple):
 
 def open_session(config: vc.CellConfig, profile: Literal["quality", "fast"],
                  imaging: Imaging | None = None) -> CellSession:
-    """Build the cell, the robot model, a renderer of the eye camera, its imaging and a tracker with the cell's K."""
+    """Build the cell, the robot model, the eye camera with its imaging, and a tracker with the cell's K and the
+    lens's distortion."""
     cell = vc.make_cell(config)
-    renderer = vc.make_renderer(cell, profile=profile)
-    return CellSession(cell, vr.load_robot(config.rig), renderer, Tracker(vc.camera_intrinsics(cell)),
-                       Camera(renderer, imaging or Imaging()))
+    imaging = imaging or Imaging()
+    camera = Camera(cell, profile, imaging)
+    tracker = Tracker(vc.camera_intrinsics(cell), distortion=imaging.distortion)
+    return CellSession(cell, vr.load_robot(config.rig), camera.renderer, tracker, camera)
 
 
 def measure(session: CellSession) -> tuple[np.ndarray, VisionResult]:
@@ -130,9 +134,13 @@ def measure(session: CellSession) -> tuple[np.ndarray, VisionResult]:
 
 
 def go_to(session: CellSession, T_world_camera: Array, q_start: Array = READY_Q) -> Array:
-    """Put the arm (at rest) where the camera is at ``T_world_camera``; returns q. UnreachableError if it cannot."""
+    """Put the arm (at rest) where the camera is at ``T_world_camera``; returns q. UnreachableError if it cannot.
+
+    The camera's frames in flight are dropped (:meth:`Camera.flush`): the next frame measured is of this pose,
+    as a real system waits for a fresh frame after a move before it measures."""
     q = vr.solve_ik(session.robot, T_world_camera, q_start)
     vc.set_joint_positions(session.cell, q)
+    session.camera.flush()
     return q
 
 

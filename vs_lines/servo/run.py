@@ -85,7 +85,7 @@ def run_in_cell(
                          max_abs_omega_rad_s=result.max_abs_omega,
                          orientation_predicted_cycles=result.orientation_held, lost_cycles=result.lost_cycles,
                          laser_missing_cycles=result.laser_missing_cycles, message=result.message,
-                         imaging={"noise_sigma": loop.imaging.noise_sigma, "exposure": loop.imaging.exposure},
+                         imaging=loop.imaging.as_dict(),
                          **stop_rule_summary(law, run.teaching.floor, result.tolerances, schedule))
 
 

@@ -5,6 +5,7 @@ The README documents every key; :data:`SCHEMA` is the single source of their typ
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -18,13 +19,17 @@ from vs_lines.control.activation import SCHEDULE_FIELDS, ScheduleConfig
 from vs_lines.control.gains import GAIN, Gains
 from vs_lines.control.laws import BASELINE_FIELDS, BaselineConfig, LawSpec
 from vs_lines.errors import GeometryError, ScenarioError, VsLinesError
+from vs_lines.geometry import intrinsics
+from vs_lines.geometry.distortion import render_margin
 from vs_lines.geometry.se3 import look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.resources import data_dir
-from vs_lines.servo.cell_loop import CellLoopConfig, Imaging
+from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.floor import StopOverrides
+from vs_lines.servo.imaging import FIELDS as IMAGING
+from vs_lines.servo.imaging import PRESET, Imaging
 from vs_lines.servo.schema import Key, validate
 from vs_lines.servo.simulate import KinematicSetup
 
@@ -107,9 +112,20 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "settle_steps": Key("int", 10, 1, 100_000, doc="cycles over which the errors must have settled"),
     },
     "imaging": {
-        "noise_sigma": Key("float", 0.0, 0.0, 100.0, unit="grey levels",
-                           doc="Gaussian sensor noise added to every rendered frame (cell), fresh each frame"),
-        "exposure": Key("float", 1.0, 0.0, 10.0, True, doc="gain on every rendered frame (cell); 0.6: under-exposed"),
+        "preset": Key.of(PRESET, "the camera's image formation: ideal render, a machine-vision camera, a cheap one "
+                         "(its values: vs_lines/servo/imaging.py); the keys below override it one by one"),
+        "noise_sigma": Key.of(IMAGING["noise_sigma"], "shot + read sensor noise at mid-grey (variance "
+                              "σ²(¼ + ¾ s/128) at signal s), fresh each frame", default=None, optional=True),
+        "exposure": Key.of(IMAGING["exposure"], "gain on the irradiance; 0.6: under-exposed", default=None,
+                           optional=True),
+        "blur_sigma_px": Key.of(IMAGING["blur_sigma_px"], "defocus: σ of a Gaussian blur", default=None,
+                                optional=True),
+        "distortion": Key.of(IMAGING["distortion"], "lens distortion [k1, k2, p1, p2, k3], OpenCV's model; the "
+                             "vision undistorts with the same coefficients", default=None, optional=True),
+        "jpeg_quality": Key.of(IMAGING["jpeg_quality"], "JPEG stream quality, 0: uncompressed", default=None,
+                               optional=True),
+        "latency_cycles": Key.of(IMAGING["latency_cycles"], "frames reach the vision this many control cycles "
+                                 "after they were taken", default=None, optional=True),
     },
 }
 
@@ -165,21 +181,38 @@ class Scenario:
                              keys={"fovy_deg": "[camera] fovy"})
         laser = self._build("laser", LaserConfig, baseline_m=las["baseline"], tilt_deg=las["tilt_deg"],
                             keys={"baseline_m": "[laser] baseline"})
+        width, height = cam["width"], cam["height"]  # a distorting lens samples a wider ideal render
+        mx, my = render_margin(self.imaging().distortion, intrinsics(cam["fovy"], width, height), width, height)
         return self._build("cell", CellConfig, camera=camera, laser=laser, driving=driving or cell["driving"],
-                           offscreen=(max(640, cam["width"]), max(480, cam["height"])))
+                           offscreen=(max(640, width + 2 * mx), max(480, height + 2 * my)))
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
                   render: Literal["quality", "fast"] | None = None, controller: str | LawSpec = "plucker",
                   seed: int = 0) -> CellLoopConfig:
         """The closed loop's settings in the cell, with optional overrides from the command line."""
-        cell, run, base, imaging = (self.values[k] for k in ("cell", "run", "baseline", "imaging"))
+        cell, run, base = (self.values[k] for k in ("cell", "run", "baseline"))
         return CellLoopConfig(
             gains=self._gains(), schedule=self.schedule(activation), controller=controller,
             baseline=self._build("baseline", BaselineConfig, base["gain"], base["interaction_at"]),
             dt=run["dt"], max_steps=max_steps if max_steps is not None else cell["max_steps"],
             overrides=self.stop_overrides(), settle_steps=run["settle_steps"], profile=render or cell["render"],
-            imaging=Imaging(imaging["noise_sigma"], imaging["exposure"], seed), lost_cycles=cell["lost_cycles"],
+            imaging=self.imaging(seed), lost_cycles=cell["lost_cycles"],
         )
+
+    def imaging(self, seed: int = 0) -> Imaging:
+        """The camera's image formation: [imaging] preset with the keys the scenario sets, the noise seeded by
+        ``seed``; a distortion that folds over inside the [camera]'s image is refused."""
+        values, cam = self.values["imaging"], self.values["camera"]
+        imaging = self._build("imaging", Imaging.from_preset, values["preset"], seed,
+                              **{key: values[key] for key in IMAGING})
+        self._build("imaging", imaging.check_lens, cam["fovy"], cam["width"], cam["height"])
+        return imaging
+
+    def with_imaging(self, preset: str) -> Scenario:
+        """This scenario with [imaging] preset = ``preset`` (the keys it sets itself still override it)."""
+        PRESET.check(preset, "--imaging", ScenarioError)
+        imaging = {**self.values["imaging"], "preset": preset}
+        return dataclasses.replace(self, values={**self.values, "imaging": imaging})
 
     def stop_overrides(self) -> StopOverrides:
         """The tolerances and latches this scenario sets itself (None where the noise floor sets them)."""

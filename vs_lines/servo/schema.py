@@ -28,9 +28,9 @@ class Key(Spec):
         return cls(**{**values, **changes}, doc=doc)
 
     def check(self, value: Any, name: str, error: type[VsLinesError] = ScenarioError) -> Any:
-        """The validated value (3-vectors as tuples), or a :class:`ScenarioError` naming ``name``."""
+        """The validated value (vectors as tuples), or a :class:`ScenarioError` naming ``name``."""
         checked = super().check(value, name, error)
-        return tuple(checked.tolist()) if self.kind == "vec3" else checked
+        return tuple(checked.tolist()) if self.kind in ("vec3", "vec5") else checked
 
 
 def validate(data: dict[str, Any], schema: dict[str, dict[str, Key]], source: str) -> dict[str, dict[str, Any]]:

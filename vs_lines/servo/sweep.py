@@ -35,6 +35,7 @@ from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.sensors import LaserPointer
 from vs_lines.servo.conditions import CONDITIONS, apply_condition
+from vs_lines.servo.imaging import Imaging
 from vs_lines.servo.scenario import Scenario
 from vs_lines.servo.simulate import KinematicSetup, simulate
 
@@ -55,6 +56,7 @@ class SweepSpec:
     chunk: int = 50  #: runs simulated together in one batch (kinematic) or by one worker in turn (mujoco)
     sim: str = "kinematic"  #: or "mujoco": from rendered images in the cell
     condition: str = "nominal"  #: a robustness condition of :data:`vs_lines.servo.conditions.CONDITIONS`
+    imaging: str | None = None  #: in the cell: the camera preset replacing the scenario's [imaging] preset
 
     def __post_init__(self) -> None:
         unknown = [c for c in self.controllers if c not in LAWS]
@@ -70,9 +72,16 @@ class SweepSpec:
             raise ScenarioError(f"--sim {self.sim!r}: choose kinematic or mujoco")
         if self.condition not in CONDITIONS:
             raise ScenarioError(f"--condition {self.condition!r}: choose one of {', '.join(CONDITIONS)}")
+        if self.imaging is not None and self.sim != "mujoco":
+            raise ScenarioError(f"--imaging {self.imaging}: camera presets form the rendered images of --sim mujoco; "
+                                "the kinematic simulator's conditions are --condition")
         if self.sim == "mujoco" and (self.unbounded or self.condition != "nominal"):
             raise ScenarioError("--sim mujoco sweeps run with the camera's image borders and its own imaging "
                                 "([imaging] in the scenario): --unbounded and --condition are for --sim kinematic")
+
+    def cell_scenario(self) -> Scenario:
+        """The scenario the cell runs: with the ``imaging`` preset where one is given."""
+        return self.scenario.with_imaging(self.imaging) if self.imaging is not None else self.scenario
 
     def setup(self, controller: str) -> KinematicSetup:
         """The kinematic setup of ``controller`` (with the image borders removed if ``unbounded``)."""
@@ -130,7 +139,8 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
     from vs_lines.servo import cell_run
     from vs_lines.servo.cell_starts import StartCheck
 
-    config, loop = spec.scenario.cell_config(), spec.scenario.cell_loop(controller=controller, seed=spec.seed)
+    scenario = spec.cell_scenario()
+    config, loop = scenario.cell_config(), scenario.cell_loop(controller=controller, seed=spec.seed)
     session = cell_run.open_session(config, loop.profile, loop.imaging)
     try:
         T_world_part = config.part.T_world_part
@@ -162,14 +172,18 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
 
 
 def _identity(spec: SweepSpec, controller: str, run: int) -> dict[str, Any]:
-    """The keys that tie a record to its sweep (for resuming); in the cell also where the part stands, so that
-    a results file written with another cell layout is not resumed."""
+    """The keys that tie a record to its sweep (for resuming); in the cell also where the part stands and, when
+    it is not the ideal render, the camera's imaging, so that a results file written with another cell layout
+    or camera is not resumed."""
     identity = {"run": run, "controller": controller, "scenario": spec.scenario.name, "sim": spec.sim,
                 "seed": spec.seed, "max_translation_m": spec.max_translation_m,
                 "max_rotation_deg": spec.max_rotation_deg, "unbounded": spec.unbounded, "condition": spec.condition}
     if spec.sim == "mujoco":
         part = spec.scenario.cell_config().part
         identity |= {"part_position": part.position.tolist(), "part_rotation_vector": part.rotation_vector.tolist()}
+        imaging = spec.cell_scenario().imaging()
+        if imaging != Imaging():
+            identity["imaging"] = imaging.as_dict()
     return identity
 
 
@@ -267,6 +281,7 @@ def summarise(records: list[dict[str, Any]], spec: SweepSpec, runs_per_s: float,
         "runs_per_s": round(runs_per_s, 1), "by_controller": by_controller, "results": str(path),
     }
     if spec.sim == "mujoco":
+        summary["imaging"] = spec.cell_scenario().imaging().as_dict()
         summary["self_occluded_failures"] = sum(1 for r in failed if r.get("self_occlusion"))
         rejected: Counter[str] = Counter()
         for record in records:

@@ -19,6 +19,7 @@ import numpy as np
 from vs_lines.geometry.vectors import Array
 from vs_lines.vision.config import EdgeConfig
 from vs_lines.vision.image import grey_at
+from vs_lines.vision.lens import Lens
 from vs_lines.vision.lines2d import perpendicular
 
 _WINDOW = 3  # half-width of the sub-pixel window around the strongest gradient [samples]
@@ -152,8 +153,10 @@ def robust_fit_offsets(x: Array, offsets: Array, valid: Array, threshold_sigma: 
     return intercept, slope, inliers
 
 
-def track_rays(image: np.ndarray, rays: Rays, config: EdgeConfig, avoid: Array | None = None) -> EdgeFit:
-    """Search the edges of ``rays`` near their predicted positions in ``image`` (H, W, 3) and refit each.
+def track_rays(image: np.ndarray, rays: Rays, config: EdgeConfig, avoid: Array | None = None,
+               lens: Lens | None = None) -> EdgeFit:
+    """Search the edges of ``rays`` near their predicted positions in ``image`` (H, W, 3) and refit each (rays,
+    ``avoid`` and the result in ideal pixels when the image is seen through a ``lens``).
 
     Each line is searched in its own frame: abscissa s along it from the foot of the junction, offset o along
     its normal n (profiles run the way grey rises across the edge: n times the polarity); the edge points give
@@ -173,7 +176,7 @@ def track_rays(image: np.ndarray, rays: Rays, config: EdgeConfig, avoid: Array |
     rising = polarity[:, None] * normal  # (n, 2) the normal, the way grey rises
     probe_x = x[:, :, None] + t * rising[:, :1, None]  # (n, S, 2R+1) [px]
     probe_y = y[:, :, None] + t * rising[:, 1:, None]
-    profiles = grey_at(image, probe_x.reshape(n * count, -1), probe_y.reshape(n * count, -1))  # (n S, 2R+1)
+    profiles = grey_at(image, probe_x.reshape(n * count, -1), probe_y.reshape(n * count, -1), lens)  # (nS, 2R+1)
     offsets, valid, measured = edge_offsets(profiles, np.repeat(config.min_contrast * np.abs(rays.steps), count))
     offsets = offsets.reshape(n, count) * polarity[:, None]  # along the normal
     a, b, inliers = robust_fit_offsets(u, offsets, valid.reshape(n, count) & keep, config.outlier_px)
@@ -209,10 +212,11 @@ def visible_lengths(start: Array, directions: Array, shape: tuple[int, int]) -> 
     return np.where(directions == 0.0, np.inf, ahead).min(axis=1)  # an axis-parallel ray never meets that border
 
 
-def rays_between(image: np.ndarray, start: Array, ends: Array, probe_px: float = 5.0) -> Rays:
+def rays_between(image: np.ndarray, start: Array, ends: Array, probe_px: float = 5.0,
+                 lens: Lens | None = None) -> Rays:
     """The rays from ``start`` (2,) to ``ends`` (n, 2) [px], cut at the image border, with the grey step
     across each measured in ``image`` (median over points along it of the grey difference ``probe_px`` either
-    side)."""
+    side; points in ideal pixels when the image is seen through a ``lens``)."""
     start = np.asarray(start, dtype=float)
     direction = (ends - start) / np.linalg.norm(ends - start, axis=1)[:, None]  # (n, 2)
     normal = -perpendicular(direction)  # (d_y, −d_x): the line's (a, b), so that (−b, a) = d
@@ -221,5 +225,6 @@ def rays_between(image: np.ndarray, start: Array, ends: Array, probe_px: float =
     along = start + (np.linspace(0.2, 0.9, 16)[None, :, None] * lengths[:, None, None]) * direction[:, None, :]
     across = probe_px * normal[:, None, :]
     plus, minus = along + across, along - across  # (n, 16, 2)
-    steps = np.median(grey_at(image, plus[..., 0], plus[..., 1]) - grey_at(image, minus[..., 0], minus[..., 1]), axis=1)
+    grey_plus = grey_at(image, plus[..., 0], plus[..., 1], lens)
+    steps = np.median(grey_plus - grey_at(image, minus[..., 0], minus[..., 1], lens), axis=1)
     return Rays(lines, start, lengths, steps)

@@ -13,6 +13,7 @@ import numpy as np
 
 from vs_lines.geometry.vectors import Array
 from vs_lines.vision.config import ImageCheckConfig, VisionError
+from vs_lines.vision.lens import Lens
 
 _GREY = np.array([0.299, 0.587, 0.114], dtype=np.float32)
 
@@ -37,9 +38,12 @@ def write_png(path: str | os.PathLike[str], image: np.ndarray) -> bool:
     return bool(cv2.imwrite(os.fspath(path), np.ascontiguousarray(image[..., ::-1])))
 
 
-def grey_at(image: np.ndarray, x: Array, y: Array) -> Array:
+def grey_at(image: np.ndarray, x: Array, y: Array, lens: Lens | None = None) -> Array:
     """Bilinear grey levels (m, k) at sub-pixel points x, y (m, k) [px] (OpenCV remap: positions on a 1/32 px
-    grid, border pixels replicated)."""
+    grid, border pixels replicated); with a ``lens``, x and y are ideal pixels, sampled where the lens images
+    them."""
+    if lens is not None:
+        x, y = lens.to_image(x, y)
     map_x, map_y = np.asarray(x, dtype=np.float32), np.asarray(y, dtype=np.float32)
     rgb = cv2.remap(image, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
     return rgb.astype(np.float32) @ _GREY

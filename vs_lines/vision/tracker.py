@@ -7,6 +7,9 @@ the junction, check the image is still a fork in the x → y → z order, and co
 u̲_l and s (§4.2). A line that is not found, or a picture that is no longer a consistent fork, triggers a
 detection in the same frame (after a check for black, saturated or featureless images); detected edges get
 their identity from the plates' shades (:mod:`vs_lines.vision.identity`), tracked ones keep it.
+
+With a distorting lens the vision works in ideal (undistorted) pixels (:mod:`vs_lines.vision.lens`): the
+lines, junction and spot it reports are those of the pinhole camera K.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import cv2
 import numpy as np
 
 from vs_lines.geometry import LaserLine
+from vs_lines.geometry.distortion import is_distorted
 from vs_lines.geometry.orientation import INSIDE_OCTANT
 from vs_lines.geometry.vectors import Array
 from vs_lines.vision.config import VisionConfig
@@ -25,6 +29,7 @@ from vs_lines.vision.edges import Rays, rays_between, track_rays, visible_length
 from vs_lines.vision.features import line_features
 from vs_lines.vision.identity import DEFAULT_SHADES, PlateShades, identify, sector_shades, taught_shades
 from vs_lines.vision.image import check_image, image_problem
+from vs_lines.vision.lens import Lens
 from vs_lines.vision.lines2d import complex_directions, directions_of, junction_point
 from vs_lines.vision.result import EDGE_NAMES, Status, VisionResult, failure
 from vs_lines.vision.spot import NO_SPOT, detect_spot, track_spot
@@ -45,11 +50,14 @@ class Tracker:
         shades: the plates' shades that fix which edge is x, y, z (see :meth:`teach`).
         laser_line: the learned laser image line (s is NaN until one is set).
         epsilon: the §4.4 sign, −1 for a concave corner seen from inside the octant.
+        distortion: the lens's (k1, k2, p1, p2, k3), OpenCV's model (None or zeros: a pinhole camera).
     """
 
     def __init__(self, K: Array, config: VisionConfig | None = None, shades: PlateShades = DEFAULT_SHADES,
-                 laser_line: LaserLine | None = None, epsilon: float = INSIDE_OCTANT) -> None:
+                 laser_line: LaserLine | None = None, epsilon: float = INSIDE_OCTANT,
+                 distortion: tuple[float, ...] | Array | None = None) -> None:
         self.K = np.asarray(K, dtype=float)
+        self.lens = Lens(self.K, distortion) if distortion is not None and is_distorted(distortion) else None
         self._K_inv = np.linalg.inv(self.K)
         self.config = config or VisionConfig()
         self.shades = shades
@@ -66,7 +74,8 @@ class Tracker:
     def teach(self, image: np.ndarray, result: VisionResult) -> PlateShades:
         """Take the plate shades of ``image`` at ``result`` (its x, y, z identities) as the reference."""
         directions = directions_of(result.lines_px)
-        self.shades = taught_shades(check_image(image), result.junction_px, directions, self.shades.max_mismatch)
+        self.shades = taught_shades(self._ideal(check_image(image)), result.junction_px, directions,
+                                    self.shades.max_mismatch)
         return self.shades
 
     def track(self, image: np.ndarray) -> VisionResult:
@@ -87,7 +96,7 @@ class Tracker:
         spot = self._find_spot(image)
         lost: tuple[str, ...] = ()
         if self._rays is not None:
-            fit = track_rays(image, self._predicted(image.shape[:2]), self.config.edges, spot)
+            fit = track_rays(image, self._predicted(image.shape[:2]), self.config.edges, spot, self.lens)
             lost = () if fit.found.all() else tuple(name for name, found in zip(EDGE_NAMES, fit.found, strict=True)
                                                     if not found)
             if not lost:
@@ -97,23 +106,28 @@ class Tracker:
                 lost = ("junction",)
         return self._detect(image, spot, lost)
 
+    def _ideal(self, image: np.ndarray) -> np.ndarray:
+        """The image as the pinhole camera K sees it (itself without a lens)."""
+        return self.lens.undistorted(image) if self.lens is not None else image
+
     def _detect(self, image: np.ndarray, spot: Array, lost: tuple[str, ...]) -> VisionResult:
-        problem = image_problem(image, self.config.image)  # checked only here: tracking fails on such images
+        view = self._ideal(image)  # detection's segments and shades in ideal pixels; refinement samples the image
+        problem = image_problem(view, self.config.image)  # checked only here: tracking fails on such images
         if problem is not None:
             self.reset()
             return failure(Status.BAD_IMAGE, f"{problem}: nothing can be seen", ("trihedron", "laser spot"))
-        forks, most_rays = detect_forks(image, self.config.detect)
+        forks, most_rays = detect_forks(view, self.config.detect)
         # forks whose faces match the plates, best first: checked before the costly refinement
         candidates: list[tuple[float, int, Junction]] = []
         for fork in forks:
-            identity = identify(sector_shades(image, fork.point, fork.directions), self.shades)
+            identity = identify(sector_shades(view, fork.point, fork.directions), self.shades)
             if identity.mismatch <= self.shades.max_mismatch:
                 candidates.append((identity.mismatch, len(candidates), fork))
         for _, _, fork in sorted(candidates)[:_MAX_REFINED]:
             rays = self._refine(image, fork, spot)
             if rays is None:
                 continue
-            identity = identify(sector_shades(image, rays.start, directions_of(rays.lines)), self.shades)
+            identity = identify(sector_shades(view, rays.start, directions_of(rays.lines)), self.shades)
             if identity.mismatch <= self.shades.max_mismatch:
                 order = [(edge - identity.shift) % 3 for edge in range(3)]
                 return self._result(rays.take(order), spot, Status.DETECTED)
@@ -137,9 +151,10 @@ class Tracker:
         return failure(status, "; ".join(notes), missing, spot)
 
     def _refine(self, image: np.ndarray, fork: Junction, spot: Array) -> Rays | None:
-        rays = rays_between(image, fork.point, fork.point + np.maximum(fork.reach, 20.0)[:, None] * fork.directions)
+        ends = fork.point + np.maximum(fork.reach, 20.0)[:, None] * fork.directions
+        rays = rays_between(image, fork.point, ends, lens=self.lens)
         for _ in range(_REFINE_PASSES):
-            fit = track_rays(image, rays, self.config.edges, spot)
+            fit = track_rays(image, rays, self.config.edges, spot, self.lens)
             if not fit.found.all():
                 return None
             rays = _at_junction(fit.rays)
@@ -174,10 +189,11 @@ class Tracker:
         return not cyclic or bool((pairs.imag < _COLLINEAR).all())
 
     def _find_spot(self, image: np.ndarray) -> Array:
+        """The spot in ideal pixels (tracked in the image's own pixels)."""
         spot = (track_spot(image, self._spot, self.config.spot) if np.all(np.isfinite(self._spot))
                 else detect_spot(image, self.config.spot))
         self._spot = spot.pixel
-        return spot.pixel
+        return self.lens.to_ideal(spot.pixel) if self.lens is not None else spot.pixel
 
     def _result(self, rays: Rays, spot: Array, status: Status) -> VisionResult:
         self._previous = self._rays if status is Status.TRACKED else None
