@@ -106,3 +106,15 @@ def test_sensor_noise_converges_at_its_floor(tmp_path):
     assert run.teaching.floor.orientation > 5e-4 and run.result.tolerances.orientation == run.teaching.floor.orientation
     assert run.result.translation_error_m < POSITION_TOL_M
     assert np.degrees(run.result.rotation_error_rad) < ANGLE_TOL_DEG
+
+
+def test_an_industrial_camera_converges_on_translation(tmp_path):
+    """[imaging] preset = "industrial" (noise, defocus, barrel distortion undone by the vision, one frame late):
+    teaching measures its floor, and the run converges within 0.5 mm and 0.05° of the taught pose."""
+    path = tmp_path / "industrial.toml"
+    path.write_text(Path(load_scenario("translation").source).read_text() + '\n[imaging]\npreset = "industrial"\n')
+    scenario = load_scenario(path)
+    run = teach_and_servo(scenario, scenario.cell_loop())
+    assert run.result.status == "converged", run.result.message
+    assert run.result.translation_error_m < POSITION_TOL_M
+    assert np.degrees(run.result.rotation_error_rad) < ANGLE_TOL_DEG

@@ -65,7 +65,7 @@ def undistort(x_d: Array, y_d: Array, coefficients: tuple[float, ...] | Array) -
         det = a * d - b * c
         with np.errstate(divide="ignore", invalid="ignore"):
             x, y = x - (d * ex - b * ey) / det, y - (a * ey - c * ex) / det
-        if np.nanmax(np.abs(ex) + np.abs(ey), initial=0.0) < _CONVERGED:
+        if not np.any(np.abs(ex) + np.abs(ey) >= _CONVERGED):  # NaN (no point) compares False
             break
     fx, fy = distort(x, y, coefficients)
     bad = ~(np.abs(fx - x_d) + np.abs(fy - y_d) < 1e-9)
