@@ -161,3 +161,20 @@ def test_invalid_settings_and_images_raise_vision_errors_that_say_why() -> None:
         check_image(np.zeros((480, 640), np.uint8))
     with pytest.raises(VisionError, match="float64"):
         check_image(np.zeros((480, 640, 3)))
+
+
+def test_robust_fit_ignores_bunched_one_sided_outliers(rng) -> None:
+    """Three runs of points 1.5–3 px to one side (30 % of the line, as tack welds on a seam put them) leave the
+    fit within 0.05 px (3 standard errors) of the true line and keep none of them: the repeated-median start
+    is not pulled toward them."""
+    alpha, beta = np.array([0.4, -1.0, 2.0]), np.array([0.3, -0.2, 0.0])
+    u = np.linspace(0.0, 1.0, 40)
+    offsets = alpha[:, None] + beta[:, None] * u + rng.normal(scale=0.05, size=(3, 40))
+    bad = np.zeros((3, 40), dtype=bool)
+    for start in (6, 18, 31):
+        bad[:, start:start + 4] = True
+    offsets[bad] += rng.uniform(1.5, 3.0, bad.sum())
+    intercept, slope, inliers = robust_fit_offsets(u, offsets, np.ones((3, 40), dtype=bool), 3.0)
+    fitted = intercept[:, None] + slope[:, None] * u
+    assert np.max(np.abs(fitted - (alpha[:, None] + beta[:, None] * u))) < 0.05
+    assert not np.any(inliers & bad)

@@ -121,32 +121,59 @@ def edge_offsets(profiles: Array, min_step: Array | float) -> tuple[Array, Array
     return edge, valid, step
 
 
+def _lower_median(values: Array, count: Array) -> Array:
+    """The lower median along the last axis of ``values`` (..., m) whose first ``count`` (...) entries, once
+    sorted, are the valid ones (invalid entries are +inf); NaN where ``count`` is 0."""
+    ranked = np.sort(values, axis=-1)
+    middle = np.take_along_axis(ranked, np.maximum(count - 1, 0)[..., None] // 2, axis=-1)[..., 0]
+    return np.where(count > 0, middle, np.nan)
+
+
+def repeated_median(x: Array, offsets: Array, valid: Array) -> tuple[Array, Array]:
+    """Siegel's repeated-median lines offset = a + b x through the ``valid`` (n, m) points of ``offsets`` (n, m)
+    at abscissae x (m,): b = med_i med_j (o_j − o_i) / (x_j − x_i), a = med_i (o_i − b x_i). Half of the
+    points may be outliers, on one side and bunched (tack welds along a seam) without moving the line, where a
+    least-squares start would be pulled toward them. Returns the intercepts and slopes (n,), NaN where fewer
+    than two points are valid."""
+    dx = x[None, :] - x[:, None]  # (m, m)
+    pairs = valid[:, :, None] & valid[:, None, :] & (dx != 0.0)  # (n, m, m)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slopes = np.where(pairs, (offsets[:, None, :] - offsets[:, :, None]) / dx, np.inf)
+    per_point = _lower_median(slopes, pairs.sum(axis=2))  # (n, m): each point's median slope
+    usable = valid & np.isfinite(per_point)
+    slope = _lower_median(np.where(usable, per_point, np.inf), usable.sum(axis=1))
+    with np.errstate(invalid="ignore"):
+        intercepts = np.where(valid, offsets - slope[:, None] * x, np.inf)
+    return _lower_median(intercepts, valid.sum(axis=1)), slope
+
+
 def robust_fit_offsets(x: Array, offsets: Array, valid: Array, threshold_sigma: float,
                        iterations: int = 3) -> tuple[Array, Array, Array]:
     """Robust straight-line fits offset = a + b x (n) to edge offsets (n, m) [px] measured along the normals of
     n predicted lines at the abscissae x (m,) shared by all lines, where ``valid`` (n, m): the intercepts a
     (n,) [px], slopes b (n,) [px per unit of x] and inlier masks (n, m).
 
-    Least squares in the offsets (the abscissae are exact: the search points are placed), then refits without
-    points whose residual exceeds ``threshold_sigma`` robust standard deviations (1.4826 × the median absolute
-    residual, at least 0.5 px / ``threshold_sigma``), until the inliers settle. NaN where fewer than two
-    inliers."""
+    Starts from the repeated-median line (:func:`repeated_median`), keeps the points whose residual is within
+    ``threshold_sigma`` robust standard deviations (1.4826 × the median absolute residual, at least 0.5 px /
+    ``threshold_sigma``), then refits by least squares in the offsets (the abscissae are exact: the search
+    points are placed) on the inliers, until they settle. NaN where fewer than two inliers."""
     powers = _powers(x.tobytes())  # (m, 3): 1, x, x²
     rows = _row_starts(*offsets.shape)
+    intercept, slope = repeated_median(x, offsets, valid)
     inliers = valid
     with np.errstate(divide="ignore", invalid="ignore"):  # fewer than two inliers: NaN
         for _ in range(iterations + 1):
+            residual = np.abs(offsets - intercept[:, None] - slope[:, None] * x)
+            ranked = np.sort(np.where(inliers, residual, np.inf), axis=1)
+            middle = ranked.take(rows + np.maximum(inliers.sum(axis=1) - 1, 0) // 2)
+            sigma = np.maximum(1.4826 * middle, 0.5 / threshold_sigma)
+            settled = inliers
+            inliers = valid & (residual <= threshold_sigma * sigma[:, None])
             weights = inliers.astype(float)
             count, sum_x, sum_xx = (weights @ powers).T  # (n,) each
             sum_o, sum_xo = ((weights * offsets) @ powers[:, :2]).T
             slope = (count * sum_xo - sum_x * sum_o) / (count * sum_xx - sum_x * sum_x)
             intercept = (sum_o - slope * sum_x) / count
-            residual = np.abs(offsets - intercept[:, None] - slope[:, None] * x)
-            ranked = np.sort(np.where(inliers, residual, np.inf), axis=1)
-            middle = ranked.take(rows + np.maximum(count.astype(int) - 1, 0) // 2)
-            sigma = np.maximum(1.4826 * middle, 0.5 / threshold_sigma)
-            settled = inliers
-            inliers = valid & (residual <= threshold_sigma * sigma[:, None])
             if not (inliers ^ settled).any():
                 break
     return intercept, slope, inliers
