@@ -18,8 +18,10 @@ import numpy as np
 from vs_lines import settings
 from vs_lines.arm import ArmRig
 from vs_lines.cell.errors import CellError
+from vs_lines.errors import VsLinesError
 from vs_lines.geometry import so3_exp
 from vs_lines.geometry.vectors import Array
+from vs_lines.scenery import SceneConfig, scene_preset
 from vs_lines.validation import Spec, check_fields, invalid
 
 #: Camera centre to junction of the default view (``vs-lines snapshot``), which must be within reach [m].
@@ -94,6 +96,7 @@ class CellConfig:
     Attributes:
         camera, laser, part: see their classes.
         rig: base pose of the arm and camera mount (shared with the Pinocchio model).
+        scene: what surrounds the part (:mod:`vs_lines.scenery`): the clean cell, or a shop floor.
         driving: ``physics`` (actuators, mj_step) or ``kinematic`` (joint positions integrated directly).
         timestep: physics time step [s].
         offscreen: (width, height) of the offscreen framebuffer [px]; every rendered image must fit in it.
@@ -103,6 +106,7 @@ class CellConfig:
     laser: LaserConfig = field(default_factory=LaserConfig)
     part: PartConfig = field(default_factory=PartConfig)
     rig: ArmRig = field(default_factory=ArmRig)
+    scene: SceneConfig = field(default_factory=SceneConfig)
     driving: Literal["physics", "kinematic"] = settings.DRIVING.default
     timestep: float = settings.TIMESTEP_S.default
     offscreen: tuple[int, int] = (640, 480)
@@ -150,6 +154,17 @@ def _build(cls: type, section: str, values: Mapping[str, Any]) -> Any:
         raise CellError(f"[{section}] {exc}") from None
 
 
+def _scene(values: Mapping[str, Any]) -> SceneConfig:
+    """The [scene] table: a preset (default clean) and the keys that change it."""
+    if not isinstance(values, Mapping):
+        raise CellError(f"[scene] must be a table of keys, got {values!r}")
+    others = {key: value for key, value in values.items() if key != "preset"}
+    try:
+        return scene_preset(values.get("preset", "clean"), **others)
+    except VsLinesError as exc:
+        raise CellError(f"[scene] {exc}") from None
+
+
 _POSE_SECTIONS = {"mount": "T_flange_camera", "base": "T_world_base"}
 
 
@@ -173,8 +188,9 @@ def _pose_section(section: str, values: Mapping[str, Any], default: Array) -> Ar
 def cell_config_from_mapping(values: Mapping[str, Any]) -> CellConfig:
     """A :class:`CellConfig` from nested tables (e.g. parsed TOML).
 
-    Sections ``camera``, ``laser``, ``part`` (the dataclasses' fields), ``mount`` (camera in the flange frame)
-    and ``base`` (arm base in the world), both {position [m], rotation_vector [rad]}; top-level ``driving``,
+    Sections ``camera``, ``laser``, ``part`` (the dataclasses' fields), ``scene`` ({preset, and the keys of
+    :data:`vs_lines.scenery.SCENE`}), ``mount`` (camera in the flange frame) and ``base`` (arm base in the
+    world), both {position [m], rotation_vector [rad]}; top-level ``driving``,
     ``timestep``, ``offscreen``. Unknown keys raise :class:`CellError` listing the valid ones.
     """
     top = ("driving", "timestep", "offscreen")
@@ -184,11 +200,13 @@ def cell_config_from_mapping(values: Mapping[str, Any]) -> CellConfig:
     for key, value in values.items():
         if key in _SECTIONS:
             kwargs[key] = _build(_SECTIONS[key], key, value)
+        elif key == "scene":
+            kwargs[key] = _scene(value)
         elif key in _POSE_SECTIONS:
             poses[_POSE_SECTIONS[key]] = _pose_section(key, value, poses[_POSE_SECTIONS[key]])
         elif key in top:
             kwargs[key] = tuple(value) if key == "offscreen" else value
         else:
             raise CellError(f"unknown key {key!r} in the cell configuration; valid keys: "
-                            f"{', '.join(list(_SECTIONS) + list(_POSE_SECTIONS) + list(top))}")
+                            f"{', '.join(list(_SECTIONS) + ['scene'] + list(_POSE_SECTIONS) + list(top))}")
     return CellConfig(rig=ArmRig(**poses), **kwargs)

@@ -1,5 +1,6 @@
 """The welding cell as a ``mujoco.MjSpec``: floor, lights, the UR5 on its base, the trihedron on its fixture,
-the eye-in-hand camera and laser on the flange, the laser spot marker and an overview camera.
+the eye-in-hand camera and laser on the flange, the laser spot marker and an overview camera; in the shop-floor
+scene (``[scene]``) also the torch, the table, lamps, clutter and the part's dressing (:mod:`vs_lines.cell.shop`).
 
 Geom groups: 0 = part, fixture and floor (the only geoms the laser ray sees), 1 = arm and tools, 2 = laser
 spot.
@@ -16,6 +17,16 @@ import numpy as np
 from vs_lines.arm import UR5_JOINTS
 from vs_lines.cell.assets import part_model_path, ur5_urdf_for_mujoco
 from vs_lines.cell.config import CellConfig
+from vs_lines.cell.shop import (
+    add_clutter,
+    add_hall,
+    add_lamps,
+    add_marker_lines,
+    add_table,
+    add_tack_welds,
+    dress_plates,
+)
+from vs_lines.cell.torch import add_torch
 from vs_lines.geometry import look_at
 from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.vectors import Array
@@ -66,23 +77,32 @@ def _add_tools(spec: mujoco.MjSpec, config: CellConfig) -> None:
     laser = T[:3, :3] @ np.array([config.laser.baseline_m, 0.0, -0.03]) + T[:3, 3]
     flange.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.008, 0.028], pos=laser,
                     quat=quat(T[:3, :3]), rgba=[0.6, 0.1, 0.1, 1], group=1, contype=0, conaffinity=0)
+    if config.scene.torch:
+        add_torch(spec, flange, config)
     spot = spec.worldbody.add_body(name=SPOT_BODY, mocap=True, pos=[0, 0, -1])
     spot.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[config.laser.spot_radius_m, 0, 0],
                   material="laser_spot", group=2, contype=0, conaffinity=0)
 
 
 def _add_part(spec: mujoco.MjSpec, config: CellConfig) -> None:
-    T = config.part.T_world_part
+    T, scene = config.part.T_world_part, config.scene
+    part = mujoco.MjSpec.from_file(str(part_model_path()))
+    dress_plates(part, scene)
+    add_tack_welds(part, scene)
+    add_marker_lines(part, scene)
     frame = spec.worldbody.add_frame(pos=T[:3, 3], quat=quat(T[:3, :3]))
-    spec.attach(mujoco.MjSpec.from_file(str(part_model_path())), prefix=PART_PREFIX, frame=frame)
-    height = T[2, 3] - 0.006  # [m] from the floor to the underside of the floor plate
-    if T[2, 2] > 0.999 and height > 0.01:
+    spec.attach(part, prefix=PART_PREFIX, frame=frame)
+    height = T[2, 3] - scene.plate_thickness  # [m] from the floor to the underside of the floor plate
+    upright = T[2, 2] > 0.999
+    if upright and scene.table and height > 0.01:
+        add_table(spec, T, scene)
+    elif upright and height > 0.01:
         centre = T[:3, :3] @ np.array([0.197, 0.197, 0.0]) + [T[0, 3], T[1, 3], height / 2]
         spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.17, 0.17, height / 2], pos=centre,
                                 quat=quat(T[:3, :3]), material="fixture", group=0)
 
 
-def _add_environment(spec: mujoco.MjSpec) -> None:
+def _add_environment(spec: mujoco.MjSpec, config: CellConfig) -> None:
     spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
                      rgb1=[0.32, 0.33, 0.35], rgb2=[0.28, 0.29, 0.31], width=256, height=256)
@@ -92,15 +112,28 @@ def _add_environment(spec: mujoco.MjSpec) -> None:
     spec.add_material(name="laser_spot", rgba=[1.0, 0.05, 0.05, 1], emission=1.0, specular=0.0, shininess=0.0)
     spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2.5, 2.5, 0.05], material="floor",
                             group=0)
-    # No light casts shadows: the arm's and the walls' shadows would draw edges on the plates that are not
-    # seams. The quality profile's shadow flag takes effect for lights added with castshadow.
+    _add_lights(spec, config)
+    if config.scene.clutter:
+        add_clutter(spec, config.part.T_world_part, config.scene)
+    if config.scene.hall:
+        add_hall(spec, config.scene)
+    T = look_at([0.2, -1.25, 1.05], [0.3, 1.5, -0.85], [0, 0, 1])
+    spec.worldbody.add_camera(name=OVERVIEW_CAMERA, pos=T[:3, 3], quat=quat(T[:3, :3] @ CV_FROM_MJ),
+                              fovy=45.0)
+
+
+def _add_lights(spec: mujoco.MjSpec, config: CellConfig) -> None:
+    """The key and fill lights of the clean cell, or the shop's work lamps aimed at the junction.
+
+    No light casts shadows: the arm's and the walls' shadows would draw edges on the plates that are not seams.
+    The quality profile's shadow flag takes effect for lights added with castshadow."""
+    if config.scene.lamps:
+        add_lamps(spec, config.part.T_world_part[:3, 3])
+        return
     spec.worldbody.add_light(name="key", pos=[0.2, -0.6, 2.2], dir=[0.15, 0.45, -1.0], castshadow=False,
                              diffuse=[0.6, 0.6, 0.6], specular=[0, 0, 0])
     spec.worldbody.add_light(name="fill", pos=[1.5, 1.5, 2.0], dir=[-0.6, -0.6, -1.0], castshadow=False,
                              diffuse=[0.25, 0.25, 0.25], specular=[0, 0, 0])
-    T = look_at([0.2, -1.25, 1.05], [0.3, 1.5, -0.85], [0, 0, 1])
-    spec.worldbody.add_camera(name=OVERVIEW_CAMERA, pos=T[:3, 3], quat=quat(T[:3, :3] @ CV_FROM_MJ),
-                              fovy=45.0)
 
 
 def _add_actuators(spec: mujoco.MjSpec, model: mujoco.MjModel) -> None:
@@ -131,7 +164,7 @@ def build_spec(config: CellConfig) -> mujoco.MjSpec:
     spec.visual.headlight.ambient = [0.25, 0.25, 0.25]
     spec.visual.headlight.diffuse = [0.35, 0.35, 0.35]
     spec.visual.headlight.specular = [0.0, 0.0, 0.0]
-    _add_environment(spec)
+    _add_environment(spec, config)
     _add_robot(spec, config)
     _add_tools(spec, config)
     _add_part(spec, config)

@@ -23,6 +23,7 @@ from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.resources import data_dir
+from vs_lines.scenery import PRESET, SCENE, SCENE_DOCS, SceneConfig, scene_preset
 from vs_lines.servo.cell_loop import CellLoopConfig, Imaging
 from vs_lines.servo.floor import StopOverrides
 from vs_lines.servo.schema import Key, validate
@@ -111,6 +112,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
                            doc="Gaussian sensor noise added to every rendered frame (cell), fresh each frame"),
         "exposure": Key("float", 1.0, 0.0, 10.0, True, doc="gain on every rendered frame (cell); 0.6: under-exposed"),
     },
+    "scene": {
+        "preset": Key.of(PRESET, "the cell around the part: the ideal cell, or a shop floor (vs_lines/scenery.py)"),
+        **{name: Key.of(SCENE[name], doc, default=None, optional=True) for name, doc in SCENE_DOCS.items()},
+    },
 }
 
 
@@ -156,8 +161,17 @@ class Scenario:
             overrides=self.stop_overrides(), settle_steps=run["settle_steps"],
         )
 
-    def cell_config(self, driving: Literal["physics", "kinematic"] | None = None) -> CellConfig:
-        """The MuJoCo cell: the scenario's camera and laser, the default part pose and arm rig."""
+    def scene(self, preset: str | None = None) -> SceneConfig:
+        """The [scene] of this scenario, its preset replaced by ``preset`` (``--scene``) if given: the keys the
+        file sets itself stay set, the others follow the preset."""
+        values = dict(self.values["scene"])
+        own = values.pop("preset")
+        return self._build("scene", scene_preset, preset or own, **values)
+
+    def cell_config(self, driving: Literal["physics", "kinematic"] | None = None,
+                    scene: str | None = None) -> CellConfig:
+        """The MuJoCo cell: the scenario's camera, laser and [scene] (its preset replaced by ``scene`` if given),
+        the default part pose and arm rig."""
         from vs_lines.cell.config import CameraConfig, CellConfig, LaserConfig  # MuJoCo: only for the cell
 
         cam, las, cell = self.values["camera"], self.values["laser"], self.values["cell"]
@@ -166,7 +180,7 @@ class Scenario:
         laser = self._build("laser", LaserConfig, baseline_m=las["baseline"], tilt_deg=las["tilt_deg"],
                             keys={"baseline_m": "[laser] baseline"})
         return self._build("cell", CellConfig, camera=camera, laser=laser, driving=driving or cell["driving"],
-                           offscreen=(max(640, cam["width"]), max(480, cam["height"])))
+                           scene=self.scene(scene), offscreen=(max(640, cam["width"]), max(480, cam["height"])))
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
                   render: Literal["quality", "fast"] | None = None, controller: str | LawSpec = "plucker",
