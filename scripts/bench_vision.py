@@ -1,6 +1,8 @@
 """Benchmark the vision pipeline on rendered cell images against ground truth: detection and tracking times
-per 640×480 frame, accuracy medians (h_i, image line distance, u_i, laser spot), identity swaps, and the error
-growth under Gaussian noise and illumination changes. ``--json`` prints one JSON object as the last line.
+per 640×480 frame, accuracy medians (h_i, image line distance, u_i, laser spot), misses, identity swaps, and the
+error growth under Gaussian noise and illumination changes, per ``[scene]`` preset (``--scene clean --scene shop``).
+``--json`` prints one JSON object as the last line (with several scenes, the first one's figures and ``scenes``:
+every scene's).
 
 Detection runs from scratch on random IK views (the trihedron in view); tracking follows smooth joint paths
 (closed-loop-like sequences). Timings are medians [ms] of single calls on this machine's CPU.
@@ -22,6 +24,7 @@ from vs_lines import cell as vc
 from vs_lines import robot as vr
 from vs_lines.arm import READY_Q
 from vs_lines.geometry import project
+from vs_lines.scenery import PRESETS, scene_preset
 from vs_lines.vision import Status, Tracker, VisionResult
 
 NOISE = [(0.0, 1.0), (2.0, 1.0), (5.0, 1.0), (0.0, 0.8), (0.0, 1.2), (5.0, 0.8), (5.0, 1.2)]  # (σ, gain)
@@ -150,21 +153,14 @@ def reference_ms(image: np.ndarray, repeats: int = 15) -> dict[str, float]:
     return out
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--views", type=int, default=50, help="random views for detection")
-    parser.add_argument("--paths", type=int, default=6, help="smooth joint paths for tracking")
-    parser.add_argument("--frames", type=int, default=40, help="frames per path")
-    parser.add_argument("--seed", type=int, default=2026)
-    parser.add_argument("--repeats", type=int, default=5, help="tracking passes over each condition's frames")
-    parser.add_argument("--json", action="store_true", help="print the figures as JSON on the last line")
-    args = parser.parse_args()
+def measure_scene(config: vc.CellConfig, args: argparse.Namespace) -> dict[str, object]:
+    """The figures of one cell (one ``[scene]``): detection on random views, tracking along smooth paths under
+    each noise condition of :data:`NOISE`, this machine's reference timings."""
     rng = np.random.default_rng(args.seed)
-    config = vc.CellConfig()
     cell, robot = vc.make_cell(config), vr.load_robot(config.rig)
     K, renderer = vc.camera_intrinsics(cell), vc.make_renderer(cell, profile="quality")
 
-    detect_records, detect_ms = [], []
+    detect_records, detect_ms, detect_missed = [], [], 0
     for q in random_views(cell, robot, K, args.views, rng):
         vc.set_joint_positions(cell, q)
         image, truth = renderer.render().copy(), truth_of(cell, K)
@@ -174,6 +170,8 @@ def main() -> None:
         detect_ms.append((time.perf_counter_ns() - start) * 1e-6)
         if result.ok:
             detect_records.append(errors(result, truth, image.shape[:2]))
+        else:
+            detect_missed += 1
 
     ends = random_views(cell, robot, K, 2 * args.paths, rng)
     frames: list[tuple[np.ndarray, dict]] = []
@@ -199,10 +197,12 @@ def main() -> None:
     clean = noise[0]
     reference = reference_ms(frames[0][0])
     track_ms = clean["track_ms"]
-    figures: dict[str, object] = {
+    return {
+        "scene": config.scene.preset,
         "track_ms": track_ms, "track_cpu_ms": clean["track_cpu_ms"], "detect_ms": float(np.median(detect_ms)),
         "detect_ms_max": float(np.max(detect_ms)), **summary(detect_records + track_records),
-        "detection": {"views": args.views, "found": len(detect_records), **summary(detect_records)},
+        "detection": {"views": args.views, "found": len(detect_records), "missed": detect_missed,
+                      **summary(detect_records)},
         "tracking": {"frames": len(frames), "paths": len(starts), "tracked": clean["tracked"],
                      "detected": clean["detected"], "not_measured": clean["not_measured"],
                      "out_of_view": clean["out_of_view"], **summary(track_records)},
@@ -210,14 +210,32 @@ def main() -> None:
         # tracking time over a full-frame LSD's, measured in the same run: comparable across machines and loads
         "track_per_lsd": track_ms / reference["lsd_full_frame_ms"] if track_ms is not None else None,
     }
-    if not args.json:
-        for row in noise:
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--views", type=int, default=50, help="random views for detection")
+    parser.add_argument("--paths", type=int, default=6, help="smooth joint paths for tracking")
+    parser.add_argument("--frames", type=int, default=40, help="frames per path")
+    parser.add_argument("--seed", type=int, default=2026)
+    parser.add_argument("--repeats", type=int, default=5, help="tracking passes over each condition's frames")
+    parser.add_argument("--scene", action="append", choices=PRESETS,
+                        help="[scene] preset of the cell; repeat for several (default: clean)")
+    parser.add_argument("--json", action="store_true", help="print the figures as JSON on the last line")
+    args = parser.parse_args()
+    by_scene = {}
+    for preset in args.scene or ["clean"]:
+        figures = measure_scene(vc.CellConfig(scene=scene_preset(preset)), args)
+        by_scene[preset] = figures
+        if not args.json:
             nan = float("nan")
-            print(f"σ={row['sigma']:.0f} gain={row['gain']:.1f}: h {row.get('h_error_deg', nan):.4f}° "
-                  f"line {row.get('line_distance_px', nan):.4f} px u {row.get('u_error_deg', nan):.4f}° "
-                  f"spot {row.get('spot_error_px', nan):.3f} px swaps {row.get('identity_swaps')} "
-                  f"not measured {row['not_measured']} track {row['track_ms']:.3f} ms")
-    print(json.dumps(figures))
+            for row in figures["noise"]:  # type: ignore[union-attr]
+                print(f"{preset} σ={row['sigma']:.0f} gain={row['gain']:.1f}: h {row.get('h_error_deg', nan):.4f}° "
+                      f"line {row.get('line_distance_px', nan):.4f} px u {row.get('u_error_deg', nan):.4f}° "
+                      f"spot {row.get('spot_error_px', nan):.3f} px swaps {row.get('identity_swaps')} "
+                      f"not measured {row['not_measured']} track {row['track_ms']:.3f} ms")
+    first = next(iter(by_scene.values()))
+    print(json.dumps({**first, "scenes": by_scene} if len(by_scene) > 1 else first))
 
 
 if __name__ == "__main__":
