@@ -12,6 +12,7 @@ from pathlib import Path
 from vs_lines import __version__
 from vs_lines.errors import VsLinesError
 from vs_lines.progress import ProgressBar
+from vs_lines.scenery import PRESETS, scene_preset
 from vs_lines.servo.conditions import CONDITIONS
 from vs_lines.servo.run import CONTROLLERS, SIMULATORS, run_scenario
 from vs_lines.servo.scenario import builtin_scenarios, load_scenario
@@ -70,6 +71,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--max-steps", type=_positive_int, help="override the scenario's step budget")
     run.add_argument("--seed", type=int, default=0, help="random seed, recorded in the summary (the built-in "
                      "scenarios are deterministic)")
+    run.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (the cell's "
+                     "surroundings; default: the scenario's, clean)")
     run.set_defaults(command=_run)
     scenarios = commands.add_parser("scenarios", help="list the built-in scenarios")
     scenarios.set_defaults(command=_scenarios)
@@ -82,6 +85,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--controller", action="append", choices=CONTROLLERS,
                        help="law to sweep; repeat for several (default: plucker)")
     sweep.add_argument("--sim", choices=SIMULATORS, default="kinematic", help="simulator (default: %(default)s)")
+    sweep.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (--sim mujoco)")
     sweep.add_argument("--unbounded", action="store_true", help="no image borders (for very large rotations)")
     sweep.add_argument("--condition", default="nominal", help="robustness condition of the kinematic simulator: "
                        + ", ".join(CONDITIONS).replace("%", "%%"))
@@ -93,6 +97,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep.set_defaults(command=_sweep)
     snapshot = commands.add_parser("snapshot", help="write camera.png (eye-in-hand view) and cell.png (overview)")
     snapshot.add_argument("--out", type=Path, default=Path("."), help="output folder (default: %(default)s)")
+    snapshot.add_argument("--scene", choices=PRESETS, default="clean", help="[scene] preset (default: %(default)s)")
     snapshot.set_defaults(command=_snapshot)
     return parser
 
@@ -124,6 +129,8 @@ def _check_writable(path: Path | None, option: str) -> None:
 def _run(args: argparse.Namespace) -> int:
     if args.sim == "mujoco":
         return _run_in_cell(args)
+    if args.scene is not None:
+        raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; use --sim mujoco")
     _check_writable(args.summary, "--summary")
     _check_writable(args.record, "--record")
     if args.record is not None and args.record.suffix != ".rrd":
@@ -154,7 +161,7 @@ def _run_in_cell(args: argparse.Namespace) -> int:
     _check_writable(record_path, "--record")
     if record_path.suffix != ".rrd":
         raise VsLinesError(f"--record {record_path}: a rerun recording file must end in .rrd")
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario).with_scene(args.scene)
     bar = ProgressBar(f"{scenario.name} (mujoco)")
     try:
         summary = run_in_cell(scenario, args.activation, args.max_steps, args.render, args.seed, record_path,
@@ -177,7 +184,10 @@ def _sweep(args: argparse.Namespace) -> int:
     from vs_lines.servo.sweep import SweepSpec, sweep
 
     _check_writable(args.results, "--results")
-    spec = SweepSpec(load_scenario(args.scenario), tuple(args.controller or ("plucker",)), args.runs, args.seed,
+    if args.scene is not None and args.sim != "mujoco":
+        raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; add --sim mujoco")
+    scenario = load_scenario(args.scenario).with_scene(args.scene)
+    spec = SweepSpec(scenario, tuple(args.controller or ("plucker",)), args.runs, args.seed,
                      args.max_translation, args.max_rotation_deg, args.unbounded,
                      chunk=50 if args.sim == "kinematic" else 10, sim=args.sim, condition=args.condition)
     bar = ProgressBar(f"sweep {spec.scenario.name}")
@@ -192,9 +202,10 @@ def _sweep(args: argparse.Namespace) -> int:
 def _snapshot(args: argparse.Namespace) -> int:
     if args.out.exists() and not args.out.is_dir():
         raise VsLinesError(f"--out {args.out}: exists and is not a folder")
-    from vs_lines.servo.snapshot import write_snapshots  # imports MuJoCo and Pinocchio: only here
+    from vs_lines.cell.config import CellConfig  # imports MuJoCo and Pinocchio: only here
+    from vs_lines.servo.snapshot import write_snapshots
 
-    for path in write_snapshots(args.out).values():
+    for path in write_snapshots(args.out, CellConfig(scene=scene_preset(args.scene))).values():
         print(path)
     return EXIT_CONVERGED
 

@@ -86,6 +86,7 @@ def run_in_cell(
                          orientation_predicted_cycles=result.orientation_held, lost_cycles=result.lost_cycles,
                          laser_missing_cycles=result.laser_missing_cycles, message=result.message,
                          imaging={"noise_sigma": loop.imaging.noise_sigma, "exposure": loop.imaging.exposure},
+                         scene=run.config.scene.preset,
                          **stop_rule_summary(law, run.teaching.floor, result.tolerances, schedule))
 
 

@@ -5,6 +5,7 @@ The README documents every key; :data:`SCHEMA` is the single source of their typ
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -161,17 +162,21 @@ class Scenario:
             overrides=self.stop_overrides(), settle_steps=run["settle_steps"],
         )
 
-    def scene(self, preset: str | None = None) -> SceneConfig:
-        """The [scene] of this scenario, its preset replaced by ``preset`` (``--scene``) if given: the keys the
-        file sets itself stay set, the others follow the preset."""
+    def scene(self) -> SceneConfig:
+        """The [scene] of this scenario: its preset, with the keys the file sets itself."""
         values = dict(self.values["scene"])
-        own = values.pop("preset")
-        return self._build("scene", scene_preset, preset or own, **values)
+        return self._build("scene", scene_preset, values.pop("preset"), **values)
 
-    def cell_config(self, driving: Literal["physics", "kinematic"] | None = None,
-                    scene: str | None = None) -> CellConfig:
-        """The MuJoCo cell: the scenario's camera, laser and [scene] (its preset replaced by ``scene`` if given),
-        the default part pose and arm rig."""
+    def with_scene(self, preset: str | None) -> Scenario:
+        """This scenario with its [scene] preset replaced (``--scene``; None: unchanged); the keys the file sets
+        itself stay set, the others follow the new preset."""
+        if preset is None:
+            return self
+        PRESET.check(preset, "--scene", ScenarioError)
+        return dataclasses.replace(self, values={**self.values, "scene": {**self.values["scene"], "preset": preset}})
+
+    def cell_config(self, driving: Literal["physics", "kinematic"] | None = None) -> CellConfig:
+        """The MuJoCo cell: the scenario's camera, laser and [scene], the default part pose and arm rig."""
         from vs_lines.cell.config import CameraConfig, CellConfig, LaserConfig  # MuJoCo: only for the cell
 
         cam, las, cell = self.values["camera"], self.values["laser"], self.values["cell"]
@@ -180,7 +185,7 @@ class Scenario:
         laser = self._build("laser", LaserConfig, baseline_m=las["baseline"], tilt_deg=las["tilt_deg"],
                             keys={"baseline_m": "[laser] baseline"})
         return self._build("cell", CellConfig, camera=camera, laser=laser, driving=driving or cell["driving"],
-                           scene=self.scene(scene), offscreen=(max(640, cam["width"]), max(480, cam["height"])))
+                           scene=self.scene(), offscreen=(max(640, cam["width"]), max(480, cam["height"])))
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
                   render: Literal["quality", "fast"] | None = None, controller: str | LawSpec = "plucker",

@@ -169,7 +169,8 @@ def _identity(spec: SweepSpec, controller: str, run: int) -> dict[str, Any]:
                 "max_rotation_deg": spec.max_rotation_deg, "unbounded": spec.unbounded, "condition": spec.condition}
     if spec.sim == "mujoco":
         part = spec.scenario.cell_config().part
-        identity |= {"part_position": part.position.tolist(), "part_rotation_vector": part.rotation_vector.tolist()}
+        identity |= {"part_position": part.position.tolist(), "part_rotation_vector": part.rotation_vector.tolist(),
+                     "scene": spec.scenario.values["scene"]["preset"]}
     return identity
 
 
@@ -272,6 +273,7 @@ def summarise(records: list[dict[str, Any]], spec: SweepSpec, runs_per_s: float,
         for record in records:
             rejected.update(record.get("rejected_starts", {}))
         summary["rejected_starts"] = dict(sorted(rejected.items()))
+        summary["scene"] = spec.scenario.values["scene"]["preset"]
     return summary
 
 
