@@ -26,6 +26,7 @@ _TACK_RADIUS, _TACK_HALF_LENGTH = 0.0035, 0.008  # [m]
 _MARKER_COLOURS = ([0.93, 0.93, 0.90, 1.0], [0.95, 0.84, 0.20, 1.0], [0.85, 0.87, 0.88, 1.0])  # chalk, paint, soapstone
 _SEAM_CLEARANCE = 0.05  #: [m] marker lines parallel to a seam keep at least this far from it
 _BOX = mujoco.mjtGeom.mjGEOM_BOX
+_BOTTLES = ((1.55, 2.3), (1.8, 2.32))  #: [m] world positions of the gas bottles
 
 
 def _rng(scene: SceneConfig, purpose: int) -> np.random.Generator:
@@ -146,17 +147,17 @@ def add_clutter(spec: mujoco.MjSpec, T_world_part: Array, scene: SceneConfig) ->
               material="bracket")
     _part_box(spec, T_world_part, "clutter_bracket_web", [0.43, -0.21 - t / 2, base + t],
               [0.60, -0.21 + t / 2, base + t + 0.16], material="bracket")
+    scale = plate_texture(np.array([0.30, 0.32, 0.35]), 0.06, _rng(scene, 6), size=128)  # mill scale
+    add_textured_material(spec, "flat_bar", scale)
     for k, (x, z) in enumerate([(-0.09, 0.0), (-0.17, 0.0), (-0.25, 0.0), (-0.13, 0.01), (-0.21, 0.01)]):
         _part_box(spec, T_world_part, f"clutter_flat_bar{k}", [x - 0.035, 0.12 + 0.02 * k, base + z],
-                  [x + 0.035, 0.60, base + z + 0.01], rgba=[0.26 + 0.02 * k, 0.28, 0.31, 1.0])
-    corner = T_world_part[:3, :3] @ np.array([-0.75, -0.55, 0.0]) + T_world_part[:3, 3]
-    for k, offset in enumerate(([0.0, 0.0], [0.26, 0.05])):
-        x, y = corner[0] + offset[0], corner[1] + offset[1]
+                  [x + 0.035, 0.60, base + z + 0.01], material="flat_bar")
+    for k, (x, y) in enumerate(_BOTTLES):  # chained to the hall's back wall
         spec.worldbody.add_geom(name=f"clutter_gas_bottle{k}", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
                                 pos=[x, y, 0.62], size=[0.11, 0.62, 0], rgba=[0.42, 0.45, 0.44, 1.0], group=0)
         spec.worldbody.add_geom(name=f"clutter_gas_cap{k}", type=mujoco.mjtGeom.mjGEOM_SPHERE,
                                 pos=[x, y, 1.24], size=[0.11, 0, 0], rgba=[0.15, 0.40, 0.22, 1.0], group=0)
-    spec.worldbody.add_geom(name="clutter_power_source", type=_BOX, pos=[-0.75, 1.35, 0.25],
+    spec.worldbody.add_geom(name="clutter_power_source", type=_BOX, pos=[-0.35, 2.18, 0.25],
                             size=[0.16, 0.28, 0.25], rgba=[0.10, 0.25, 0.48, 1.0], group=0)
 
 
