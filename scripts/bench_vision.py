@@ -2,8 +2,9 @@
 per 640×480 frame, accuracy medians (h_i, image line distance, u_i, laser spot), identity swaps, the error
 growth under sensor noise and illumination changes, and the same figures per camera preset (``--imaging``:
 noise, defocus, lens distortion undone by the vision, JPEG; latency is the loop's, not the vision's, and is
-left out). ``--json`` prints one JSON object as the last line. Lines and spot are compared in ideal
-(undistorted) pixels, where the vision reports them.
+left out), per ``[scene]`` preset (``--scene clean --scene shop``). ``--json`` prints one JSON object as the
+last line (with several scenes, the first one's figures and ``scenes``: every scene's). Lines and spot are
+compared in ideal (undistorted) pixels, where the vision reports them.
 
 Detection runs from scratch on random IK views (the trihedron in view); tracking follows smooth joint paths
 (closed-loop-like sequences). Timings are medians [ms] of single calls on this machine's CPU.
@@ -25,6 +26,7 @@ from vs_lines import cell as vc
 from vs_lines import robot as vr
 from vs_lines.arm import READY_Q
 from vs_lines.geometry import project
+from vs_lines.scenery import PRESETS, scene_preset
 from vs_lines.servo.cell_camera import Camera
 from vs_lines.servo.cell_imaging import form_image
 from vs_lines.servo.imaging import PRESET, Imaging
@@ -191,24 +193,16 @@ def imaging_rows(cell: vc.Cell, K: np.ndarray, paths: list[np.ndarray], starts: 
     return rows
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--views", type=int, default=50, help="random views for detection")
-    parser.add_argument("--paths", type=int, default=6, help="smooth joint paths for tracking")
-    parser.add_argument("--frames", type=int, default=40, help="frames per path")
-    parser.add_argument("--seed", type=int, default=2026)
-    parser.add_argument("--repeats", type=int, default=5, help="tracking passes over each condition's frames")
-    parser.add_argument("--imaging", action="append", choices=PRESET.choices,
-                        help="camera preset to bench; repeat for several (default: all)")
-    parser.add_argument("--no-noise", action="store_true", help="skip the noise and exposure conditions")
-    parser.add_argument("--json", action="store_true", help="print the figures as JSON on the last line")
-    args = parser.parse_args()
+def measure_scene(scene: str, args: argparse.Namespace) -> dict[str, object]:
+    """The figures of one cell (one ``[scene]`` preset): detection on random views, tracking along smooth paths
+    under each noise condition of :data:`NOISE` and each camera preset, this machine's reference timings."""
     rng = np.random.default_rng(args.seed)
-    config = vc.CellConfig(offscreen=(1024, 768))  # room for the wide renders a distorting lens samples
+    # offscreen: room for the wide renders a distorting lens samples
+    config = vc.CellConfig(offscreen=(1024, 768), scene=scene_preset(scene))
     cell, robot = vc.make_cell(config), vr.load_robot(config.rig)
     K, renderer = vc.camera_intrinsics(cell), vc.make_renderer(cell, profile="quality")
 
-    detect_records, detect_ms = [], []
+    detect_records, detect_ms, detect_missed = [], [], 0
     views = random_views(cell, robot, K, args.views, rng)
     for q in views:
         vc.set_joint_positions(cell, q)
@@ -219,6 +213,8 @@ def main() -> None:
         detect_ms.append((time.perf_counter_ns() - start) * 1e-6)
         if result.ok:
             detect_records.append(errors(result, truth, image.shape[:2]))
+        else:
+            detect_missed += 1
 
     ends = random_views(cell, robot, K, 2 * args.paths, rng)
     frames: list[tuple[np.ndarray, dict]] = []
@@ -244,10 +240,12 @@ def main() -> None:
     clean = noise[0]
     reference = reference_ms(frames[0][0])
     track_ms = clean["track_ms"]
-    figures: dict[str, object] = {
+    return {
+        "scene": scene,
         "track_ms": track_ms, "track_cpu_ms": clean["track_cpu_ms"], "detect_ms": float(np.median(detect_ms)),
         "detect_ms_max": float(np.max(detect_ms)), **summary(detect_records + track_records),
-        "detection": {"views": args.views, "found": len(detect_records), **summary(detect_records)},
+        "detection": {"views": args.views, "found": len(detect_records), "missed": detect_missed,
+                      **summary(detect_records)},
         "tracking": {"frames": len(frames), "paths": len(starts), "tracked": clean["tracked"],
                      "detected": clean["detected"], "not_measured": clean["not_measured"],
                      "out_of_view": clean["out_of_view"], **summary(track_records)},
@@ -255,16 +253,38 @@ def main() -> None:
         # tracking time over a full-frame LSD's, measured in the same run: comparable across machines and loads
         "track_per_lsd": track_ms / reference["lsd_full_frame_ms"] if track_ms is not None else None,
     }
-    if not args.json:
-        nan = float("nan")
-        for row in noise + imaging:
-            label = (f"imaging {row['imaging']}:" if "imaging" in row
-                     else f"σ={row['sigma']:.0f} gain={row['gain']:.1f}:")
-            print(f"{label} h {row.get('h_error_deg', nan):.4f}° line {row.get('line_distance_px', nan):.4f} px "
-                  f"u {row.get('u_error_deg', nan):.4f}° spot {row.get('spot_error_px', nan):.3f} px "
-                  f"swaps {row.get('identity_swaps')} not measured {row['not_measured']} "
-                  f"track {row['track_ms'] or nan:.3f} ms")
-    print(json.dumps(figures))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--views", type=int, default=50, help="random views for detection")
+    parser.add_argument("--paths", type=int, default=6, help="smooth joint paths for tracking")
+    parser.add_argument("--frames", type=int, default=40, help="frames per path")
+    parser.add_argument("--seed", type=int, default=2026)
+    parser.add_argument("--repeats", type=int, default=5, help="tracking passes over each condition's frames")
+    parser.add_argument("--imaging", action="append", choices=PRESET.choices,
+                        help="camera preset to bench; repeat for several (default: all)")
+    parser.add_argument("--no-noise", action="store_true", help="skip the noise and exposure conditions")
+    parser.add_argument("--scene", action="append", choices=PRESETS,
+                        help="[scene] preset of the cell; repeat for several (default: clean)")
+    parser.add_argument("--json", action="store_true", help="print the figures as JSON on the last line")
+    args = parser.parse_args()
+    by_scene = {}
+    for preset in args.scene or ["clean"]:
+        figures = measure_scene(preset, args)
+        by_scene[preset] = figures
+        if not args.json:
+            nan = float("nan")
+            for row in figures["noise"] + figures["imaging"]:  # type: ignore[operator]
+                label = (f"imaging {row['imaging']}:" if "imaging" in row
+                         else f"σ={row['sigma']:.0f} gain={row['gain']:.1f}:")
+                print(f"{preset} {label} h {row.get('h_error_deg', nan):.4f}° "
+                      f"line {row.get('line_distance_px', nan):.4f} px "
+                      f"u {row.get('u_error_deg', nan):.4f}° spot {row.get('spot_error_px', nan):.3f} px "
+                      f"swaps {row.get('identity_swaps')} not measured {row['not_measured']} "
+                      f"track {row['track_ms'] or nan:.3f} ms")
+    first = next(iter(by_scene.values()))
+    print(json.dumps({**first, "scenes": by_scene} if len(by_scene) > 1 else first))
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ from vs_lines import __version__
 from vs_lines.errors import VsLinesError
 from vs_lines.progress import SERVOING, SWEEPING, ProgressBar
 from vs_lines.record.viewing import Viewing, add_viewing_args, viewing_from_args
+from vs_lines.scenery import PRESETS, scene_preset
 from vs_lines.servo.conditions import CONDITIONS
 from vs_lines.servo.imaging import PRESET
 from vs_lines.servo.run import CONTROLLERS, SIMULATORS, run_in_cell, run_scenario
@@ -73,6 +74,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=0, help="random seed, recorded in the summary (the built-in "
                      "scenarios are deterministic)")
     add_viewing_args(run, f"default in the cell: {CELL_RECORDING}; a kinematic run records only when asked")
+    run.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (the cell's "
+                     "surroundings; default: the scenario's, clean)")
     run.set_defaults(command=_run)
     scenarios = commands.add_parser("scenarios", help="list the built-in scenarios")
     scenarios.set_defaults(command=_scenarios)
@@ -85,6 +88,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--controller", action="append", choices=CONTROLLERS,
                        help="law to sweep; repeat for several (default: plucker)")
     sweep.add_argument("--sim", choices=SIMULATORS, default="kinematic", help="simulator (default: %(default)s)")
+    sweep.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (--sim mujoco)")
     sweep.add_argument("--unbounded", action="store_true", help="no image borders (for very large rotations)")
     sweep.add_argument("--condition", default="nominal", help="robustness condition of the kinematic simulator: "
                        + ", ".join(CONDITIONS).replace("%", "%%"))
@@ -103,6 +107,7 @@ def _parser() -> argparse.ArgumentParser:
     report.set_defaults(command=_report)
     snapshot = commands.add_parser("snapshot", help="write camera.png (eye-in-hand view) and cell.png (overview)")
     snapshot.add_argument("--out", type=Path, default=Path("."), help="output folder (default: %(default)s)")
+    snapshot.add_argument("--scene", choices=PRESETS, default="clean", help="[scene] preset (default: %(default)s)")
     snapshot.set_defaults(command=_snapshot)
     return parser
 
@@ -133,6 +138,8 @@ def _check_writable(path: Path | None, option: str) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     in_cell = args.sim == "mujoco"
+    if args.scene is not None and not in_cell:
+        raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; use --sim mujoco")
     summary_path = args.summary or (CELL_SUMMARY if in_cell else None)
     viewing = viewing_from_args(args, CELL_RECORDING if in_cell else None)
     _check_writable(summary_path, "--summary")
@@ -140,6 +147,7 @@ def _run(args: argparse.Namespace) -> int:
     if viewing is not None:
         viewing.check_reachable()
     scenario = load_scenario(args.scenario)
+    scenario = scenario.with_scene(args.scene) if in_cell else scenario
     bar = ProgressBar(f"{scenario.name} ({args.sim})")
     try:
         summary = (_servo_in_cell if in_cell else _servo_kinematic)(args, scenario, viewing, bar)
@@ -198,7 +206,10 @@ def _sweep(args: argparse.Namespace) -> int:
     from vs_lines.servo.sweep import SweepSpec, sweep
 
     _check_writable(args.results, "--results")
-    spec = SweepSpec(load_scenario(args.scenario), tuple(args.controller or ("plucker",)), args.runs, args.seed,
+    if args.scene is not None and args.sim != "mujoco":
+        raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; add --sim mujoco")
+    scenario = load_scenario(args.scenario).with_scene(args.scene)
+    spec = SweepSpec(scenario, tuple(args.controller or ("plucker",)), args.runs, args.seed,
                      args.max_translation, args.max_rotation_deg, args.unbounded,
                      chunk=50 if args.sim == "kinematic" else 10, sim=args.sim, condition=args.condition,
                      imaging=args.imaging)
@@ -225,9 +236,10 @@ def _report(args: argparse.Namespace) -> int:
 def _snapshot(args: argparse.Namespace) -> int:
     if args.out.exists() and not args.out.is_dir():
         raise VsLinesError(f"--out {args.out}: exists and is not a folder")
-    from vs_lines.servo.snapshot import write_snapshots  # imports MuJoCo and Pinocchio: only here
+    from vs_lines.cell.config import CellConfig  # imports MuJoCo and Pinocchio: only here
+    from vs_lines.servo.snapshot import write_snapshots
 
-    for path in write_snapshots(args.out).values():
+    for path in write_snapshots(args.out, CellConfig(scene=scene_preset(args.scene))).values():
         print(path)
     return EXIT_CONVERGED
 

@@ -26,6 +26,8 @@ from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.resources import data_dir
+from vs_lines.scenery import PRESET as SCENE_PRESET
+from vs_lines.scenery import SCENE, SCENE_DOCS, SceneConfig, scene_preset
 from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.floor import StopOverrides
 from vs_lines.servo.imaging import FIELDS as IMAGING
@@ -127,6 +129,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "latency_cycles": Key.of(IMAGING["latency_cycles"], "frames reach the vision this many control cycles "
                                  "after they were taken", default=None, optional=True),
     },
+    "scene": {
+        "preset": Key.of(SCENE_PRESET, "the cell around the part: the ideal cell, or a shop floor "
+                         "(vs_lines/scenery.py)"),
+        **{name: Key.of(SCENE[name], doc, default=None, optional=True) for name, doc in SCENE_DOCS.items()},
+    },
 }
 
 
@@ -172,8 +179,21 @@ class Scenario:
             overrides=self.stop_overrides(), settle_steps=run["settle_steps"],
         )
 
+    def scene(self) -> SceneConfig:
+        """The [scene] of this scenario: its preset, with the keys the file sets itself."""
+        values = dict(self.values["scene"])
+        return self._build("scene", scene_preset, values.pop("preset"), **values)
+
+    def with_scene(self, preset: str | None) -> Scenario:
+        """This scenario with its [scene] preset replaced (``--scene``; None: unchanged); the keys the file sets
+        itself stay set, the others follow the new preset."""
+        if preset is None:
+            return self
+        SCENE_PRESET.check(preset, "--scene", ScenarioError)
+        return dataclasses.replace(self, values={**self.values, "scene": {**self.values["scene"], "preset": preset}})
+
     def cell_config(self, driving: Literal["physics", "kinematic"] | None = None) -> CellConfig:
-        """The MuJoCo cell: the scenario's camera and laser, the default part pose and arm rig."""
+        """The MuJoCo cell: the scenario's camera, laser and [scene], the default part pose and arm rig."""
         from vs_lines.cell.config import CameraConfig, CellConfig, LaserConfig  # MuJoCo: only for the cell
 
         cam, las, cell = self.values["camera"], self.values["laser"], self.values["cell"]
@@ -184,7 +204,7 @@ class Scenario:
         width, height = cam["width"], cam["height"]  # a distorting lens samples a wider ideal render
         mx, my = render_margin(self.imaging().distortion, intrinsics(cam["fovy"], width, height), width, height)
         return self._build("cell", CellConfig, camera=camera, laser=laser, driving=driving or cell["driving"],
-                           offscreen=(max(640, width + 2 * mx), max(480, height + 2 * my)))
+                           scene=self.scene(), offscreen=(max(640, width + 2 * mx), max(480, height + 2 * my)))
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
                   render: Literal["quality", "fast"] | None = None, controller: str | LawSpec = "plucker",
