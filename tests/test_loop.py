@@ -12,6 +12,7 @@ from vs_lines.control.measurement import Measurement, unmeasured
 from vs_lines.geometry.features import FeatureErrors, LineFeatures
 from vs_lines.servo.conditions import apply_condition
 from vs_lines.servo.floor import (
+    LATCH_FACTOR,
     TOLERANCE_FACTOR,
     NoiseFloor,
     Settling,
@@ -79,6 +80,23 @@ def test_settling_accepts_noise_at_the_floor_and_refuses_a_falling_or_large_erro
     spiky = Settling(tol, ("orientation",), 1)
     values = [0.1] * 9 + [TOLERANCE_FACTOR * 1.1]
     assert not any(spiky.update(errors_of(v), np.array([True]))[0] for v in values)
+
+
+def test_a_law_with_a_free_dof_settles_where_its_errors_stop_falling_near_the_floor(rng):
+    """At rest away from the taught depth the floor is too strict: errors jittering at 2 floors never settle
+    for a 6-DoF law but do for one that leaves a DoF free, once they stop falling; while they still fall,
+    or sit beyond LATCH_FACTOR floors, they do not."""
+    tol = Tolerances(1.0, 1.0, 1.0, settle_steps=10)
+    six, five = Settling(tol, ("orientation",), 1), Settling(tol, ("orientation",), 1, free=True)
+    jitter = 2.0 + rng.uniform(-0.3, 0.3, size=60)
+    assert not any(six.update(errors_of(v), np.array([True]))[0] for v in jitter)
+    outcome = [bool(five.update(errors_of(v), np.array([True]))[0]) for v in jitter]
+    assert not any(outcome[:19]) and any(outcome)  # two full windows first
+    falling = Settling(tol, ("orientation",), 1, free=True)
+    decay = 4.5 * np.exp(-0.05 * np.arange(30)) + 1.1  # from 5.6 to ~2.1 floors, always falling
+    assert not any(falling.update(errors_of(v), np.array([True]))[0] for v in decay)
+    far = Settling(tol, ("orientation",), 1, free=True)
+    assert not any(far.update(errors_of(LATCH_FACTOR * 1.2), np.array([True]))[0] for _ in range(40))
 
 
 class FakePlant:

@@ -21,6 +21,8 @@ From it the loop derives, unless a scenario sets them:
   the last ``settle_steps`` cycles its median is within the floor and no cycle exceeded ``TOLERANCE_FACTOR``
   floors (:class:`Settling`). A noisy error settles at the floor; a noise-free one keeps falling while the
   servo still corrects a real error, and stops once it is below what the measurement resolves;
+- a law that leaves a DoF free may come to rest away from the taught pose, where that floor need not hold;
+  it has also settled once its errors stop falling within ``LATCH_FACTOR`` floors (:class:`Settling`);
 - the latches of the schedule: T_Ω of eq (40), the orientation error that starts the translation, and the
   partial-pose error that starts depth control (§4.5), at least ``LATCH_FACTOR`` × the floor, so that noise
   cannot keep them shut.
@@ -191,16 +193,24 @@ def schedule_from_floor(schedule: ScheduleConfig, floor: NoiseFloor, given: Stop
 class Settling:
     """Tells, cycle by cycle, which of B runs have settled within their tolerances (see the module's rule).
 
+    A law that leaves a DoF free (``free``, e.g. line IBVS and the depth along u̲_l) comes to rest where the
+    taught pose's floor need not hold: farther away the image is smaller and the same vision noisier. For it
+    a run has also settled when its errors have stopped falling near the floor: over the last ``settle_steps``
+    cycles their median is within ``LATCH_FACTOR`` floors and not below the median of the ``settle_steps``
+    before (no progress left to make), and no cycle exceeded ``LATCH_FACTOR × TOLERANCE_FACTOR`` floors.
+
     Args:
         tolerances: the floor-level bounds and the window length ``settle_steps``.
         controls: the errors that count (fields of :class:`FeatureErrors`).
         batch: B.
+        free: the law leaves a DoF free (the stationary rule above applies too).
     """
 
-    def __init__(self, tolerances: Tolerances, controls: tuple[str, ...], batch: int) -> None:
-        self.controls = controls
+    def __init__(self, tolerances: Tolerances, controls: tuple[str, ...], batch: int, free: bool = False) -> None:
+        self.controls, self.free = controls, free
         self.bound = np.array([getattr(tolerances, name) for name in controls])
-        self.window = np.full((tolerances.settle_steps, batch, len(controls)), np.inf)
+        self.steps = tolerances.settle_steps
+        self.window = np.full(((2 if free else 1) * self.steps, batch, len(controls)), np.inf)
         self.cycles = 0
 
     def update(self, errors: FeatureErrors, complete: Array) -> Array:
@@ -210,7 +220,19 @@ class Settling:
         values = np.where(complete[:, None] & ~np.isnan(values), values, np.inf)
         self.window[self.cycles % len(self.window)] = values
         self.cycles += 1
-        ordered = np.sort(self.window, axis=0)  # the median from a sort: np.median costs 10× more on a window
-        n = len(ordered)
-        median = 0.5 * (ordered[(n - 1) // 2] + ordered[n // 2])
-        return ((median <= self.bound) & (ordered[-1] <= TOLERANCE_FACTOR * self.bound)).all(-1)
+        newest = (self.cycles - 1 - np.arange(len(self.window))) % len(self.window)  # newest first
+        _, median, largest = _window_stats(self.window[newest[:self.steps]])
+        settled = ((median <= self.bound) & (largest <= TOLERANCE_FACTOR * self.bound)).all(-1)
+        if not self.free:
+            return settled
+        _, before, _ = _window_stats(self.window[newest[self.steps:]])
+        resting = ((median <= LATCH_FACTOR * self.bound) & (median >= before)
+                   & (largest <= LATCH_FACTOR * TOLERANCE_FACTOR * self.bound)).all(-1)
+        return settled | (resting & np.isfinite(before).all(-1))
+
+
+def _window_stats(window: Array) -> tuple[Array, Array, Array]:
+    """The window (N, B, k) sorted, its median and its maximum over N (a sort: np.median costs 10× more)."""
+    ordered = np.sort(window, axis=0)
+    n = len(ordered)
+    return ordered, 0.5 * (ordered[(n - 1) // 2] + ordered[n // 2]), ordered[-1]

@@ -129,7 +129,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
     steps, lost, lost_total, struggling = (np.zeros(batch, dtype=int) for _ in range(4))
     max_omega = np.zeros(batch)
     controls = law.controls if settings.use_laser else tuple(c for c in law.controls if c != "laser_px")
-    settling = Settling(settings.tolerances, controls, batch)
+    settling = Settling(settings.tolerances, controls, batch, free=bool(law.free))
     schedule = initial_schedule(settings.schedule, (batch,))
     timing: dict[str, list[float]] = {"control": [], "record": [], "cycle": []}
     errors = feature_errors(desired.features, desired.features)
