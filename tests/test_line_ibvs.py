@@ -4,6 +4,7 @@ known rank deficiency on three concurrent lines."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from conftest import random_line
 from helpers import octant_view
 from test_motion import line_seen_after
@@ -67,3 +68,42 @@ def test_three_concurrent_lines_give_rank_five_and_miss_the_depth(rng):
         h = observe(moved, lines, camera, laser, None).features.h
         screw = line_ibvs_control(h, obs.features.h, L, 1.0)
         assert abs(screw[:3] @ obs.features.junction) < 1e-9
+
+
+def test_laser_row_matches_motion_along_the_junction_view_line_and_leaves_out_the_rest():
+    """d s/dt = L_s v for the camera moving along u̲_l at the taught pose (finite difference of the learned s);
+    the row is zero for ω and for v ⟂ u̲_l, where the real spot does move: what eq (53) leaves to the lines."""
+    from vs_lines.control.line_ibvs import laser_interaction
+    from vs_lines.servo.scenario import load_scenario
+    from vs_lines.servo.simulate import teach_with_floor
+
+    scenario = load_scenario("complex")
+    setup = scenario.kinematic_setup()
+    T = scenario.desired_pose()
+    taught = teach_with_floor(setup, T).teaching
+    u_l = taught.desired.junction[0]
+    L_s = laser_interaction(u_l, taught.k)[0]
+
+    def rate(screw):
+        s = [float(observe(T @ make_pose(so3_exp(screw[3:] * dt), screw[:3] * dt), setup.lines, setup.camera,
+                           setup.laser, taught.laser_line).features.laser) for dt in (1e-6, -1e-6)]
+        return (s[0] - s[1]) / 2e-6
+
+    along = np.concatenate([0.3 * u_l, np.zeros(3)])
+    assert rate(along) == pytest.approx(float(L_s @ along), rel=2e-3)  # k: the slope fitted over ±1 cm
+    sideways = np.concatenate([np.cross(u_l, [1.0, 0.0, 0.0]), np.zeros(3)])
+    turning = np.array([0.0, 0.0, 0.0, 0.0, 1.0, 0.0])
+    assert L_s @ sideways == pytest.approx(0.0, abs=1e-12) and np.all(L_s[3:] == 0)
+    assert abs(rate(sideways)) > 1.0 and abs(rate(turning)) > 1.0
+
+
+def test_line_ibvs_with_the_laser_converges_in_full_pose():
+    """The seventh feature closes the depth that three concurrent lines leave free."""
+    from vs_lines.servo.scenario import load_scenario
+    from vs_lines.servo.simulate import simulate
+
+    for name in ("complex", "translation"):
+        scenario = load_scenario(name)
+        setup = scenario.kinematic_setup(controller="line-ibvs-laser")
+        result = simulate(setup, scenario.desired_pose(), scenario.initial_pose(), keep_history=False)
+        assert result.status[0] == "converged" and result.translation_error_m[0] < 1e-6

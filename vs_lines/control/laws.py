@@ -17,7 +17,14 @@ import numpy as np
 
 from vs_lines.control.gains import Gains
 from vs_lines.control.law import PluckerCommand, plucker_law
-from vs_lines.control.line_ibvs import INTERACTION_AT, line_ibvs_control, stacked_interaction, supporting_plane
+from vs_lines.control.line_ibvs import (
+    INTERACTION_AT,
+    laser_interaction,
+    line_ibvs_control,
+    line_laser_ibvs_control,
+    stacked_interaction,
+    supporting_plane,
+)
 from vs_lines.control.measurement import NEEDS, Measurement
 from vs_lines.control.pbvs import pbvs_control
 from vs_lines.control.point_ibvs import point_ibvs_control, stacked_point_interaction
@@ -122,6 +129,19 @@ def _line_ibvs(current: Measurement, desired: Measurement, context: LawContext) 
     return line_ibvs_control(c.h, d.h, L, context.baseline.gain)
 
 
+def _line_ibvs_laser(current: Measurement, desired: Measurement, context: LawContext) -> Array:
+    """(ρ, θ) line IBVS plus the laser coordinate s as a seventh feature (the fair 6-DoF (ρ, θ) baseline)."""
+    c, d = current.features, desired.features
+
+    def interaction(m: Measurement) -> Array:
+        f = m.features
+        lines = stacked_interaction(f.h, supporting_plane(f.u, f.h, m.line_depth))
+        return np.concatenate([lines, laser_interaction(f.junction, context.k)], -2)
+
+    L = _interaction(context.baseline.interaction_at, interaction(current), interaction(desired))
+    return line_laser_ibvs_control(c.h, d.h, c.laser, d.laser, L, context.baseline.gain)
+
+
 def _point_ibvs(current: Measurement, desired: Measurement, context: LawContext) -> Array:
     """Point IBVS, v = −λ L⁺ (s − s*) on normalized image points."""
     L = _interaction(context.baseline.interaction_at,
@@ -161,6 +181,8 @@ register_law(LawSpec("plucker", _plucker, needs=frozenset(), description=(
 register_law(LawSpec("line-ibvs", _line_ibvs, controls=("orientation", "image"), needs=frozenset({"line_depth"}),
                      free="translation along the junction's view line u_l (three concurrent image lines fix 5 DoF)",
                      description="classical (ρ, θ) line IBVS (ViSP vpFeatureLine), no laser: 5 DoF"))
+register_law(LawSpec("line-ibvs-laser", _line_ibvs_laser, needs=frozenset({"line_depth"}),
+                     description="(ρ, θ) line IBVS plus the laser coordinate s as a seventh feature: 6 DoF"))
 register_law(LawSpec("point-ibvs", _point_ibvs, needs=frozenset({"points"}),
                      description="classical point IBVS on the junction and points along the edges"))
 register_law(LawSpec("pbvs", _pbvs, needs=frozenset({"pose"}), needs_spot=True,

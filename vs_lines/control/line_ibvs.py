@@ -75,3 +75,23 @@ def line_ibvs_control(h: Array, h_star: Array, L: Array, gain: float | Array) ->
     error = line_feature_error(h, h_star)
     pinv = np.linalg.pinv(L, rcond=PINV_RCOND)
     return -np.asarray(gain)[..., None] * (pinv @ error[..., None])[..., 0]
+
+
+def laser_interaction(u_l: Array, k: float | Array) -> Array:
+    """d s/dt = L_s (v, ω), (..., 1, 6), for the laser coordinate s [px], to first order (eqs 51–53): the
+    junction's distance along its view line u̲_l changes by −u̲_lᵀv for a camera moving at v, and s by k [px/m]
+    per metre of the scene's displacement along u̲_l (the paper's sign: a camera step of +δ moves the scene by −δ).
+    The spot's motion under rotation and under translation across u̲_l is left out, as eq (53) leaves it out:
+    the lines fix those DoF, s only the one they leave free."""
+    linear = -np.asarray(k, dtype=float)[..., None] * u_l
+    return np.concatenate([linear, np.zeros_like(linear)], -1)[..., None, :]
+
+
+def line_laser_ibvs_control(h: Array, h_star: Array, s: Array, s_star: Array, L: Array, gain: float | Array) -> Array:
+    """(ρ, θ) line IBVS with the laser coordinate as a seventh feature: v = −λ L⁺ (s − s*) over the 2n + 1
+    features, L (..., 2n + 1, 6) (:func:`stacked_interaction` over :func:`laser_interaction`). Three concurrent
+    lines fix 5 DoF; s fixes the sixth, the depth along u̲_l. A spot not seen (s NaN) contributes no error."""
+    laser_error = np.nan_to_num(np.asarray(s, dtype=float) - np.asarray(s_star, dtype=float), nan=0.0)
+    error = np.concatenate([line_feature_error(h, h_star), laser_error[..., None]], -1)
+    pinv = np.linalg.pinv(L, rcond=PINV_RCOND)
+    return -np.asarray(gain)[..., None] * (pinv @ error[..., None])[..., 0]
