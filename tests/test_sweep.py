@@ -119,3 +119,20 @@ def test_ray_backend_gives_the_same_results_as_local_workers(tmp_path):
     def key(path: Path) -> list[tuple]:
         return sorted((r["run"], r["status"], r["steps"]) for r in read_results(path))
     assert summary["runs"] == 6 and key(tmp_path / "ray.jsonl") == key(tmp_path / "local.jsonl")
+
+
+def test_min_rotation_draws_hard_starts_and_is_checked(tmp_path, capsys):
+    """--min-rotation-deg 60 --max-rotation-deg 170: every start turns 60–170°; the report names the range; a
+    minimum above the maximum is refused naming the option."""
+    results = tmp_path / "hard.jsonl"
+    assert main(["sweep", "--runs", "6", "--min-rotation-deg", "60", "--max-rotation-deg", "170", "--unbounded",
+                 "--workers", "1", "--results", str(results)]) in (0, 1)
+    records = [json.loads(line) for line in results.read_text().splitlines()]
+    angles = [r["initial_rotation_deg"] for r in records]
+    assert len(records) == 6 and all(60 <= a <= 170 for a in angles)
+    assert all(r["min_rotation_deg"] == 60 for r in records)
+    capsys.readouterr()
+    assert main(["report", str(results)]) == 0 and "rotation 60.0–170.0°" in capsys.readouterr().out
+    assert main(["sweep", "--runs", "1", "--min-rotation-deg", "90", "--max-rotation-deg", "60",
+                 "--results", str(tmp_path / "x.jsonl")]) == 2
+    assert "--min-rotation-deg 90" in capsys.readouterr().err

@@ -84,6 +84,8 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--runs", type=_positive_int, default=100, help="runs per controller (default: %(default)s)")
     sweep.add_argument("--seed", type=int, default=0, help="seed of the initial poses (default: %(default)s)")
     sweep.add_argument("--max-translation", type=float, default=0.3, help="[m] (default: %(default)s)")
+    sweep.add_argument("--min-rotation-deg", type=float, default=0.0,
+                       help="[deg] smallest initial rotation, for hard sets (default: %(default)s)")
     sweep.add_argument("--max-rotation-deg", type=float, default=60.0, help="[deg] (default: %(default)s)")
     sweep.add_argument("--controller", action="append", choices=CONTROLLERS,
                        help="law to sweep; repeat for several (default: plucker)")
@@ -212,7 +214,7 @@ def _sweep(args: argparse.Namespace) -> int:
     spec = SweepSpec(scenario, tuple(args.controller or ("plucker",)), args.runs, args.seed,
                      args.max_translation, args.max_rotation_deg, args.unbounded,
                      chunk=50 if args.sim == "kinematic" else 10, sim=args.sim, condition=args.condition,
-                     imaging=args.imaging)
+                     imaging=args.imaging, min_rotation_deg=args.min_rotation_deg)
     bar = ProgressBar(f"sweep {spec.scenario.name} ({spec.sim})")
     bar.phase(SWEEPING)
     try:

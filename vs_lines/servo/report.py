@@ -21,7 +21,7 @@ Record = dict[str, Any]
 REQUIRED = ("controller", "converged", "status")  #: keys every results line carries
 HEADER = ("| controller | converged | median steps | median sim time [s] | median final error [m] | "
           "median junction excursion [px] | lost view | median path [m] | median closest plane [m] |")
-GROUP_KEYS = ("scenario", "sim", "condition", "max_translation_m", "max_rotation_deg")
+GROUP_KEYS = ("scenario", "sim", "condition", "max_translation_m", "min_rotation_deg", "max_rotation_deg")
 
 
 def read_records(path: Path) -> list[Record]:
@@ -74,7 +74,9 @@ def _title(record: Record) -> str:
              str(record.get("condition", "nominal"))]
     if "max_translation_m" in record:
         parts.append(f"translation ≤ {record['max_translation_m']} m")
-    if "max_rotation_deg" in record:
+    if record.get("min_rotation_deg"):
+        parts.append(f"rotation {record['min_rotation_deg']}–{record.get('max_rotation_deg', 180)}°")
+    elif "max_rotation_deg" in record:
         parts.append(f"rotation ≤ {record['max_rotation_deg']}°")
     return ", ".join(parts)
 

@@ -3,7 +3,8 @@ laws, batched and parallel, results appended as JSON lines so that an interrupte
 
 Run ``i`` of seed ``S`` always draws the same initial pose (its generator is seeded with (S, i)), whatever the
 chunking, the number of workers or the resumption: a translation uniform in the ball of radius
-``max_translation`` [m] and a rotation of angle uniform in [0, ``max_rotation_deg``] about a uniform axis, both
+``max_translation`` [m] and a rotation of angle uniform in [``min_rotation_deg``, ``max_rotation_deg``] about
+a uniform axis, both
 in the desired camera frame, redrawn until the lines are in view and the camera is inside the trihedron's
 octant (the paper's stability domain, §3.4). In the MuJoCo cell a start is also redrawn when the arm cannot
 reach it from the taught configuration or when, there, the arm's own body hides part of the trihedron from
@@ -57,6 +58,7 @@ class SweepSpec:
     sim: str = "kinematic"  #: or "mujoco": from rendered images in the cell
     condition: str = "nominal"  #: a robustness condition of :data:`vs_lines.servo.conditions.CONDITIONS`
     imaging: str | None = None  #: in the cell: the camera preset replacing the scenario's [imaging] preset
+    min_rotation_deg: float = 0.0  #: the start's rotation angle is uniform in [min, max] (hard sets: 60–170°)
 
     def __post_init__(self) -> None:
         unknown = [c for c in self.controllers if c not in LAWS]
@@ -68,6 +70,9 @@ class SweepSpec:
             raise ScenarioError(f"--max-translation {self.max_translation_m}: must be ≥ 0 [m]")
         if not 0 <= self.max_rotation_deg <= 180:
             raise ScenarioError(f"--max-rotation-deg {self.max_rotation_deg}: must be in [0, 180] [deg]")
+        if not 0 <= self.min_rotation_deg <= self.max_rotation_deg:
+            raise ScenarioError(f"--min-rotation-deg {self.min_rotation_deg}: must be in [0, --max-rotation-deg "
+                                f"{self.max_rotation_deg}] [deg]")
         if self.sim not in ("kinematic", "mujoco"):
             raise ScenarioError(f"--sim {self.sim!r}: choose kinematic or mujoco")
         if self.condition not in CONDITIONS:
@@ -100,7 +105,7 @@ def initial_offset(spec: SweepSpec, setup: KinematicSetup, T_part_desired: Array
     for _ in range(MAX_DRAWS):
         direction, axis = rng.normal(size=3), rng.normal(size=3)
         translation = direction / np.linalg.norm(direction) * spec.max_translation_m * rng.uniform() ** (1 / 3)
-        angle = math.radians(spec.max_rotation_deg) * rng.uniform()
+        angle = math.radians(spec.min_rotation_deg + (spec.max_rotation_deg - spec.min_rotation_deg) * rng.uniform())
         offset = make_pose(so3_exp(axis / np.linalg.norm(axis) * angle), translation)
         T = T_part_desired @ offset
         if np.all(T[:3, 3] > 0) and bool(observe(T, setup.lines, setup.camera, laser, None).in_view) and (
@@ -178,6 +183,8 @@ def _identity(spec: SweepSpec, controller: str, run: int) -> dict[str, Any]:
     identity = {"run": run, "controller": controller, "scenario": spec.scenario.name, "sim": spec.sim,
                 "seed": spec.seed, "max_translation_m": spec.max_translation_m,
                 "max_rotation_deg": spec.max_rotation_deg, "unbounded": spec.unbounded, "condition": spec.condition}
+    if spec.min_rotation_deg:  # only when set, so that results files from before the option still resume
+        identity["min_rotation_deg"] = spec.min_rotation_deg
     if spec.sim == "mujoco":
         part = spec.scenario.cell_config().part
         identity |= {"part_position": part.position.tolist(), "part_rotation_vector": part.rotation_vector.tolist(),
