@@ -239,3 +239,40 @@ def test_theorem2_depth_weighted_law_decreases_lh_for_any_lines(rng):
             values.append(0.5 * float(((h - desired.h) ** 2).sum()))
         assert (values[0] - values[1]) / 2e-7 == pytest.approx(expected, rel=1e-4, abs=1e-9)
         assert expected <= 0
+
+
+def test_centred_rotation_is_eq43_for_the_edges_and_the_weighted_junction_line(rng):
+    """Under a rotation of the camera about its centre u_l turns with the edges, so the variant's Lyapunov
+    L = ½(Σ‖u_i − u_i*‖² + κ‖u_l − u_l*‖²) has L̇ = −‖Ω‖²/μ_u (finite difference), and κ = 0 is eq (43)."""
+    from vs_lines.control.rotation import CENTRING_WEIGHT, centred_rotation_control
+
+    kappa = CENTRING_WEIGHT
+    for _ in range(100):
+        u_star, u_l_star = np.eye(3), rng.normal(size=3)
+        u_l_star /= np.linalg.norm(u_l_star)
+        R = so3_exp(rng.normal(size=3))
+        u, u_l = u_star @ R.T, R @ u_l_star
+        Omega = centred_rotation_control(u, u_star, u_l, u_l_star, MU)
+
+        values = [lyapunov(u @ turn.T, u_star) + 0.5 * kappa * float(np.sum((turn @ u_l - u_l_star) ** 2))
+                  for turn in (so3_exp(Omega * 1e-6), so3_exp(-Omega * 1e-6))]
+        rate = (values[0] - values[1]) / 2e-6
+        assert rate == pytest.approx(-float(Omega @ Omega) / MU, rel=1e-5, abs=1e-10)
+        np.testing.assert_allclose(centred_rotation_control(u, u_star, u_l, u_l_star, MU, kappa=0.0),
+                                   rotation_control(u, u_star, MU), atol=1e-15)
+
+
+def test_centred_variant_keeps_the_view_where_the_papers_law_loses_it():
+    """Hard starts 12 and 13 of the seeded 60–170° set (640×480 borders): eq (43) swings the trihedron out of
+    view; plucker-visible keeps it and converges in full pose. The paper's law stays as it is."""
+    from vs_lines.servo.scenario import load_scenario
+    from vs_lines.servo.sweep import SweepSpec, initial_offset
+
+    scenario = load_scenario("complex")
+    spec = SweepSpec(scenario, runs=20, min_rotation_deg=60, max_rotation_deg=170)
+    desired = scenario.desired_pose()
+    starts = desired @ np.stack([initial_offset(spec, spec.setup("plucker"), desired, run)[0] for run in (12, 13)])
+    paper = simulate(spec.setup("plucker"), desired, starts, keep_history=False)
+    variant = simulate(spec.setup("plucker-visible"), desired, starts, keep_history=False)
+    assert np.all(paper.status == "lost_features")
+    assert np.all(variant.status == "converged") and np.all(variant.translation_error_m < 1e-6)
