@@ -209,4 +209,5 @@ def cell_config_from_mapping(values: Mapping[str, Any]) -> CellConfig:
         else:
             raise CellError(f"unknown key {key!r} in the cell configuration; valid keys: "
                             f"{', '.join(list(_SECTIONS) + ['scene'] + list(_POSE_SECTIONS) + list(top))}")
-    return CellConfig(rig=ArmRig(**poses), **kwargs)
+    rig = ArmRig(T_world_base=poses["T_world_base"], T_flange_camera=poses["T_flange_camera"])
+    return CellConfig(rig=rig, **kwargs)

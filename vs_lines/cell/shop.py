@@ -188,8 +188,8 @@ def add_lamps(spec: mujoco.MjSpec, target: Array) -> None:
     glowing panels; no shadows (the arm's would draw edges on the plates that are not seams)."""
     spec.add_material(name="lamp_glow", rgba=[1.0, 0.97, 0.90, 1.0], emission=1.0, specular=0.0)
     lamps = (([0.55, -0.15, 1.95], 0.42), ([1.35, 1.05, 1.85], 0.30), ([1.9, -0.35, 0.75], 0.16))
-    for k, (position, diffuse) in enumerate(lamps):
-        position = np.array(position)
+    for k, (where, diffuse) in enumerate(lamps):
+        position = np.array(where)
         direction = (target - position) / np.linalg.norm(target - position)
         spec.worldbody.add_light(name=f"lamp{k}", pos=position, dir=direction, castshadow=False,
                                  type=mujoco.mjtLightType.mjLIGHT_SPOT, cutoff=60.0, exponent=1.0,

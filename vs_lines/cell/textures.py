@@ -35,7 +35,7 @@ def smooth_field(rng: np.random.Generator, size: int, cell: float) -> Array:
 
 def mottle(rng: np.random.Generator, size: int) -> Array:
     """(size, size) unit-std multi-scale mottling, the look of mill scale or of sprayed primer."""
-    field = sum(weight * smooth_field(rng, size, cell) for cell, weight in _OCTAVES)
+    field = np.asarray(sum(weight * smooth_field(rng, size, cell) for cell, weight in _OCTAVES))
     return field / float(np.std(field))
 
 

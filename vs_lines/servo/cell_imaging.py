@@ -62,7 +62,8 @@ def sensor_noise(signal: np.ndarray, sigma: float, rng: np.random.Generator) -> 
     variance += np.float32(sigma * sigma * READ_SHARE)
     cv2.sqrt(variance, variance)
     cv2.setRNGSeed(int(rng.integers(2**31)))
-    noise = cv2.randn(np.empty(signal.size, np.float32), 0.0, 1.0).reshape(signal.shape)  # one channel: all N(0, 1)
+    # one channel, every deviate N(0, 1)
+    noise = cv2.randn(np.empty(signal.size, np.float32), np.zeros(1), np.ones(1)).reshape(signal.shape)
     noise *= variance
     return noise
 
@@ -73,6 +74,8 @@ def jpeg_round_trip(image: np.ndarray, quality: int) -> np.ndarray:
     if encoded is None:  # OpenCV always encodes a uint8 RGB image; kept explicit rather than silent
         raise RuntimeError("JPEG encoding failed")
     decoded = cv2.imdecode(np.frombuffer(encoded, np.uint8), cv2.IMREAD_COLOR)
+    if decoded is None:
+        raise RuntimeError("JPEG decoding failed")
     return np.ascontiguousarray(decoded[..., ::-1])
 
 
@@ -88,7 +91,8 @@ def form_image(render: np.ndarray, imaging: Imaging, lens: LensMap | None, rng: 
             return render
     signal = render.astype(np.float32)
     if imaging.blur_sigma_px > 0:
-        signal = cv2.GaussianBlur(signal, (0, 0), imaging.blur_sigma_px, borderType=cv2.BORDER_REPLICATE)
+        signal = np.asarray(cv2.GaussianBlur(signal, (0, 0), imaging.blur_sigma_px, borderType=cv2.BORDER_REPLICATE),
+                            dtype=np.float32)
     if imaging.exposure != 1:
         signal *= np.float32(imaging.exposure)
         np.minimum(signal, 255.0, out=signal)

@@ -226,6 +226,8 @@ def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, 
                             config.unreachable_steps)
 
     def log(step: LoopStep) -> None:
+        if plant.image is None or plant.vision is None:
+            return
         if step.command is not None and on_step is not None and step.screw.any():
             command = PluckerCommand(*(np.asarray(part)[0] for part in step.command))
             errors = FeatureErrors(*(np.asarray(e)[0] for e in step.errors))
@@ -235,7 +237,7 @@ def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, 
     translation, rotation = pose_error(vc.camera_pose(session.cell), teaching.T_world_camera)
     vision = plant.vision or teaching.vision
     lost = sum(1 for name in vision.missing if name.startswith("edge"))
-    errors = FeatureErrors(*(float(np.asarray(e)[0]) for e in result.errors))
+    errors = FeatureErrors(*(np.asarray(e, dtype=float)[0] for e in result.errors))
     return CellResult(str(result.status[0]), int(result.steps[0]), errors, float(translation), float(rotation), lost,
                       result.timing_ms, float(result.max_abs_omega[0]), str(result.message[0]), plant.held_total,
                       int(result.lost_cycles[0]), plant.laser_missing, plant.self_occlusion, tolerances,

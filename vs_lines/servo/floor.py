@@ -222,13 +222,13 @@ class Settling:
         self.cycles += 1
         newest = (self.cycles - 1 - np.arange(len(self.window))) % len(self.window)  # newest first
         _, median, largest = _window_stats(self.window[newest[:self.steps]])
-        settled = ((median <= self.bound) & (largest <= TOLERANCE_FACTOR * self.bound)).all(-1)
+        settled = np.asarray(((median <= self.bound) & (largest <= TOLERANCE_FACTOR * self.bound)).all(-1))
         if not self.free:
             return settled
         _, before, _ = _window_stats(self.window[newest[self.steps:]])
         resting = ((median <= LATCH_FACTOR * self.bound) & (median >= before)
                    & (largest <= LATCH_FACTOR * TOLERANCE_FACTOR * self.bound)).all(-1)
-        return settled | (resting & np.isfinite(before).all(-1))
+        return np.asarray(settled | (resting & np.isfinite(before).all(-1)))
 
 
 def _window_stats(window: Array) -> tuple[Array, Array, Array]:

@@ -97,7 +97,7 @@ class LoopSettings:
 class LoopStep(NamedTuple):
     """One cycle, as the per-cycle hook sees it."""
 
-    index: int
+    cycle: int  #: the loop's cycle, from 0
     time: float  #: [s]
     measurement: Measurement
     errors: FeatureErrors
