@@ -92,7 +92,9 @@ def table(fractions: dict[tuple[str, bool], np.ndarray]) -> list[str]:
     lines = [header, "|" + "---|" * (len(ANGLES_DEG) + 2)]
     for law in LAWS:
         for unbounded in (False, True):
-            by_angle = np.nanmean(fractions[law, unbounded], axis=1)
+            grid = fractions[law, unbounded]
+            seen = np.isfinite(grid).sum(1)
+            by_angle = np.where(seen > 0, np.nansum(grid, 1) / np.maximum(seen, 1), np.nan)  # no warning when none
             cells = " | ".join("–" if np.isnan(v) else f"{100 * v:.0f} %" for v in by_angle)
             lines.append(f"| {law} | {'none' if unbounded else '640×480'} | {cells} |")
     return lines
