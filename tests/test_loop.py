@@ -102,9 +102,11 @@ def test_a_law_with_a_free_dof_settles_where_its_errors_stop_falling_near_the_fl
 class FakePlant:
     """A plant that measures the taught features, loses them at ``lose_at`` and follows ``scale`` of a screw."""
 
-    def __init__(self, desired: Measurement, lose_at: int = 10**9, scale: float = 1.0, interrupt_at: int = -1):
+    def __init__(self, desired: Measurement, lose_at: int = 10**9, scale: float = 1.0, interrupt_at: int = -1,
+                 spot: bool = True):
         self.batch, self.timing = 1, {"vision": []}
         self.desired, self.lose_at, self.scale, self.interrupt_at = desired, lose_at, scale, interrupt_at
+        self.spot = spot
         self.cycles = 0
 
     def measure(self, needs):
@@ -113,7 +115,7 @@ class FakePlant:
         self.cycles += 1
         offset = 0.0 if self.scale == 1.0 else 0.1  # an arm that cannot follow never gets there
         f = self.desired.features
-        seen = LineFeatures(f.h, f.u, f.junction, f.laser + offset)
+        seen = LineFeatures(f.h, f.u, f.junction, f.laser + offset if self.spot else np.full_like(f.laser, np.nan))
         return self.desired._replace(features=seen), np.array([self.cycles <= self.lose_at])
 
     def apply(self, screw, dt):
@@ -148,6 +150,9 @@ def test_loop_statuses_from_injected_plants(taught):
     assert interrupted.status[0] == Status.INTERRUPTED and "Ctrl-C" in interrupted.message[0]
     budget = run_loop(FakePlant(taught, scale=0.5), paper, taught, loop_settings(max_steps=7))
     assert budget.status[0] == Status.MAX_STEPS and budget.steps[0] == 7
+    assert budget.message[0] == "not converged within 7 steps"
+    blind = run_loop(FakePlant(taught, spot=False), paper, taught, loop_settings(max_steps=30))
+    assert blind.status[0] == Status.MAX_STEPS and "laser spot was not seen in the last 31 cycles" in blind.message[0]
 
 
 def test_a_users_law_as_a_plain_function_runs_in_the_loop():

@@ -126,7 +126,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
     batch = plant.batch
     status = np.full(batch, _RUNNING, dtype=np.int8)
     message = np.full(batch, "", dtype=object)
-    steps, lost, lost_total, struggling = (np.zeros(batch, dtype=int) for _ in range(4))
+    steps, lost, lost_total, struggling, unseen_spot = (np.zeros(batch, dtype=int) for _ in range(5))
     max_omega = np.zeros(batch)
     controls = law.controls if settings.use_laser else tuple(c for c in law.controls if c != "laser_px")
     settling = Settling(settings.tolerances, controls, batch, free=bool(law.free))
@@ -149,6 +149,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
             complete = complete & ~no_spot
             lost = np.where(complete, 0, lost + 1)
             lost_total += running & ~complete
+            unseen_spot = np.where(np.isfinite(errors.laser_px), 0, unseen_spot + 1)
             for run in np.flatnonzero(running & (lost > settings.lost_cycles)):
                 status[run] = _LOST_FEATURES
                 message[run] = (f"laser spot not seen ({law.name} needs it)" if no_spot[run]
@@ -157,6 +158,11 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
             if i == settings.max_steps:
                 _stop(status, status == _RUNNING, _MAX_STEPS)
                 message[status == _MAX_STEPS] = f"not converged within {settings.max_steps} steps"
+                if "laser_px" in controls:  # the usual reason a law that controls depth never settles
+                    blind = (status == _MAX_STEPS) & (unseen_spot > 0)
+                    message[blind] = [f"{message[run]}: the laser spot was not seen in the last {unseen_spot[run]} "
+                                      "cycles, so the depth along u_l was not controlled"
+                                      for run in np.flatnonzero(blind)]
             acting = (status == _RUNNING) & complete
             screw, command = np.zeros((batch, 6)), None
             if acting.any():
