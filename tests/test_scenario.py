@@ -143,3 +143,19 @@ def test_every_key_is_documented_in_the_readme():
     for section, keys in SCHEMA.items():
         for key in keys:
             assert f"`{key}`" in readme, f"README lacks [{section}] {key}"
+
+
+def test_part_pose_in_the_cell_comes_from_the_scenario(tmp_path):
+    """[part] position and rotation_vector place the part in the cell; a bad vector names the key."""
+    source = Path(load_scenario("translation").source).read_text()
+    moved = tmp_path / "moved.toml"
+    moved.write_text(source + "\n[part]\nposition = [0.9, 0.45, 0.12]\nrotation_vector = [0.0, 0.0, 3.0]\n")
+    part = load_scenario(moved).cell_config().part
+    np.testing.assert_allclose(part.position, [0.9, 0.45, 0.12])
+    np.testing.assert_allclose(part.rotation_vector, [0.0, 0.0, 3.0])
+    default = load_scenario("translation").cell_config().part
+    np.testing.assert_allclose(default.position, [0.95, 0.5, 0.1])
+    bad = tmp_path / "bad.toml"
+    bad.write_text(source + "\n[part]\nposition = [1, 2]\n")
+    with pytest.raises(ScenarioError, match=r"\[part\] position"):
+        load_scenario(bad)

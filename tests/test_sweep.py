@@ -136,3 +136,47 @@ def test_min_rotation_draws_hard_starts_and_is_checked(tmp_path, capsys):
     assert main(["sweep", "--runs", "1", "--min-rotation-deg", "90", "--max-rotation-deg", "60",
                  "--results", str(tmp_path / "x.jsonl")]) == 2
     assert "--min-rotation-deg 90" in capsys.readouterr().err
+
+
+def test_part_placement_error_is_drawn_within_its_bounds_and_refused_outside_the_cell():
+    """Each run's part offset is seeded by the run and bounded by M and DEG; the kinematic simulator has no
+    part to move."""
+    from vs_lines.geometry.se3 import so3_log
+    from vs_lines.servo.sweep import placement_offset
+
+    spec = SweepSpec(load_scenario("complex"), sim="mujoco", part_placement_error=(0.05, 5.0))
+    offsets = [placement_offset(spec, run) for run in range(200)]
+    assert all(m <= 0.05 and d <= 5.0 for _, m, d in offsets)
+    assert max(m for _, m, _ in offsets) > 0.045 and max(d for _, _, d in offsets) > 4.5
+    T, m, d = offsets[3]
+    assert np.linalg.norm(T[:3, 3]) == pytest.approx(m) and np.degrees(np.linalg.norm(so3_log(T[:3, :3]))) == (
+        pytest.approx(d))
+    np.testing.assert_array_equal(placement_offset(spec, 3)[0], T)
+    with pytest.raises(ScenarioError, match="add --sim mujoco"):
+        SweepSpec(load_scenario("complex"), part_placement_error=(0.05, 5.0))
+    with pytest.raises(ScenarioError, match="--part-placement-error"):
+        SweepSpec(load_scenario("complex"), sim="mujoco", part_placement_error=(-0.01, 5.0))
+
+
+def test_the_servo_finds_a_part_that_is_not_where_the_cell_says():
+    """The paper's use case in the cell: after teaching, the part stands 3 cm and 3° away from where the cell and
+    the taught image put it; from `translation`'s start the servo, which is not told, brings the camera to the
+    taught view of the part where it really is."""
+    from vs_lines import cell as vc
+    from vs_lines.geometry.se3 import make_pose, so3_exp
+    from vs_lines.servo import cell_run
+
+    scenario = load_scenario("translation")
+    config, loop = scenario.cell_config(), scenario.cell_loop()
+    session = cell_run.open_session(config, loop.profile, loop.imaging)
+    try:
+        T_world_part = config.part.T_world_part
+        teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())
+        placed = make_pose(so3_exp(np.radians(3.0) * np.array([0.6, 0.0, 0.8])), np.array([0.02, -0.02, 0.01]))
+        vc.move_part(session.cell, T_world_part @ placed)
+        goal = teaching._replace(T_world_camera=T_world_part @ placed @ scenario.desired_pose())
+        result = cell_run.servo(session, loop, goal, T_world_part @ scenario.initial_pose())
+    finally:
+        session.renderer.close()
+    assert result.status == "converged", result.message
+    assert result.translation_error_m < 5e-4 and np.degrees(result.rotation_error_rad) < 0.05

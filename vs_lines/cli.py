@@ -87,6 +87,9 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--min-rotation-deg", type=float, default=0.0,
                        help="[deg] smallest initial rotation, for hard sets (default: %(default)s)")
     sweep.add_argument("--max-rotation-deg", type=float, default=60.0, help="[deg] (default: %(default)s)")
+    sweep.add_argument("--part-placement-error", type=_metres_degrees, default=(0.0, 0.0), metavar="M,DEG",
+                       help="--sim mujoco: each run's part stands up to M [m] and DEG [deg] from where the cell "
+                       "and the taught image put it, unknown to the robot (default: 0,0)")
     sweep.add_argument("--controller", action="append", choices=CONTROLLERS,
                        help="law to sweep; repeat for several (default: plucker)")
     sweep.add_argument("--sim", choices=SIMULATORS, default="kinematic", help="simulator (default: %(default)s)")
@@ -136,6 +139,15 @@ def _check_writable(path: Path | None, option: str) -> None:
     parent = path.parent if str(path.parent) else Path(".")
     if path.is_dir() or not parent.is_dir() or not os.access(parent, os.W_OK):
         raise VsLinesError(f"{option} {path}: cannot write there (is the folder missing or read-only?)")
+
+
+def _metres_degrees(text: str) -> tuple[float, float]:
+    """``M,DEG`` → (M, DEG); argparse reports a bad value as a usage error (exit 2)."""
+    try:
+        metres, degrees = (float(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected M,DEG, e.g. 0.05,5") from None
+    return metres, degrees
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -214,7 +226,8 @@ def _sweep(args: argparse.Namespace) -> int:
     spec = SweepSpec(scenario, tuple(args.controller or ("plucker",)), args.runs, args.seed,
                      args.max_translation, args.max_rotation_deg, args.unbounded,
                      chunk=50 if args.sim == "kinematic" else 10, sim=args.sim, condition=args.condition,
-                     imaging=args.imaging, min_rotation_deg=args.min_rotation_deg)
+                     imaging=args.imaging, min_rotation_deg=args.min_rotation_deg,
+                     part_placement_error=args.part_placement_error)
     bar = ProgressBar(f"sweep {spec.scenario.name} ({spec.sim})")
     bar.phase(SWEEPING)
     try:

@@ -24,6 +24,7 @@ from vs_lines.cell.state import (
     joint_ranges,
     joint_velocities,
     make_cell,
+    move_part,
     set_joint_positions,
 )
 from vs_lines.cell.truth import EDGE_LENGTH, GroundTruth, ground_truth, trihedron_edges
@@ -34,5 +35,5 @@ __all__ = [
     "LaserConfig", "LaserHit", "PartConfig", "RenderBackendError", "apply_joint_velocity", "arm_occlusion",
     "camera_intrinsics", "camera_pose", "cast_laser", "cell_config_from_mapping", "default_desired_pose",
     "ground_truth", "joint_positions", "joint_ranges", "joint_velocities", "laser_ray_world", "make_cell",
-    "make_renderer", "part_pose", "set_joint_positions", "trihedron_edges", "view_of_part",
+    "make_renderer", "move_part", "part_pose", "set_joint_positions", "trihedron_edges", "view_of_part",
 ]

@@ -74,6 +74,22 @@ def set_joint_positions(cell: Cell, q: object) -> None:
     refresh(cell)
 
 
+def move_part(cell: Cell, T_world_part: Array) -> None:
+    """Put the part (its frame, with everything attached to it) at ``T_world_part`` (4, 4) [m], as a part that
+    was not placed where the cell's description says; the arm, the table and the clutter stay."""
+    parent = int(cell.model.body_parentid[cell.part_body])
+    T_world_parent = np.eye(4)
+    if parent != 0:
+        T_world_parent[:3, :3] = cell.data.xmat[parent].reshape(3, 3)
+        T_world_parent[:3, 3] = cell.data.xpos[parent]
+    T_parent_part = np.linalg.inv(T_world_parent) @ np.asarray(T_world_part, dtype=float)
+    quaternion = np.empty(4)
+    mujoco.mju_mat2Quat(quaternion, T_parent_part[:3, :3].reshape(-1))
+    cell.model.body_pos[cell.part_body] = T_parent_part[:3, 3]
+    cell.model.body_quat[cell.part_body] = quaternion
+    refresh(cell)
+
+
 def joint_positions(cell: Cell) -> Array:
     """q (6,) [rad]."""
     return cell.data.qpos[cell.qpos_adr].copy()

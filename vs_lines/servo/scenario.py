@@ -101,6 +101,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "part": {
         "plate_size": Key("float", 0.4, 0.0, 10.0, True, unit="m", doc="side of the trihedron's plates"),
+        "position": Key("vec3", None, unit="m", optional=True,
+                        doc="the part frame's origin (the junction) in the world, in the cell; default: the cell's"),
+        "rotation_vector": Key("vec3", None, unit="rad", optional=True,
+                               doc="the part frame's orientation in the world, in the cell; default: the cell's"),
     },
     "run": {
         "dt": Key("float", 0.02, 0.0, 1.0, True, unit="s", doc="control period"),
@@ -193,8 +197,8 @@ class Scenario:
         return dataclasses.replace(self, values={**self.values, "scene": {**self.values["scene"], "preset": preset}})
 
     def cell_config(self, driving: Literal["physics", "kinematic"] | None = None) -> CellConfig:
-        """The MuJoCo cell: the scenario's camera, laser and [scene], the default part pose and arm rig."""
-        from vs_lines.cell.config import CameraConfig, CellConfig, LaserConfig  # MuJoCo: only for the cell
+        """The MuJoCo cell: the scenario's camera, laser, [scene] and [part] pose, and the arm rig."""
+        from vs_lines.cell.config import CameraConfig, CellConfig, LaserConfig, PartConfig  # MuJoCo: cell only
 
         cam, las, cell = self.values["camera"], self.values["laser"], self.values["cell"]
         camera = self._build("camera", CameraConfig, cam["fovy"], cam["width"], cam["height"],
@@ -203,8 +207,12 @@ class Scenario:
                             keys={"baseline_m": "[laser] baseline"})
         width, height = cam["width"], cam["height"]  # a distorting lens samples a wider ideal render
         mx, my = render_margin(self.imaging().distortion, intrinsics(cam["fovy"], width, height), width, height)
+        placed: dict[str, Any] = {k: np.array(v) for k, v in self.values["part"].items()
+                                  if k in ("position", "rotation_vector") and v is not None}
+        part = self._build("part", PartConfig, **placed)
         return self._build("cell", CellConfig, camera=camera, laser=laser, driving=driving or cell["driving"],
-                           scene=self.scene(), offscreen=(max(640, width + 2 * mx), max(480, height + 2 * my)))
+                           part=part, scene=self.scene(),
+                           offscreen=(max(640, width + 2 * mx), max(480, height + 2 * my)))
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
                   render: Literal["quality", "fast"] | None = None, controller: str | LawSpec = "plucker",

@@ -59,6 +59,9 @@ class SweepSpec:
     condition: str = "nominal"  #: a robustness condition of :data:`vs_lines.servo.conditions.CONDITIONS`
     imaging: str | None = None  #: in the cell: the camera preset replacing the scenario's [imaging] preset
     min_rotation_deg: float = 0.0  #: the start's rotation angle is uniform in [min, max] (hard sets: 60–170°)
+    #: in the cell: the part stands up to (m, deg) away from where the cell and the taught image put it, a
+    #: placement error the robot is not told about (the paper's use case: parts not placed accurately)
+    part_placement_error: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
         unknown = [c for c in self.controllers if c not in LAWS]
@@ -70,6 +73,11 @@ class SweepSpec:
             raise ScenarioError(f"--max-translation {self.max_translation_m}: must be ≥ 0 [m]")
         if not 0 <= self.max_rotation_deg <= 180:
             raise ScenarioError(f"--max-rotation-deg {self.max_rotation_deg}: must be in [0, 180] [deg]")
+        metres, degrees = self.part_placement_error
+        if not (math.isfinite(metres) and math.isfinite(degrees) and metres >= 0 and 0 <= degrees <= 180):
+            raise ScenarioError(f"--part-placement-error {metres},{degrees}: needs M ≥ 0 [m] and DEG in [0, 180]")
+        if (metres or degrees) and self.sim != "mujoco":
+            raise ScenarioError("--part-placement-error moves the part in the cell: add --sim mujoco")
         if not 0 <= self.min_rotation_deg <= self.max_rotation_deg:
             raise ScenarioError(f"--min-rotation-deg {self.min_rotation_deg}: must be in [0, --max-rotation-deg "
                                 f"{self.max_rotation_deg}] [deg]")
@@ -115,6 +123,19 @@ def initial_offset(spec: SweepSpec, setup: KinematicSetup, T_part_desired: Array
                        "--max-translation / --max-rotation-deg or use --unbounded")
 
 
+def placement_offset(spec: SweepSpec, run: int) -> tuple[Array, float, float]:
+    """T_part_actual (4, 4) of run ``run``: where its part really stands in the nominal part frame, a translation
+    uniform in length up to ``part_placement_error[0]`` [m] and a rotation uniform in angle up to ``[1]`` [deg],
+    in uniform directions (seeded by the run); with its translation [m] and angle [deg]."""
+    rng = np.random.default_rng([spec.seed, run, 1])
+    direction, axis = rng.normal(size=3), rng.normal(size=3)
+    metres, degrees = spec.part_placement_error
+    translation = direction / np.linalg.norm(direction) * metres * rng.uniform()
+    angle = math.radians(degrees) * rng.uniform()
+    return (make_pose(so3_exp(axis / np.linalg.norm(axis) * angle), translation),
+            float(np.linalg.norm(translation)), math.degrees(angle))
+
+
 def run_chunk(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[str, Any]]:
     """Simulate ``runs`` of ``controller`` as one batch; one result record per run."""
     if spec.sim == "mujoco":
@@ -140,6 +161,7 @@ def run_chunk(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[st
 def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[str, Any]]:
     """Servo ``runs`` of ``controller`` one after the other in one MuJoCo cell, taught once, from rendered
     images."""
+    from vs_lines import cell as vc
     from vs_lines import robot as vr
     from vs_lines.servo import cell_run
     from vs_lines.servo.cell_starts import StartCheck
@@ -155,11 +177,17 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
         records = []
         setup = spec.setup(controller)
         for run in runs:
+            placed, placed_m, placed_deg = placement_offset(spec, run)
+            vc.move_part(session.cell, T_world_part @ placed)  # the part is not where the cell says ...
             offset, translation, rotation = initial_offset(spec, setup, desired, run, accept=check)
             drawn = {"initial_translation_m": translation, "initial_rotation_deg": rotation,
                      "rejected_starts": check.take_counts()}
+            if spec.part_placement_error != (0.0, 0.0):
+                drawn |= {"placement_translation_m": placed_m, "placement_rotation_deg": placed_deg}
+            # ... so the goal, for the errors reported, is the taught view of where it really stands
+            goal = teaching._replace(T_world_camera=T_world_part @ placed @ desired)
             try:
-                result = cell_run.servo(session, loop, teaching, T_world_part @ desired @ offset)
+                result = cell_run.servo(session, loop, goal, T_world_part @ desired @ offset)
             except vr.UnreachableError as error:  # one bad run must not cost the sweep the others
                 records.append({**_identity(spec, controller, run), "status": "unreachable", "converged": False,
                                 "steps": 0, **drawn, "message": str(error)})
@@ -185,6 +213,8 @@ def _identity(spec: SweepSpec, controller: str, run: int) -> dict[str, Any]:
                 "max_rotation_deg": spec.max_rotation_deg, "unbounded": spec.unbounded, "condition": spec.condition}
     if spec.min_rotation_deg:  # only when set, so that results files from before the option still resume
         identity["min_rotation_deg"] = spec.min_rotation_deg
+    if spec.part_placement_error != (0.0, 0.0):
+        identity["part_placement_error"] = list(spec.part_placement_error)
     if spec.sim == "mujoco":
         part = spec.scenario.cell_config().part
         identity |= {"part_position": part.position.tolist(), "part_rotation_vector": part.rotation_vector.tolist(),
