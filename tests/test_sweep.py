@@ -139,19 +139,21 @@ def test_min_rotation_draws_hard_starts_and_is_checked(tmp_path, capsys):
 
 
 def test_part_placement_error_is_drawn_within_its_bounds_and_refused_outside_the_cell():
-    """Each run's part offset is seeded by the run and bounded by M and DEG; the kinematic simulator has no
-    part to move."""
+    """Each run's part offset is seeded by the run, bounded by M and DEG and stays on the table (a shift in its
+    plane, a turn about the vertical); the kinematic simulator has no part to move."""
     from vs_lines.geometry.se3 import so3_log
     from vs_lines.servo.sweep import placement_offset
 
     spec = SweepSpec(load_scenario("complex"), sim="mujoco", part_placement_error=(0.05, 5.0))
-    offsets = [placement_offset(spec, run) for run in range(200)]
+    up = np.array([0.0, 0.0, 1.0])  # the part frame's z is the world's vertical in the cell
+    offsets = [placement_offset(spec, run, up) for run in range(200)]
     assert all(m <= 0.05 and d <= 5.0 for _, m, d in offsets)
     assert max(m for _, m, _ in offsets) > 0.045 and max(d for _, _, d in offsets) > 4.5
     T, m, d = offsets[3]
     assert np.linalg.norm(T[:3, 3]) == pytest.approx(m) and np.degrees(np.linalg.norm(so3_log(T[:3, :3]))) == (
         pytest.approx(d))
-    np.testing.assert_array_equal(placement_offset(spec, 3)[0], T)
+    assert all(abs(o[0][2, 3]) < 1e-12 and np.allclose(o[0][:3, 2], up) for o in offsets)  # on the table
+    np.testing.assert_array_equal(placement_offset(spec, 3, up)[0], T)
     with pytest.raises(ScenarioError, match="add --sim mujoco"):
         SweepSpec(load_scenario("complex"), part_placement_error=(0.05, 5.0))
     with pytest.raises(ScenarioError, match="--part-placement-error"):

@@ -123,17 +123,20 @@ def initial_offset(spec: SweepSpec, setup: KinematicSetup, T_part_desired: Array
                        "--max-translation / --max-rotation-deg or use --unbounded")
 
 
-def placement_offset(spec: SweepSpec, run: int) -> tuple[Array, float, float]:
-    """T_part_actual (4, 4) of run ``run``: where its part really stands in the nominal part frame, a translation
-    uniform in length up to ``part_placement_error[0]`` [m] and a rotation uniform in angle up to ``[1]`` [deg],
-    in uniform directions (seeded by the run); with its translation [m] and angle [deg]."""
+def placement_offset(spec: SweepSpec, run: int, up: Array) -> tuple[Array, float, float]:
+    """T_part_actual (4, 4) of run ``run``: where its part really stands in the nominal part frame, as a part put
+    down on the table a little off: a shift in the table's plane (⟂ ``up``, the world's vertical in the part
+    frame) of length uniform up to ``part_placement_error[0]`` [m] and a turn about the vertical uniform up to
+    ``[1]`` [deg] (seeded by the run); with its shift [m] and turn [deg]. (A tilt or a vertical shift would sink
+    the part into its fixture.)"""
     rng = np.random.default_rng([spec.seed, run, 1])
-    direction, axis = rng.normal(size=3), rng.normal(size=3)
+    up = np.asarray(up, dtype=float) / np.linalg.norm(up)
+    direction = rng.normal(size=3)
+    direction -= (direction @ up) * up
     metres, degrees = spec.part_placement_error
     translation = direction / np.linalg.norm(direction) * metres * rng.uniform()
-    angle = math.radians(degrees) * rng.uniform()
-    return (make_pose(so3_exp(axis / np.linalg.norm(axis) * angle), translation),
-            float(np.linalg.norm(translation)), math.degrees(angle))
+    angle = math.radians(degrees) * rng.uniform(-1.0, 1.0)
+    return (make_pose(so3_exp(up * angle), translation), float(np.linalg.norm(translation)), abs(math.degrees(angle)))
 
 
 def run_chunk(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[str, Any]]:
@@ -177,7 +180,7 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
         records = []
         setup = spec.setup(controller)
         for run in runs:
-            placed, placed_m, placed_deg = placement_offset(spec, run)
+            placed, placed_m, placed_deg = placement_offset(spec, run, T_world_part[2, :3])
             vc.move_part(session.cell, T_world_part @ placed)  # the part is not where the cell says ...
             offset, translation, rotation = initial_offset(spec, setup, desired, run, accept=check)
             drawn = {"initial_translation_m": translation, "initial_rotation_deg": rotation,
