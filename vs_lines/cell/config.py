@@ -20,6 +20,7 @@ from vs_lines.arm import ArmRig
 from vs_lines.cell.errors import CellError
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry import so3_exp
+from vs_lines.geometry.camera import camera_matrix
 from vs_lines.geometry.vectors import Array
 from vs_lines.scenery import SceneConfig, scene_preset
 from vs_lines.validation import Spec, check_fields, invalid
@@ -41,9 +42,19 @@ class CameraConfig:
     fovy_deg: float = settings.FOVY_DEG.default
     width: int = settings.WIDTH_PX.default
     height: int = settings.HEIGHT_PX.default
+    pinhole: tuple[float, float, float, float] | None = None  #: (fx, fy, cx, cy) [px]: replaces fovy
 
     def __post_init__(self) -> None:
         check_fields(self, settings.CAMERA, CellError)
+        try:
+            self.K  # noqa: B018 (validates the pinhole)
+        except VsLinesError as exc:
+            raise CellError(str(exc)) from None
+
+    @property
+    def K(self) -> Array:
+        """Intrinsics (3, 3) [px] the renderer reproduces (:func:`vs_lines.geometry.camera.camera_matrix`)."""
+        return camera_matrix(self.fovy_deg, self.width, self.height, self.pinhole)
 
 
 @dataclass(frozen=True)

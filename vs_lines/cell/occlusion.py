@@ -17,7 +17,7 @@ import numpy as np
 
 from vs_lines.cell.frames import Cell, camera_pose, part_pose
 from vs_lines.cell.truth import EDGE_LENGTH
-from vs_lines.geometry.camera import in_image, intrinsics, project
+from vs_lines.geometry.camera import in_image, project
 from vs_lines.geometry.vectors import Array
 
 #: Only geom group 1 (the arm, the camera body and the laser housing) can hide the part.
@@ -76,7 +76,7 @@ def hidden_points(cell: Cell, points_world: Array) -> tuple[Array, Array, Array]
     in_camera = offsets @ T[:3, :3]  # (m, 3) camera frame
     in_front = in_camera[:, 2] > 1e-9
     with np.errstate(invalid="ignore", divide="ignore"):
-        pixels = project(intrinsics(camera.fovy_deg, camera.width, camera.height), in_camera)
+        pixels = project(camera.K, in_camera)
     seen = in_front & in_image(pixels, camera.width, camera.height)
     distance = np.linalg.norm(offsets, axis=1)
     directions = np.ascontiguousarray(offsets / distance[:, None])

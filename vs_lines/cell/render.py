@@ -24,7 +24,6 @@ import numpy as np
 from vs_lines.cell.errors import CellError, RenderBackendError
 from vs_lines.cell.frames import Cell
 from vs_lines.cell.scene import EYE_CAMERA, OVERVIEW_CAMERA
-from vs_lines.geometry import intrinsics
 from vs_lines.geometry.vectors import Array
 
 Profile = Literal["quality", "fast"]
@@ -94,6 +93,5 @@ def make_renderer(cell: Cell, camera: str = EYE_CAMERA, profile: Profile = "qual
 
 
 def camera_intrinsics(cell: Cell) -> Array:
-    """K (3, 3) of the eye-in-hand camera, from its configured fovy and resolution."""
-    camera = cell.config.camera
-    return intrinsics(camera.fovy_deg, camera.width, camera.height)
+    """K (3, 3) of the eye-in-hand camera, from its configuration (fovy and resolution, or fx, fy, cx, cy)."""
+    return cell.config.camera.K

@@ -16,7 +16,7 @@ import numpy as np
 
 from vs_lines.arm import UR5_JOINTS
 from vs_lines.cell.assets import part_model_path, ur5_urdf_for_mujoco
-from vs_lines.cell.config import CellConfig
+from vs_lines.cell.config import CameraConfig, CellConfig
 from vs_lines.cell.shop import (
     add_clutter,
     add_hall,
@@ -66,11 +66,23 @@ def _add_robot(spec: mujoco.MjSpec, config: CellConfig) -> None:
     spec.attach(robot, prefix=ROBOT_PREFIX, frame=frame)
 
 
+def _lens(camera: CameraConfig) -> dict[str, object]:
+    """MuJoCo's camera attributes for the configured intrinsics: its fovy, or, for (fx, fy, cx, cy), focal and
+    principal point in pixels (MuJoCo's principal point is the image centre minus an offset, cx = (W − 1)/2 −
+    offset_x and cy = (H − 1)/2 − offset_y, checked against the vision in the tests) on a
+    sensor of 10 µm pixels (only their ratio to the focal length matters)."""
+    if camera.pinhole is None:
+        return {"fovy": camera.fovy_deg}
+    fx, fy, cx, cy = camera.pinhole
+    return {"sensor_size": [camera.width * 1e-5, camera.height * 1e-5], "focal_pixel": [fx, fy],
+            "principal_pixel": [(camera.width - 1) / 2.0 - cx, (camera.height - 1) / 2.0 - cy]}
+
+
 def _add_tools(spec: mujoco.MjSpec, config: CellConfig) -> None:
     flange = spec.body(ROBOT_PREFIX + config.rig.flange_frame)
     T = config.rig.T_flange_camera
     flange.add_camera(name=EYE_CAMERA, pos=T[:3, 3], quat=quat(T[:3, :3] @ CV_FROM_MJ),
-                      fovy=config.camera.fovy_deg, resolution=[config.camera.width, config.camera.height])
+                      resolution=[config.camera.width, config.camera.height], **_lens(config.camera))
     back = T[:3, :3] @ np.array([0.0, 0.0, -0.03]) + T[:3, 3]  # camera body, behind the optical centre
     flange.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.03, 0.02, 0.028], pos=back, quat=quat(T[:3, :3]),
                     rgba=[0.15, 0.15, 0.17, 1], group=1, contype=0, conaffinity=0)

@@ -28,6 +28,21 @@ def intrinsics(fovy_deg: float, width: int, height: int) -> Array:
     return np.array([[focal, 0.0, (width - 1) / 2.0], [0.0, focal, (height - 1) / 2.0], [0.0, 0.0, 1.0]])
 
 
+def camera_matrix(fovy_deg: float, width: int, height: int,
+                  pinhole: tuple[float, float, float, float] | None = None) -> Array:
+    """K (3, 3) [px]: from ``pinhole`` = (fx, fy, cx, cy) [px] when given (a calibrated camera: non-square pixels,
+    an off-centre principal point), else :func:`intrinsics` of the field of view."""
+    if pinhole is None:
+        return intrinsics(fovy_deg, width, height)
+    values = np.asarray(pinhole, dtype=float)
+    if values.shape != (4,) or not np.all(np.isfinite(values)) or values[0] <= 0 or values[1] <= 0:
+        raise GeometryError(f"fx, fy, cx, cy = {pinhole!r}: need 4 finite numbers with fx, fy > 0 [px]")
+    fx, fy, cx, cy = values
+    if not (-0.5 <= cx <= width - 0.5 and -0.5 <= cy <= height - 0.5):
+        raise GeometryError(f"principal point ({cx}, {cy}) px lies outside the {width}×{height} image")
+    return np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
+
+
 def project(K: Array, points_camera: Array) -> Array:
     """Pixels (..., 2) of camera-frame points (..., 3) [m]; points must have z > 0 to be meaningful."""
     homogeneous = points_camera @ K.T

@@ -12,7 +12,7 @@ import numpy as np
 
 from vs_lines import settings
 from vs_lines.errors import GeometryError
-from vs_lines.geometry.camera import in_image, intrinsics, project
+from vs_lines.geometry.camera import camera_matrix, in_image, project
 from vs_lines.geometry.faces import FacePlanes, face_planes, first_hit
 from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.se3 import transform_points
@@ -40,14 +40,16 @@ class IdealCamera:
     height: int = settings.HEIGHT_PX.default
     unbounded: bool = False
     min_visible_fraction: float = settings.MIN_VISIBLE_FRACTION.default
+    pinhole: tuple[float, float, float, float] | None = None  #: (fx, fy, cx, cy) [px]: replaces fovy
 
     def __post_init__(self) -> None:
         check_fields(self, _CAMERA_FIELDS, GeometryError)
+        camera_matrix(self.fovy_deg, self.width, self.height, self.pinhole)  # checks the pinhole
 
     @cached_property
     def K(self) -> Array:
         """Intrinsics (3, 3) [px]."""
-        return intrinsics(self.fovy_deg, self.width, self.height)
+        return camera_matrix(self.fovy_deg, self.width, self.height, self.pinhole)
 
     def sees(self, points_camera: Array) -> Array:
         """True where camera-frame points (..., 3) are in front of the camera and inside the image."""

@@ -19,7 +19,6 @@ from vs_lines.control.activation import SCHEDULE_FIELDS, ScheduleConfig
 from vs_lines.control.gains import GAIN, Gains
 from vs_lines.control.laws import BASELINE_FIELDS, BaselineConfig, LawSpec
 from vs_lines.errors import GeometryError, ScenarioError, VsLinesError
-from vs_lines.geometry import intrinsics
 from vs_lines.geometry.distortion import render_margin
 from vs_lines.geometry.se3 import look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
@@ -78,6 +77,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "fovy": Key.of(settings.FOVY_DEG, "vertical field of view"),
         "width": Key.of(settings.WIDTH_PX),
         "height": Key.of(settings.HEIGHT_PX),
+        **{name: Key("float", None, None, None, optional=True, unit="px",
+                     doc=f"{name} of a calibrated camera (all four of fx, fy, cx, cy, or none: then from fovy)")
+           for name in ("fx", "fy", "cx", "cy")},
         "unbounded": Key("bool", _CAMERA.unbounded, doc="infinite image plane: features never leave the view"),
         "min_visible_fraction": Key.of(settings.MIN_VISIBLE_FRACTION, "share of each edge that must stay in the "
                                        "image"),
@@ -173,7 +175,7 @@ class Scenario:
         laser = self._build("laser", LaserPointer.mounted, las["baseline"], las["tilt_deg"],
                             keys={"baseline_m": "[laser] baseline"}) if las["enabled"] else None
         camera = self._build("camera", IdealCamera, cam["fovy"], cam["width"], cam["height"], cam["unbounded"],
-                             cam["min_visible_fraction"], keys={"fovy_deg": "[camera] fovy"})
+                             cam["min_visible_fraction"], self._pinhole(), keys={"fovy_deg": "[camera] fovy"})
         baseline = self._build("baseline", BaselineConfig, base["gain"], base["interaction_at"])
         return self._build("", KinematicSetup,
             lines=orthogonal_trihedron(self.values["part"]["plate_size"]), camera=camera, laser=laser,
@@ -201,12 +203,16 @@ class Scenario:
         from vs_lines.cell.config import CameraConfig, CellConfig, LaserConfig, PartConfig  # MuJoCo: cell only
 
         cam, las, cell = self.values["camera"], self.values["laser"], self.values["cell"]
-        camera = self._build("camera", CameraConfig, cam["fovy"], cam["width"], cam["height"],
+        camera = self._build("camera", CameraConfig, cam["fovy"], cam["width"], cam["height"], self._pinhole(),
                              keys={"fovy_deg": "[camera] fovy"})
         laser = self._build("laser", LaserConfig, baseline_m=las["baseline"], tilt_deg=las["tilt_deg"],
                             keys={"baseline_m": "[laser] baseline"})
         width, height = cam["width"], cam["height"]  # a distorting lens samples a wider ideal render
-        mx, my = render_margin(self.imaging().distortion, intrinsics(cam["fovy"], width, height), width, height)
+        distortion = self.imaging().distortion
+        if camera.pinhole is not None and any(distortion):
+            raise ScenarioError(f"{self.source}: [camera] fx, fy, cx, cy with [imaging] distortion: a distorting "
+                                "lens is rendered wide from fovy; drop one of them (not supported together yet)")
+        mx, my = render_margin(distortion, camera.K, width, height)
         placed: dict[str, Any] = {k: np.array(v) for k, v in self.values["part"].items()
                                   if k in ("position", "rotation_vector") and v is not None}
         part = self._build("part", PartConfig, **placed)
@@ -258,6 +264,17 @@ class Scenario:
         c = self.values["control"]
         return self._build("control", ScheduleConfig, activation or c["activation"], ramp_time=c["ramp_time"],
                            keys={"mode": "[control] activation"})
+
+    def _pinhole(self) -> tuple[float, float, float, float] | None:
+        """[camera] (fx, fy, cx, cy), or None; all four or none."""
+        cam = self.values["camera"]
+        given = [cam[name] for name in ("fx", "fy", "cx", "cy")]
+        if all(v is None for v in given):
+            return None
+        if any(v is None for v in given):
+            missing = [n for n, v in zip(("fx", "fy", "cx", "cy"), given, strict=True) if v is None]
+            raise ScenarioError(f"{self.source}: [camera] fx, fy, cx, cy come together: add {', '.join(missing)}")
+        return tuple(float(v) for v in given)  # type: ignore[return-value]
 
     def _build(self, section: str, factory: Callable[..., T], *args: Any, keys: Mapping[str, str] | None = None,
                **kwargs: Any) -> T:
