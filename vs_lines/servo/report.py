@@ -169,7 +169,8 @@ def _converged_bars(axis: Any, groups: dict[str, list[Record]], controllers: Seq
         axis.bar(positions + k * width, fractions, width, label=label)
     axis.set(xticks=positions + width * (len(groups) - 1) / 2, xticklabels=controllers, ylim=(0, 1.05),
              ylabel="converged fraction", title="converged (each law's stop rule)")
-    axis.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=min(len(groups), 3))
+    axis.tick_params(axis="x", labelrotation=25)  # six law names side by side overlap otherwise
+    axis.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=min(len(groups), 3))
 
 
 def legend_labels(titles: Sequence[str]) -> list[str]:
@@ -185,6 +186,7 @@ def _path_boxes(axis: Any, records: Sequence[Record], controllers: Sequence[str]
     axis.boxplot(lengths)
     axis.set(xticks=np.arange(1, len(controllers) + 1), xticklabels=controllers, ylabel="[m]",
              title=f"camera path length of the converged runs ({label})")
+    axis.tick_params(axis="x", labelrotation=25)
 
 
 def _pyplot() -> Any:
