@@ -46,8 +46,8 @@ class CameraConfig:
 
     def __post_init__(self) -> None:
         check_fields(self, settings.CAMERA, CellError)
-        try:
-            self.K  # noqa: B018 (validates the pinhole)
+        try:  # the pinhole's checks are the geometry's; the cell reports them as its own
+            camera_matrix(self.fovy_deg, self.width, self.height, self.pinhole)
         except VsLinesError as exc:
             raise CellError(str(exc)) from None
 

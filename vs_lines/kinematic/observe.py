@@ -52,11 +52,11 @@ def observe(
         if lines.junction is not None:
             junction_c = camera_points[..., -1, :]
             junction = normalize(junction_c)
-            in_view = np.asarray(in_view & camera.sees(junction_c))
+            in_view = np.asarray(in_view & camera.sees_unguarded(junction_c))
         else:
             junction_c = junction = np.full(T_part_camera.shape[:-2] + (3,), np.nan)
         spot_c = laser.cast_camera(T_part_camera, lines.planes)
-        spot_px = np.where(camera.sees(spot_c)[..., None], project(camera.K, spot_c), np.nan)
+        spot_px = np.where(camera.sees_unguarded(spot_c)[..., None], project(camera.K, spot_c), np.nan)
         s = laser_line.coordinate(spot_px) if laser_line is not None else np.full(spot_px.shape[:-1], np.nan)
         points_xy = points[..., :2] / points[..., 2:3]
     features = LineFeatures(h=h, u=u, junction=junction, laser=s)

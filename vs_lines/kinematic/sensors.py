@@ -54,9 +54,10 @@ class IdealCamera:
     def sees(self, points_camera: Array) -> Array:
         """True where camera-frame points (..., 3) are in front of the camera and inside the image."""
         with np.errstate(invalid="ignore", divide="ignore"):
-            return self._sees(points_camera)
+            return self.sees_unguarded(points_camera)
 
-    def _sees(self, points_camera: Array) -> Array:  # for callers already inside an errstate (it costs µs)
+    def sees_unguarded(self, points_camera: Array) -> Array:
+        """:meth:`sees` without its own ``np.errstate`` (it costs microseconds), for callers inside one."""
         front = points_camera[..., 2] > 1e-9
         return front & (self.unbounded | in_image(project(self.K, points_camera), self.width, self.height))
 
@@ -65,7 +66,7 @@ class IdealCamera:
         s = _SAMPLES
         samples = starts_camera[..., None, :] * (1.0 - s) + ends_camera[..., None, :] * s  # (..., n, S, 3)
         with np.errstate(invalid="ignore", divide="ignore"):
-            return self._sees(samples).mean(-1) >= self.min_visible_fraction
+            return self.sees_unguarded(samples).mean(-1) >= self.min_visible_fraction
 
 
 @dataclass(frozen=True)

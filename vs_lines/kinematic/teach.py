@@ -60,7 +60,8 @@ def teach(
 STILL_FRAMES = 20
 #: Frames of the camera turned about its optical centre, for the noise floor (:func:`dither_rotations`).
 DITHER_FRAMES = 24
-#: The image motion those turns span [px]: enough to move every image line across the pixel grid.
+#: The image motion those turns span [px]: sub-pixel shifts of every image line, the placements a servoed
+#: camera comes back within (turns of a pixel or more sample the vision's absolute error, ≈ 10× larger).
 DITHER_PX = (0.005, 0.05)
 
 
@@ -69,7 +70,7 @@ def dither_rotations(focal_px: float, frames: int = DITHER_FRAMES) -> Array:
 
     A render without sensor noise gives the same image at the same pose, and the teaching motion along u̲_l
     keeps every image line in place: neither samples where a line falls between pixels, which is most of a
-    noise-free render's error. A turn of a pixel or two does, and its true features are known without depth
+    noise-free render's error. A sub-pixel turn does, and its true features are known without depth
     (:func:`vs_lines.geometry.features.turned_features`). Axes spread evenly over the sphere (a Fibonacci
     lattice), image motions over ``DITHER_PX``, all deterministic.
     """

@@ -7,10 +7,13 @@ measure:
 - the small teaching motion along the junction's view line u̲_l (§4.2), during which h̲_i, u̲_i and u̲_l do not
   change (a translation along the view line of a point of every line keeps each interpretation plane) and s
   moves smoothly with the displacement (eq 51): the laser's error;
-- the camera turned by a pixel or two about its optical centre (``kinematic.teach.dither_rotations``): every
-  image line crosses the pixel grid, which samples the quantisation of the render, most of a noise-free
-  render's error (still frames and the motion along u̲_l leave the lines where they are and miss it); the
-  true features of a turned camera are the taught ones rotated, known without depth.
+- the camera turned about its optical centre by 0.005–0.05 px of image motion
+  (``kinematic.teach.dither_rotations``): every image line shifts across its pixels, which samples how the
+  render's quantisation moves the measured lines, most of a noise-free render's error (still frames and the
+  motion along u̲_l leave the lines where they are and miss it); the true features of a turned camera are the
+  taught ones rotated, known without depth. The turns stay that small on purpose: the error a turn of a pixel
+  or more samples (≈ 1e-3, the vision's absolute accuracy) is far above what a servoed camera, which comes
+  back to the taught image, still sees.
 
 The spread of each error over those frames is the **noise floor**: the error a perfectly placed camera still
 measures.
@@ -148,20 +151,19 @@ def teaching_floor(still: LineFeatures, motion: LineFeatures, turned: LineFeatur
     should have measured: the ``reference`` (one run's features) for the still and the motion frames (the
     motion's s only through its residuals about the fit, eq 51), the reference turned by ``rotations``
     (N, 3, 3) for the turned frames (:func:`vs_lines.geometry.features.turned_features`)."""
-    n_still, n_motion = len(still.h), len(motion.h)
+    untouched = len(still.h) + len(motion.h)  # frames whose truth is the reference itself
+    expected = turned_features(reference, rotations)
+
     def joined(name: str) -> Array:
         return np.concatenate([getattr(still, name), getattr(motion, name), getattr(turned, name)])
 
+    def truth(name: str) -> Array:
+        value = np.asarray(getattr(reference, name))
+        return np.concatenate([np.broadcast_to(value, (untouched,) + value.shape), getattr(expected, name)])
+
     frames = LineFeatures(joined("h"), joined("u"), joined("junction"),
-                          np.concatenate([still.laser, np.full(n_motion + len(turned.h), np.nan)]))
-    same = np.broadcast_to
-    count = n_still + n_motion
-    expected = turned_features(reference, rotations)
-    references = LineFeatures(
-        h=np.concatenate([same(reference.h, (count,) + reference.h.shape), expected.h]),
-        u=np.concatenate([same(reference.u, (count,) + reference.u.shape), expected.u]),
-        junction=np.concatenate([same(reference.junction, (count, 3)), expected.junction]),
-        laser=np.concatenate([same(reference.laser, (count,)), expected.laser]))
+                          np.concatenate([still.laser, np.full(len(motion.h) + len(turned.h), np.nan)]))
+    references = LineFeatures(truth("h"), truth("u"), truth("junction"), truth("laser"))
     return noise_floor(frames, references, laser_residuals_px)
 
 
@@ -220,19 +222,20 @@ class Settling:
         values = np.where(complete[:, None] & ~np.isnan(values), values, np.inf)
         self.window[self.cycles % len(self.window)] = values
         self.cycles += 1
+        if not self.free:  # the whole window is the recent one: its order does not matter
+            median, largest = _median_and_max(self.window)
+            return np.asarray(((median <= self.bound) & (largest <= TOLERANCE_FACTOR * self.bound)).all(-1))
         newest = (self.cycles - 1 - np.arange(len(self.window))) % len(self.window)  # newest first
-        _, median, largest = _window_stats(self.window[newest[:self.steps]])
-        settled = np.asarray(((median <= self.bound) & (largest <= TOLERANCE_FACTOR * self.bound)).all(-1))
-        if not self.free:
-            return settled
-        _, before, _ = _window_stats(self.window[newest[self.steps:]])
+        median, largest = _median_and_max(self.window[newest[:self.steps]])
+        settled = (median <= self.bound) & (largest <= TOLERANCE_FACTOR * self.bound)
+        before, _ = _median_and_max(self.window[newest[self.steps:]])
         resting = ((median <= LATCH_FACTOR * self.bound) & (median >= before)
                    & (largest <= LATCH_FACTOR * TOLERANCE_FACTOR * self.bound)).all(-1)
-        return np.asarray(settled | (resting & np.isfinite(before).all(-1)))
+        return np.asarray(settled.all(-1) | (resting & np.isfinite(before).all(-1)))
 
 
-def _window_stats(window: Array) -> tuple[Array, Array, Array]:
-    """The window (N, B, k) sorted, its median and its maximum over N (a sort: np.median costs 10× more)."""
+def _median_and_max(window: Array) -> tuple[Array, Array]:
+    """The median and the maximum over N of a window (N, B, k) (from one sort: np.median costs 10× more)."""
     ordered = np.sort(window, axis=0)
     n = len(ordered)
-    return ordered, 0.5 * (ordered[(n - 1) // 2] + ordered[n // 2]), ordered[-1]
+    return 0.5 * (ordered[(n - 1) // 2] + ordered[n // 2]), ordered[-1]

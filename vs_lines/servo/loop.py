@@ -131,7 +131,8 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
     controls = law.controls if settings.use_laser else tuple(c for c in law.controls if c != "laser_px")
     settling = Settling(settings.tolerances, controls, batch, free=bool(law.free))
     schedule = initial_schedule(settings.schedule, (batch,))
-    timing: dict[str, list[float]] = {"control": [], "record": [], "cycle": []}
+    timing: dict[str, list[float]] = {"control": [], "cycle": []}
+    watch_spot = "laser_px" in controls  # why a law that controls depth never settles: a spot not seen
     errors = feature_errors(desired.features, desired.features)
     last = errors
     i = 0
@@ -149,7 +150,8 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
             complete = complete & ~no_spot
             lost = np.where(complete, 0, lost + 1)
             lost_total += running & ~complete
-            unseen_spot = np.where(np.isfinite(errors.laser_px), 0, unseen_spot + 1)
+            if watch_spot:
+                unseen_spot = np.where(np.isfinite(errors.laser_px), 0, unseen_spot + 1)
             for run in np.flatnonzero(running & (lost > settings.lost_cycles)):
                 status[run] = _LOST_FEATURES
                 message[run] = (f"laser spot not seen ({law.name} needs it)" if no_spot[run]
@@ -158,7 +160,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
             if i == settings.max_steps:
                 _stop(status, status == _RUNNING, _MAX_STEPS)
                 message[status == _MAX_STEPS] = f"not converged within {settings.max_steps} steps"
-                if "laser_px" in controls:  # the usual reason a law that controls depth never settles
+                if watch_spot:
                     blind = (status == _MAX_STEPS) & (unseen_spot > 0)
                     message[blind] = [f"{message[run]}: the laser spot was not seen in the last {unseen_spot[run]} "
                                       "cycles, so the depth along u_l was not controlled"
@@ -179,7 +181,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
             t2 = time.perf_counter()
             if on_step is not None:
                 on_step(LoopStep(i, t, m, errors, command, screw, _BY_CODE[status]))
-                timing["record"].append((time.perf_counter() - t2) * 1e3)
+                timing.setdefault("record", []).append((time.perf_counter() - t2) * 1e3)
             if not (status == _RUNNING).any():
                 break
             scale, reasons = plant.apply(screw, settings.dt)
@@ -199,7 +201,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
         status[running] = _INTERRUPTED
         message[running] = f"interrupted (Ctrl-C) at step {i}"
     medians = {key: float(np.median(values)) if values else 0.0
-               for key, values in {**plant.timing, **timing}.items() if values or key != "record"}
+               for key, values in {**plant.timing, **timing}.items()}
     return LoopResult(_BY_CODE[status], steps, last, message, lost_total, max_omega, medians)
 
 
