@@ -41,6 +41,8 @@ T = TypeVar("T")
 _SCHEDULE = ScheduleConfig()
 _GAINS = Gains()
 _CAMERA = IdealCamera()
+#: [camera] keys of a calibrated camera's intrinsics [px]: all four or none.
+_PINHOLE_KEYS = ("fx", "fy", "cx", "cy")
 _BASELINE = BaselineConfig()
 
 SCHEMA: dict[str, dict[str, Key]] = {
@@ -79,7 +81,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "height": Key.of(settings.HEIGHT_PX),
         **{name: Key("float", None, None, None, optional=True, unit="px",
                      doc=f"{name} of a calibrated camera (all four of fx, fy, cx, cy, or none: then from fovy)")
-           for name in ("fx", "fy", "cx", "cy")},
+           for name in _PINHOLE_KEYS},
         "unbounded": Key("bool", _CAMERA.unbounded, doc="infinite image plane: features never leave the view"),
         "min_visible_fraction": Key.of(settings.MIN_VISIBLE_FRACTION, "share of each edge that must stay in the "
                                        "image"),
@@ -268,11 +270,11 @@ class Scenario:
     def _pinhole(self) -> tuple[float, float, float, float] | None:
         """[camera] (fx, fy, cx, cy), or None; all four or none."""
         cam = self.values["camera"]
-        given = [cam[name] for name in ("fx", "fy", "cx", "cy")]
+        given = [cam[name] for name in _PINHOLE_KEYS]
         if all(v is None for v in given):
             return None
         if any(v is None for v in given):
-            missing = [n for n, v in zip(("fx", "fy", "cx", "cy"), given, strict=True) if v is None]
+            missing = [n for n, v in zip(_PINHOLE_KEYS, given, strict=True) if v is None]
             raise ScenarioError(f"{self.source}: [camera] fx, fy, cx, cy come together: add {', '.join(missing)}")
         return tuple(float(v) for v in given)  # type: ignore[return-value]
 
