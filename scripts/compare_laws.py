@@ -12,6 +12,7 @@ singular view (a trihedron plane through the optical centre, §3.4). The tables 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -36,8 +37,10 @@ def conditions_section(scenario: Scenario, seed: int, out: Path, runs: int) -> l
         print(conditions_table(records, CONTROLLERS)[-1], flush=True)
     return [f"## Robustness conditions (nominal set, {runs} runs each; cell: converged fraction, median final "
             "error mm / °)", "", *conditions_table(records, CONTROLLERS), "",
-            "Noise on the pixels (σ) limits the depth most: the laser spot's coordinate moves by "
-            "k ≈ 85 px per metre of depth here, so the depth error is about σ/k. Calibration, hand-eye, "
+            "Noise on the pixels (σ) limits the paper's law's depth most: the laser spot's coordinate moves by "
+            "k ≈ 115 px per metre of depth here (b = 0.1 m at 0.6 m), so one frame gives the depth to σ/k, and "
+            "a run stops when its errors have settled within the floor, a few frames' worth. Point IBVS "
+            "averages four points with their true depths. Calibration, hand-eye, "
             "laser-line, drop and latency errors leave the taught pose exact: the desired features are "
             "measured by the same camera.", ""]
 
@@ -48,10 +51,26 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--scenario", default="complex", help="the taught pose and settings")
     parser.add_argument("--out", type=Path, default=Path("docs/comparison"))
+    parser.add_argument("--time-constant", type=float, default=1.0,
+                        help="[s] every law's nominal time constant ([control] time_constant); 0: the scenario's "
+                             "own gains (default: 1)")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     scenario = load_scenario(args.scenario)
-    lines = [f"# Control laws compared ({args.runs} seeded runs per set, scenario `{scenario.name}`, kinematic)", ""]
+    if args.time_constant > 0:
+        control = {**scenario.values["control"], "time_constant": args.time_constant}
+        scenario = dataclasses.replace(scenario, values={**scenario.values, "control": control})
+        gains = (f"every law with the nominal time constant τ = {args.time_constant:g} s at the taught pose "
+                 "(`[control] time_constant`: the paper's μ_u, μ_h, μ_l and the baselines' λ derived from it)")
+    else:
+        gains = "the scenario's own gains (the paper's law and the baselines' λ are not equalised)"
+    lines = [f"# Control laws compared ({args.runs} seeded runs per set, scenario `{scenario.name}`, kinematic)", "",
+             f"Gains: {gains}. What each law is given: the paper's law the image lines, the laser spot and the "
+             "learned laser line with its k (no calibration); `line-ibvs` the image lines and the true line depths; "
+             "`line-ibvs-laser` those and the laser coordinate s with k; `point-ibvs` the junction and edge ends "
+             "with their true depths (more than the paper's law gets); `pbvs` the pose estimated from the §4.4 "
+             "edges and the **calibrated** laser (more: a calibration the paper's law never needs). In the cell every "
+             "baseline's depths and pose are estimated that way.", ""]
     results = {}
     for name, (translation, rotation) in CASE_SETS.items():
         spec = SweepSpec(scenario, CONTROLLERS, args.runs, args.seed, translation, rotation)

@@ -16,11 +16,12 @@ import numpy as np
 
 from vs_lines import settings
 from vs_lines.control.activation import SCHEDULE_FIELDS, ScheduleConfig
-from vs_lines.control.gains import GAIN, Gains
+from vs_lines.control.estimates import trihedron_line_depths
+from vs_lines.control.gains import GAIN, Gains, time_constant_gains
 from vs_lines.control.laws import BASELINE_FIELDS, BaselineConfig, LawSpec
 from vs_lines.errors import GeometryError, ScenarioError, VsLinesError
 from vs_lines.geometry.distortion import render_margin
-from vs_lines.geometry.se3 import look_at, make_pose, so3_exp
+from vs_lines.geometry.se3 import inverse, look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
@@ -63,6 +64,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "mu_u": Key.of(GAIN, "rotation gain, eq (43)", default=_GAINS.mu_u),
         "mu_h": Key.of(GAIN, "translation gain, eq (49)", default=_GAINS.mu_h),
         "mu_l": Key.of(GAIN, "depth gain, eq (53)", default=_GAINS.mu_l),
+        "time_constant": Key("float", None, 0.0, None, True, optional=True, unit="s",
+                             doc="instead of the gains: every law's nominal time constant τ (μ_u, μ_h, μ_l and "
+                                 "[baseline] gain derived from the taught pose; for fair comparisons)"),
         "activation": Key.of(SCHEDULE_FIELDS["mode"], "when translation acts (§3.2, §4.5)",
                              default=_SCHEDULE.mode.value),
         "translation_law": Key("choice", "trihedron", choices=("trihedron", "depth_weighted"),
@@ -173,12 +177,12 @@ class Scenario:
     def kinematic_setup(self, activation: str | None = None, max_steps: int | None = None,
                         controller: str | LawSpec = "plucker") -> KinematicSetup:
         """The ideal-camera simulator's setup, with optional overrides from the command line."""
-        c, cam, las, run, base = (self.values[k] for k in ("control", "camera", "laser", "run", "baseline"))
+        c, cam, las, run = (self.values[k] for k in ("control", "camera", "laser", "run"))
         laser = self._build("laser", LaserPointer.mounted, las["baseline"], las["tilt_deg"],
                             keys={"baseline_m": "[laser] baseline"}) if las["enabled"] else None
         camera = self._build("camera", IdealCamera, cam["fovy"], cam["width"], cam["height"], cam["unbounded"],
                              cam["min_visible_fraction"], self._pinhole(), keys={"fovy_deg": "[camera] fovy"})
-        baseline = self._build("baseline", BaselineConfig, base["gain"], base["interaction_at"])
+        baseline = self._baseline()
         return self._build("", KinematicSetup,
             lines=orthogonal_trihedron(self.values["part"]["plate_size"]), camera=camera, laser=laser,
             gains=self._gains(), schedule=self.schedule(activation),
@@ -226,10 +230,10 @@ class Scenario:
                   render: Literal["quality", "fast"] | None = None, controller: str | LawSpec = "plucker",
                   seed: int = 0) -> CellLoopConfig:
         """The closed loop's settings in the cell, with optional overrides from the command line."""
-        cell, run, base = (self.values[k] for k in ("cell", "run", "baseline"))
+        cell, run = (self.values[k] for k in ("cell", "run"))
         return CellLoopConfig(
             gains=self._gains(), schedule=self.schedule(activation), controller=controller,
-            baseline=self._build("baseline", BaselineConfig, base["gain"], base["interaction_at"]),
+            baseline=self._baseline(),
             dt=run["dt"], max_steps=max_steps if max_steps is not None else cell["max_steps"],
             overrides=self.stop_overrides(), settle_steps=run["settle_steps"], profile=render or cell["render"],
             imaging=self.imaging(seed), lost_cycles=cell["lost_cycles"],
@@ -258,7 +262,15 @@ class Scenario:
 
     def _gains(self) -> Gains:
         c = self.values["control"]
+        if c["time_constant"] is not None:
+            depths = trihedron_line_depths(inverse(self.desired_pose()))
+            return time_constant_gains(c["time_constant"], depths)
         return self._build("control", Gains, c["mu_u"], c["mu_h"], c["mu_l"])
+
+    def _baseline(self) -> BaselineConfig:
+        c, base = self.values["control"], self.values["baseline"]
+        gain = base["gain"] if c["time_constant"] is None else 1.0 / c["time_constant"]
+        return self._build("baseline", BaselineConfig, gain, base["interaction_at"])
 
     def schedule(self, activation: str | None = None) -> ScheduleConfig:
         """The activation schedule of [control]; its latches keep their design defaults here, the loop raises
