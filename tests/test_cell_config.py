@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from vs_lines import cell as vc
+from vs_lines.arm import ArmRig
 
 
 def test_negative_fovy_names_the_field_value_and_range() -> None:
@@ -45,7 +46,8 @@ def test_resolution_above_the_offscreen_buffer_is_rejected_unless_enlarged() -> 
 
 def test_part_out_of_reach_is_rejected() -> None:
     """A part 2 m away raises CellError with its default view's distance from the shoulder and the reach."""
-    message = r"part\.position \[2\.0, 0\.5, 0\.1\] m puts the camera .* 1\.7\d\d m .* within 0\.994 m"
+    reach = ArmRig().reach_m  # the chain's length beyond the shoulder, read from the URDF
+    message = rf"part\.position \[2\.0, 0\.5, 0\.1\] m puts the camera .* 1\.7\d\d m from the UR5 .* {reach:.3f} m"
     with pytest.raises(vc.CellError, match=message):
         vc.CellConfig(part=vc.PartConfig(position=np.array([2.0, 0.5, 0.1])))
 

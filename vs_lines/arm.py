@@ -1,12 +1,13 @@
-"""The arm's description, a plain value shared by the MuJoCo cell and the Pinocchio model: the UR5 URDF, its
-joint names and flange frame, its reach, its base pose and the camera mount.
+"""The arm's description, a plain value shared by the MuJoCo cell and the Pinocchio model: the arm's model file
+(a name from ``example-robot-data`` or a URDF path), its flange frame, the joints and reach read from that file
+(:mod:`vs_lines.urdf`), its base pose and the camera mount. The default is the UR5.
 
 Frames (all 4×4 homogeneous matrices, ``T_ab`` maps coordinates in b to a, X_a = R_ab X_b + t_ab, metres):
 
 ==================  ==========================================================================================
 ``world``           the cell frame, z up, floor at z = 0
-``base``            the URDF root link ``base_link`` of the UR5
-``flange``          the URDF frame ``tool0`` (z out of the flange)
+``base``            the URDF's root link (``base_link`` of a UR, ``panda_link0`` of the Panda)
+``flange``          the URDF frame the tools are mounted on (``tool0`` of a UR, z out of the flange)
 ``camera``          the eye-in-hand camera, computer-vision axes: x right, y down, z forward (optical axis)
 ==================  ==========================================================================================
 
@@ -16,51 +17,99 @@ neither imports the other (docs/architecture.md); they meet in :mod:`vs_lines.se
 
 from __future__ import annotations
 
+import difflib
 import importlib.metadata
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from vs_lines.errors import RobotError
 from vs_lines.geometry.line import check_rotation
 from vs_lines.geometry.vectors import Array
+from vs_lines.urdf import UrdfChain, read_chain
 
 #: The six actuated joints of the UR5, base to wrist, in the order of q and q̇.
 UR5_JOINTS = ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
               "wrist_1_joint", "wrist_2_joint", "wrist_3_joint")
-#: The URDF frame the camera is mounted on.
+#: The URDF frame the camera is mounted on, on a UR.
 FLANGE_FRAME = "tool0"
-#: Distance from the shoulder-lift axis to the flange at full stretch (upper arm + forearm + wrist) [m].
-UR5_REACH = 0.425 + 0.39225 + 0.09465 + 0.0823
-#: Height of the UR5 shoulder-lift axis above ``base_link`` [m].
-SHOULDER_HEIGHT = 0.089159
-#: A comfortable elbow-up configuration to start inverse kinematics from [rad].
+#: A comfortable elbow-up configuration of a UR to start inverse kinematics from [rad].
 READY_Q = np.array([0.0, -1.57, 1.57, -1.57, -1.57, 0.0])
 READY_Q.setflags(write=False)
-_URDF_SUFFIX = "robots/ur_description/urdf/ur5_robot.urdf"
+#: The Panda's ready pose (franka_ros's), elbow up, hand down [rad].
+PANDA_READY_Q = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+PANDA_READY_Q.setflags(write=False)
 
 
-def ur5_urdf_path() -> Path:
-    """The UR5 URDF shipped by the installed ``example-robot-data`` package (found via its file list)."""
+class NamedArm(NamedTuple):
+    """An arm of ``example-robot-data``: its URDF (path inside the package), flange frame, ready pose and the
+    name messages give it."""
+
+    urdf: str
+    flange_frame: str
+    ready_q: Array
+    label: str
+
+
+#: The arms ``[robot] model`` names. The Panda's flange is its hand's tool point (``panda_hand_tcp``, 10 cm
+#: beyond the hand's palm): a camera mounted on ``panda_link8`` would sit inside the hand.
+ARMS = {
+    "ur3": NamedArm("robots/ur_description/urdf/ur3_robot.urdf", FLANGE_FRAME, READY_Q, "UR3"),
+    "ur5": NamedArm("robots/ur_description/urdf/ur5_robot.urdf", FLANGE_FRAME, READY_Q, "UR5"),
+    "ur10": NamedArm("robots/ur_description/urdf/ur10_robot.urdf", FLANGE_FRAME, READY_Q, "UR10"),
+    "panda": NamedArm("robots/panda_description/urdf/panda.urdf", "panda_hand_tcp", PANDA_READY_Q, "Panda"),
+}
+DEFAULT_ARM = "ur5"
+
+
+def example_robot_data_file(suffix: str) -> Path:
+    """A file of the installed ``example-robot-data`` package whose path ends in ``suffix`` (via its file list)."""
     try:
         dist = importlib.metadata.distribution("example-robot-data")
     except importlib.metadata.PackageNotFoundError as err:
-        raise RobotError("the UR5 model needs the 'example-robot-data' package: "
+        raise RobotError("the arm models need the 'example-robot-data' package: "
                          "pip install example-robot-data"
                          ) from err
     for entry in dist.files or ():
-        if str(entry).endswith(_URDF_SUFFIX):
+        if str(entry).endswith(suffix):
             path = Path(str(dist.locate_file(entry))).resolve()
             if path.is_file():
                 return path
     raise RobotError(f"example-robot-data {dist.version} is installed but has no file ending in "
-                     f"'{_URDF_SUFFIX}': reinstall it (pip install --force-reinstall example-robot-data)")
+                     f"'{suffix}': reinstall it (pip install --force-reinstall example-robot-data)")
+
+
+def ur5_urdf_path() -> Path:
+    """The UR5 URDF shipped by the installed ``example-robot-data`` package."""
+    return example_robot_data_file(ARMS["ur5"].urdf)
 
 
 def ur5_collision_mesh_dir() -> Path:
     """The folder of the UR5's STL collision meshes (the ``.dae`` visuals do not load in MuJoCo)."""
     return ur5_urdf_path().parent.parent / "meshes" / "ur5" / "collision"
+
+
+def model_file(model: str) -> tuple[str, Path]:
+    """The arm's name in messages and its URDF for ``[robot] model``: a name of :data:`ARMS`, or a path to a
+    URDF file (its name is the file's stem).
+
+    Raises:
+        RobotError: an unknown name (with the closest one), a missing file, an MJCF or other file type.
+    """
+    if model in ARMS:
+        return ARMS[model].label, example_robot_data_file(ARMS[model].urdf)
+    path = Path(model).expanduser()
+    if path.suffix.lower() == ".urdf":
+        if not path.is_file():
+            raise RobotError(f"robot model {model!r}: no such URDF file")
+        return path.stem, path.resolve()
+    if path.suffix.lower() == ".xml":
+        raise RobotError(f"robot model {model!r}: MJCF files are not supported yet; give a URDF of the arm")
+    close = difflib.get_close_matches(model.lower(), ARMS, n=1)
+    hint = f"did you mean {close[0]!r}? " if close else ""
+    raise RobotError(f"unknown robot model {model!r}: {hint}give one of {', '.join(ARMS)} or a path to a .urdf file")
 
 
 def pose(position: object = (0.0, 0.0, 0.0), rotation: object | None = None) -> Array:
@@ -84,20 +133,23 @@ class ArmRig:
     """The arm, where it stands and where its camera sits.
 
     Attributes:
-        T_world_base: (4, 4) pose of the URDF ``base_link`` in the world [m].
+        T_world_base: (4, 4) pose of the URDF's root link in the world [m].
         T_flange_camera: (4, 4) pose of the camera (computer-vision axes) in the ``flange_frame`` [m].
-        joints: the actuated joints' names, base to wrist, in the order of q and q̇.
-        flange_frame: the URDF frame the camera is mounted on.
-        reach_m: shoulder-lift axis to flange at full stretch [m].
-        shoulder_height_m: height of the shoulder-lift axis above ``base_link`` [m].
+        model: a name of :data:`ARMS` (``ur3``, ``ur5``, ``ur10``, ``panda``) or a path to a URDF file.
+        flange_frame: the URDF link the camera is mounted on; "" for the named arm's (``tool0`` on a UR).
+        ready_q: the joint configuration inverse kinematics starts from [rad]; empty for the named arm's
+            (q = 0 for a URDF path, clipped into the joint ranges by the inverse kinematics).
+
+    ``name`` is the arm's in messages (``UR5``, ``Panda``, a URDF's file stem). Read from the model file
+    (:class:`vs_lines.urdf.UrdfChain`): ``joints``, ``reach_m``,
+    ``shoulder_height_m``, ``effort``, ``urdf_text``.
     """
 
     T_world_base: Array = field(default_factory=lambda: pose())
     T_flange_camera: Array = field(default_factory=_default_mount)
-    joints: tuple[str, ...] = UR5_JOINTS
-    flange_frame: str = FLANGE_FRAME
-    reach_m: float = UR5_REACH
-    shoulder_height_m: float = SHOULDER_HEIGHT
+    model: str = DEFAULT_ARM
+    flange_frame: str = ""
+    ready_q: Array = field(default_factory=lambda: np.zeros(0))
 
     def __post_init__(self) -> None:
         for name in ("T_world_base", "T_flange_camera"):
@@ -107,11 +159,51 @@ class ArmRig:
             pose(T[:3, 3], T[:3, :3])
             T.setflags(write=False)
             object.__setattr__(self, name, T)
+        if not isinstance(self.model, str) or not self.model:
+            raise RobotError(f"robot model must be a name ({', '.join(ARMS)}) or a URDF path, got {self.model!r}")
+        name, path = model_file(self.model)
+        named = ARMS.get(self.model)
+        flange = self.flange_frame or (named.flange_frame if named else FLANGE_FRAME)
+        object.__setattr__(self, "flange_frame", flange)
+        object.__setattr__(self, "name", name)
+        object.__setattr__(self, "_chain", read_chain(path, flange, name))
+        ready = np.array(self.ready_q, dtype=float)
+        if ready.size == 0:
+            ready = named.ready_q if named else np.zeros(len(self.joints))
+        if ready.shape != (len(self.joints),) or not np.all(np.isfinite(ready)):
+            raise RobotError(f"ready_q of the {name} must be {len(self.joints)} finite joint positions [rad] "
+                             f"({', '.join(self.joints)}), got {self.ready_q!r}")
+        ready.setflags(write=False)
+        object.__setattr__(self, "ready_q", ready)
+
+    name: str = field(init=False, default="", compare=False)
+    _chain: UrdfChain = field(init=False, repr=False, compare=False, default=None)  # type: ignore[assignment]
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        """The actuated joints' names, root to flange, in the order of q and q̇."""
+        return self._chain.joints
+
+    @property
+    def reach_m(self) -> float:
+        """Upper bound of the flange's distance from the shoulder [m] (:class:`vs_lines.urdf.UrdfChain`)."""
+        return self._chain.reach_m
+
+    @property
+    def shoulder_height_m(self) -> float:
+        """Height of the shoulder above the root link [m]."""
+        return self._chain.shoulder_height_m
+
+    @property
+    def effort(self) -> Array:
+        """(n,) the joints' torque limits from the URDF [N m]."""
+        return self._chain.effort
+
+    @property
+    def urdf_text(self) -> str:
+        """The URDF both the cell and the Pinocchio model build from (off-chain joints locked)."""
+        return self._chain.text
 
     def urdf_path(self) -> Path:
-        """The arm's URDF (the UR5's, from ``example-robot-data``)."""
-        return ur5_urdf_path()
-
-    def collision_mesh_dir(self) -> Path:
-        """The folder of the arm's STL collision meshes."""
-        return ur5_collision_mesh_dir()
+        """The arm's URDF file."""
+        return self._chain.path

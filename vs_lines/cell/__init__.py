@@ -1,6 +1,6 @@
-"""The MuJoCo welding cell: the UR5 with its eye-in-hand camera and laser, the trihedron ship part, rendering,
-the laser ray, ground truth and self-occlusion. Importing this package sets ``MUJOCO_GL=egl`` unless it is
-already set."""
+"""The MuJoCo welding cell: the arm (the UR5 by default) with its eye-in-hand camera and laser, the trihedron
+ship part, rendering, the laser ray, ground truth and self-occlusion. Importing this package sets ``MUJOCO_GL=egl``
+unless it is already set."""
 
 import os
 

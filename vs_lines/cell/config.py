@@ -145,8 +145,8 @@ class CellConfig:
         if distance > self.rig.reach_m:
             raise CellError(f"part.position {self.part.position.tolist()} m puts the camera of the default view "
                             f"({DEFAULT_VIEW_DISTANCE} m from the junction along the part's (−1, −1, −1)) "
-                            f"{distance:.3f} m from the UR5 shoulder; it must be within {self.rig.reach_m:.3f} m "
-                            "(the arm's reach): move the part closer to the arm")
+                            f"{distance:.3f} m from the {self.rig.name} shoulder; it must be within "
+                            f"{self.rig.reach_m:.3f} m (the arm's reach): move the part closer to the arm")
 
 
 _SECTIONS = {"camera": CameraConfig, "laser": LaserConfig, "part": PartConfig}

@@ -1,6 +1,7 @@
-"""The welding cell as a ``mujoco.MjSpec``: floor, lights, the UR5 on its base, the trihedron on its fixture,
-the eye-in-hand camera and laser on the flange, the laser spot marker and an overview camera; in the shop-floor
-scene (``[scene]``) also the torch, the table, lamps, clutter and the part's dressing (:mod:`vs_lines.cell.shop`).
+"""The welding cell as a ``mujoco.MjSpec``: floor, lights, the arm (the UR5 by default) on its base, the
+trihedron on its fixture, the eye-in-hand camera and laser on the flange, the laser spot marker and an overview
+camera; in the shop-floor scene (``[scene]``) also the torch, the table, lamps, clutter and the part's dressing
+(:mod:`vs_lines.cell.shop`).
 
 Geom groups: 0 = part, fixture and floor (the only geoms the laser ray sees), 1 = arm and tools, 2 = laser
 spot.
@@ -14,8 +15,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from vs_lines.arm import UR5_JOINTS
-from vs_lines.cell.assets import part_model_path, ur5_urdf_for_mujoco
+from vs_lines.cell.assets import part_model_path, urdf_for_mujoco
 from vs_lines.cell.config import CameraConfig, CellConfig
 from vs_lines.cell.shop import (
     add_clutter,
@@ -31,7 +31,6 @@ from vs_lines.geometry import look_at
 from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.vectors import Array
 
-ROBOT_PREFIX = "ur5/"
 PART_PREFIX = "part/"
 EYE_CAMERA = "eye"
 OVERVIEW_CAMERA = "overview"
@@ -41,8 +40,6 @@ PART_BODY = PART_PREFIX + "part"
 CV_FROM_MJ = np.diag([1.0, -1.0, -1.0])
 #: Time constant of the joint velocity servos [s].
 SERVO_TIME_CONSTANT = 0.004
-#: Joint torque limits of the UR5 URDF [N m].
-UR5_EFFORT = dict(zip(UR5_JOINTS, (150.0, 150.0, 150.0, 28.0, 28.0, 28.0), strict=True))
 
 
 def quat(R: Array) -> Array:
@@ -52,8 +49,13 @@ def quat(R: Array) -> Array:
     return q
 
 
+def robot_prefix(config: CellConfig) -> str:
+    """The prefix of the arm's bodies and joints in the cell: ``ur5/`` for the UR5 (``ur5/upper_arm_link``)."""
+    return config.rig.name.lower() + "/"
+
+
 def _add_robot(spec: mujoco.MjSpec, config: CellConfig) -> None:
-    robot = mujoco.MjSpec.from_string(ur5_urdf_for_mujoco())
+    robot = mujoco.MjSpec.from_string(urdf_for_mujoco(config.rig))
     for geom in robot.geoms:
         geom.group, geom.contype, geom.conaffinity = 1, 0, 0
         geom.rgba = [0.70, 0.72, 0.75, 1.0]
@@ -63,7 +65,7 @@ def _add_robot(spec: mujoco.MjSpec, config: CellConfig) -> None:
         joint.armature = 0.01  # [kg m²] rotor inertia, keeps the wrist servos well conditioned
     T = config.rig.T_world_base
     frame = spec.worldbody.add_frame(pos=T[:3, 3], quat=quat(T[:3, :3]))
-    spec.attach(robot, prefix=ROBOT_PREFIX, frame=frame)
+    spec.attach(robot, prefix=robot_prefix(config), frame=frame)
 
 
 def _lens(camera: CameraConfig) -> dict[str, object]:
@@ -79,7 +81,7 @@ def _lens(camera: CameraConfig) -> dict[str, object]:
 
 
 def _add_tools(spec: mujoco.MjSpec, config: CellConfig) -> None:
-    flange = spec.body(ROBOT_PREFIX + config.rig.flange_frame)
+    flange = spec.body(robot_prefix(config) + config.rig.flange_frame)
     T = config.rig.T_flange_camera
     flange.add_camera(name=EYE_CAMERA, pos=T[:3, 3], quat=quat(T[:3, :3] @ CV_FROM_MJ),
                       resolution=[config.camera.width, config.camera.height], **_lens(config.camera))
@@ -148,20 +150,22 @@ def _add_lights(spec: mujoco.MjSpec, config: CellConfig) -> None:
                              diffuse=[0.25, 0.25, 0.25], specular=[0, 0, 0])
 
 
-def _add_actuators(spec: mujoco.MjSpec, model: mujoco.MjModel) -> None:
-    """Per joint, a velocity servo τ = kv (q̇* − q̇) with kv = M_ii / τ_servo (M_ii the joint's inertia at
+def _add_actuators(spec: mujoco.MjSpec, model: mujoco.MjModel, config: CellConfig) -> None:
+    """Per arm joint, a velocity servo τ = kv (q̇* − q̇) with kv = M_ii / τ_servo (M_ii the joint's inertia at
     q = 0, gravity compensated by ``gravcomp``): each joint follows a step of q̇* as a first-order lag of time
-    constant τ_servo, never faster than commanded, within the URDF's torque limits."""
+    constant τ_servo, never faster than commanded, within the URDF's torque limits (unlimited where the URDF
+    gives none)."""
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     inertia = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, inertia)
-    for name, m_ii in zip(UR5_JOINTS, np.diag(inertia), strict=True):
-        servo = spec.add_actuator(name=f"servo_{name}", target=ROBOT_PREFIX + name,
-                                  trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        servo.set_to_velocity(kv=m_ii / SERVO_TIME_CONSTANT)
-        effort = UR5_EFFORT[name]  # [N m] the URDF's effort limit
-        servo.forcelimited, servo.forcerange = mujoco.mjtLimited.mjLIMITED_TRUE, [-effort, effort]
+    prefix = robot_prefix(config)
+    for name, effort in zip(config.rig.joints, config.rig.effort, strict=True):
+        dof = int(model.joint(prefix + name).dofadr[0])
+        servo = spec.add_actuator(name=f"servo_{name}", target=prefix + name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        servo.set_to_velocity(kv=inertia[dof, dof] / SERVO_TIME_CONSTANT)
+        if np.isfinite(effort):  # [N m] the URDF's effort limit
+            servo.forcelimited, servo.forcerange = mujoco.mjtLimited.mjLIMITED_TRUE, [-effort, effort]
 
 
 def build_spec(config: CellConfig) -> mujoco.MjSpec:
@@ -180,7 +184,7 @@ def build_spec(config: CellConfig) -> mujoco.MjSpec:
     _add_robot(spec, config)
     _add_tools(spec, config)
     _add_part(spec, config)
-    _add_actuators(spec, spec.compile())
+    _add_actuators(spec, spec.compile(), config)
     return spec
 
 

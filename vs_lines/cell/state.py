@@ -15,20 +15,19 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from vs_lines.arm import UR5_JOINTS
 from vs_lines.cell.config import CellConfig
 from vs_lines.cell.errors import CellError
 from vs_lines.cell.frames import Cell
 from vs_lines.cell.laser import update_spot
-from vs_lines.cell.scene import EYE_CAMERA, PART_BODY, ROBOT_PREFIX, SPOT_BODY, build_model
+from vs_lines.cell.scene import EYE_CAMERA, PART_BODY, SPOT_BODY, build_model, robot_prefix
 from vs_lines.geometry.vectors import Array
 
 
 def make_cell(config: CellConfig | None = None) -> Cell:
-    """Compile the cell and place the arm at q = 0 at rest."""
+    """Compile the cell and place the arm at rest at q = 0 (clipped into the joint ranges)."""
     config = config or CellConfig()
     model = build_model(config)
-    joints = [model.joint(ROBOT_PREFIX + name) for name in UR5_JOINTS]
+    joints = [model.joint(robot_prefix(config) + name) for name in config.rig.joints]
     cell = Cell(config=config, model=model, data=mujoco.MjData(model),
                 qpos_adr=np.array([j.qposadr[0] for j in joints]),
                 dof_adr=np.array([j.dofadr[0] for j in joints]),
@@ -36,7 +35,7 @@ def make_cell(config: CellConfig | None = None) -> Cell:
                 spot_body=model.body(SPOT_BODY).id,
                 spot_mocap=int(model.body(SPOT_BODY).mocapid[0]),
                 spot_geom=int(model.body(SPOT_BODY).geomadr[0]))
-    set_joint_positions(cell, np.zeros(len(UR5_JOINTS)))
+    set_joint_positions(cell, np.clip(np.zeros(len(joints)), *joint_ranges(cell)))
     return cell
 
 
@@ -55,7 +54,7 @@ def refresh(cell: Cell) -> None:
 
 
 def joint_ranges(cell: Cell) -> tuple[Array, Array]:
-    """Lower and upper joint position limits (6,) each [rad], from the URDF."""
+    """Lower and upper joint position limits (n,) each [rad], from the URDF."""
     lower, upper = cell.model.jnt_range[cell.model.dof_jntid[cell.dof_adr]].T
     return lower, upper
 
@@ -91,12 +90,12 @@ def move_part(cell: Cell, T_world_part: Array) -> None:
 
 
 def joint_positions(cell: Cell) -> Array:
-    """q (6,) [rad]."""
+    """q (n,) [rad]."""
     return cell.data.qpos[cell.qpos_adr].copy()
 
 
 def joint_velocities(cell: Cell) -> Array:
-    """q̇ (6,) [rad/s]."""
+    """q̇ (n,) [rad/s]."""
     return cell.data.qvel[cell.dof_adr].copy()
 
 

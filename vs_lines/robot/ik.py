@@ -41,7 +41,7 @@ def _descend(robot: RobotModel, T_target: Array, q: Array, config: IkConfig) -> 
     for _ in range(config.max_iterations):
         if np.max(np.abs(error)) < config.tolerance:
             break
-        J = camera_jacobian(robot, q)  # (6, 6)
+        J = camera_jacobian(robot, q)  # (6, n)
         step = J.T @ np.linalg.solve(J @ J.T + config.damping * np.eye(6), error)
         step *= min(1.0, 0.5 / max(float(np.max(np.abs(step))), 1e-300))  # at most 0.5 rad per joint
         q = np.clip(q + step, robot.lower, robot.upper)
@@ -51,7 +51,7 @@ def _descend(robot: RobotModel, T_target: Array, q: Array, config: IkConfig) -> 
 
 def solve_ik(robot: RobotModel, T_world_camera: Array, q_start: object,
              config: IkConfig = IkConfig()) -> Array:
-    """Joint positions q (6,) [rad] with camera_pose(q) = T_world_camera to ``config.tolerance``.
+    """Joint positions q (n,) [rad] with camera_pose(q) = T_world_camera to ``config.tolerance``.
 
     Starts from ``q_start``, then from seeded random configurations; of the converged ones, returns the
     closest to ``q_start``. Raises :class:`UnreachableError` with the best residual when none converges.
@@ -77,10 +77,11 @@ def solve_ik(robot: RobotModel, T_world_camera: Array, q_start: object,
 
 def _unreachable(robot: RobotModel, T_target: Array, best: tuple[float, float]) -> UnreachableError:
     T_base_camera = np.linalg.inv(robot.rig.T_world_base) @ T_target
-    shoulder = np.array([0.0, 0.0, robot.rig.shoulder_height_m])  # [m] shoulder-lift axis in base_link
+    shoulder = np.array([0.0, 0.0, robot.rig.shoulder_height_m])  # [m] the shoulder in the root link
     distance = float(np.linalg.norm(T_base_camera[:3, 3] - shoulder))
     return UnreachableError(
         f"the camera pose at {np.round(T_target[:3, 3], 4).tolist()} m (world) is out of reach: "
-        f"it is {distance:.3f} m from the UR5 shoulder, which reaches at most about {robot.rig.reach_m:.3f} m "
-        f"plus the camera offset; best residual {best[0]:.3g} m, {np.degrees(best[1]):.3g} deg. "
+        f"it is {distance:.3f} m from the {robot.rig.name} shoulder, which reaches at most about "
+        f"{robot.rig.reach_m:.3f} m plus the camera offset; best residual {best[0]:.3g} m, "
+        f"{np.degrees(best[1]):.3g} deg. "
         "Move the part closer to the arm or the camera closer to the part.")

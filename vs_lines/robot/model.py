@@ -1,7 +1,8 @@
 """The Pinocchio model of the arm with the camera frame, its pose and its Jacobian in the camera frame.
 
-Notation: q (6,) joint positions [rad]; q̇ (6,) [rad/s]; the camera screw ξ = (v, ω) (6,) is the body twist of
-the camera expressed in the camera frame (computer-vision axes), linear first [m/s, rad/s]; ξ = J(q) q̇.
+Notation: q (n,) joint positions [rad] (n = 6 for a UR, 7 for the Panda); q̇ (n,) [rad/s]; the camera screw
+ξ = (v, ω) (6,) is the body twist of the camera expressed in the camera frame (computer-vision axes), linear
+first [m/s, rad/s]; ξ = J(q) q̇.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ class RobotModel:
         data: its ``pinocchio.Data`` (scratch memory, mutated by every query).
         rig: the arm's description (URDF, joints, flange frame), base pose and camera mount.
         camera_frame: index of the camera frame in ``model.frames``.
-        lower, upper: (6,) joint position limits [rad]; velocity_limit: (6,) [rad/s].
+        lower, upper: (n,) joint position limits [rad]; velocity_limit: (n,) [rad/s], from the URDF.
     """
 
     model: pin.Model
@@ -50,13 +51,20 @@ class RobotModel:
         return int(self.model.nq)
 
 
+    @property
+    def ready_q(self) -> Array:
+        """The configuration inverse kinematics starts from [rad]."""
+        return self.rig.ready_q
+
+
 def load_robot(rig: ArmRig | None = None) -> RobotModel:
-    """The UR5 of ``example-robot-data`` with a camera frame placed by ``rig.T_flange_camera``."""
+    """The rig's arm (default the UR5 of ``example-robot-data``), from the same URDF text as the cell
+    (:attr:`ArmRig.urdf_text`: off-chain joints locked), with a camera frame placed by ``rig.T_flange_camera``."""
     rig = rig or ArmRig()
-    model = pin.buildModelFromUrdf(str(rig.urdf_path()))
+    model = pin.buildModelFromXML(rig.urdf_text)
     names = tuple(model.names[1:])
     if names != rig.joints:
-        raise RobotError(f"expected the joints {rig.joints}, the URDF has {names}")
+        raise RobotError(f"the {rig.name} model: expected the joints {rig.joints}, Pinocchio read {names}")
     flange = model.getFrameId(rig.flange_frame)
     parent = model.frames[flange]
     placement = parent.placement * pin.SE3(rig.T_flange_camera.copy())
@@ -82,7 +90,7 @@ def camera_pose(robot: RobotModel, q: object) -> Array:
 
 
 def camera_jacobian(robot: RobotModel, q: object) -> Array:
-    """J (6, 6) with ξ = J q̇: the camera's body twist (v, ω) in the camera frame, linear rows first."""
+    """J (6, n) with ξ = J q̇: the camera's body twist (v, ω) in the camera frame, linear rows first."""
     config = _check_q(robot, q)
     return pin.computeFrameJacobian(robot.model, robot.data, config, robot.camera_frame, pin.LOCAL)
 

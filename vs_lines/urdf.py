@@ -1,0 +1,142 @@
+"""An arm's URDF read as a plain value: the serial chain from the root link to the flange frame, its actuated
+joints, their torque limits, the shoulder, the reach, and the one URDF text both the MuJoCo cell and the
+Pinocchio model are built from.
+
+Frames and units: a joint's ``<origin xyz rpy>`` is its pose in its parent link [m, rad], R = Rz(yaw) Ry(pitch)
+Rx(roll) (the URDF convention); the chain's poses at q = 0 are in the root link's frame (the arm's ``base``).
+
+The arm's joints are the movable joints (revolute, continuous, prismatic) on the path from the root link to the
+flange; every other movable joint (a gripper's fingers) is *locked*: written back as a fixed joint at its zero
+position, so neither MuJoCo nor Pinocchio gives it a degree of freedom and q holds the arm's joints only.
+
+Numpy and the standard library only: :mod:`vs_lines.cell` and :mod:`vs_lines.robot` both read it.
+"""
+
+from __future__ import annotations
+
+import difflib
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from vs_lines.errors import RobotError
+from vs_lines.geometry.se3 import so3_exp
+from vs_lines.geometry.vectors import Array
+
+MOVABLE = ("revolute", "continuous", "prismatic")
+#: A ``package://example-robot-data/...`` mesh URI resolves under this package's share folder.
+_PACKAGE_PREFIX = "package://"
+
+
+@dataclass(frozen=True)
+class UrdfChain:
+    """The serial chain of an arm's URDF, root link to flange frame.
+
+    Attributes:
+        path: the URDF file.
+        flange_frame: the link the tools are mounted on.
+        joints: the actuated joints, root to flange, in the order of q.
+        locked: the movable joints off the chain, made fixed at their zero position (a gripper's fingers).
+        effort: (n,) the joints' torque limits [N m] (force for a prismatic joint [N]), from ``<limit effort>``.
+        shoulder_height_m: height above the root link of the second joint's origin at q = 0 (the shoulder).
+        reach_m: the chain's length beyond the shoulder, Σ‖xyz‖ of the joint origins from the third joint to
+            the flange: no configuration puts the flange farther than this from the second joint's origin.
+        text: the URDF with the locked joints fixed and every mesh path made absolute.
+    """
+
+    path: Path
+    flange_frame: str
+    joints: tuple[str, ...]
+    locked: tuple[str, ...]
+    effort: Array
+    shoulder_height_m: float
+    reach_m: float
+    text: str
+
+
+def _origin(joint: ET.Element) -> Array:
+    """The joint's pose (4, 4) in its parent link at q = 0 [m]."""
+    origin = joint.find("origin")
+    xyz = np.array((origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split(), dtype=float)
+    rpy = np.array((origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split(), dtype=float)
+    T = np.eye(4)
+    roll, pitch, yaw = np.diag(rpy)
+    T[:3, :3] = so3_exp(yaw) @ so3_exp(pitch) @ so3_exp(roll)
+    T[:3, 3] = xyz
+    return T
+
+
+def _resolve_mesh(filename: str, urdf: Path) -> str:
+    """A mesh path MuJoCo can open: ``package://NAME/rest`` in the share folder that holds ``rest``'s first
+    part next to the URDF (example-robot-data's layout), a relative path from the URDF's folder."""
+    if filename.startswith(_PACKAGE_PREFIX):
+        rest = Path(filename[len(_PACKAGE_PREFIX):]).parts[1:]  # drop the package name
+        for folder in urdf.parents:
+            candidate = folder.joinpath(*rest)
+            if candidate.is_file():
+                return str(candidate)
+        return filename
+    path = Path(filename)
+    return str(path if path.is_absolute() else (urdf.parent / path).resolve())
+
+
+def _chain(root: ET.Element, flange: str, source: str) -> list[ET.Element]:
+    """The joints from the root link to the ``flange`` link, root first."""
+    links = [link.get("name", "") for link in root.findall("link")]
+    if flange not in links:
+        close = difflib.get_close_matches(flange, links, n=1)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        raise RobotError(f"{source} has no frame (link) {flange!r}: {hint}its links are {', '.join(links)}")
+    parent_joint = {joint.find("child").get("link"): joint  # type: ignore[union-attr]
+                    for joint in root.findall("joint") if joint.find("child") is not None}
+    chain, link = [], flange
+    while link in parent_joint:
+        joint = parent_joint[link]
+        chain.append(joint)
+        link = joint.find("parent").get("link", "")  # type: ignore[union-attr]
+    return chain[::-1]
+
+
+@lru_cache(maxsize=16)
+def read_chain(path: Path, flange_frame: str, name: str) -> UrdfChain:
+    """The chain of the URDF at ``path`` up to ``flange_frame``; ``name`` (the arm's) goes into messages.
+
+    Raises:
+        RobotError: an unreadable file, a missing flange frame (with the closest link name), fewer than six
+            joints on the chain.
+    """
+    source = f"the {name} model {path}"
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError) as exc:
+        raise RobotError(f"{source} cannot be read as a URDF: {exc}") from None
+    if root.tag != "robot":
+        raise RobotError(f"{source} is not a URDF (its root element is <{root.tag}>, not <robot>)")
+    chain = _chain(root, flange_frame, source)
+    joints = [j for j in chain if j.get("type") in MOVABLE]
+    if len(joints) < 6:
+        raise RobotError(f"{source} has {len(joints)} movable joints between its root and {flange_frame!r}; "
+                         "the camera needs at least 6 to take any pose")
+    on_chain = {j.get("name") for j in joints}
+    locked = [j for j in root.findall("joint") if j.get("type") in MOVABLE and j.get("name") not in on_chain]
+    for joint in locked:
+        joint.set("type", "fixed")
+        for tag in ("mimic", "limit", "axis", "dynamics", "safety_controller"):
+            for child in joint.findall(tag):
+                joint.remove(child)
+    for mesh in root.iter("mesh"):
+        mesh.set("filename", _resolve_mesh(mesh.get("filename", ""), path))
+    T = np.eye(4)
+    for joint in chain[: chain.index(joints[1]) + 1]:
+        T = T @ _origin(joint)
+    after_shoulder = chain[chain.index(joints[1]) + 1:]
+    limits = [j.find("limit") for j in joints]
+    effort = [float(limit.get("effort", "nan")) if limit is not None else np.nan for limit in limits]
+    return UrdfChain(path=path, flange_frame=flange_frame, joints=tuple(str(j.get("name")) for j in joints),
+                     locked=tuple(str(j.get("name")) for j in locked), effort=np.array(effort),
+                     shoulder_height_m=float(T[2, 3]),
+                     reach_m=float(sum(np.linalg.norm(_origin(j)[:3, 3]) for j in after_shoulder)),
+                     text=ET.tostring(root, encoding="unicode"))
