@@ -103,13 +103,20 @@ def model_file(model: str) -> tuple[str, Path]:
     path = Path(model).expanduser()
     if path.suffix.lower() == ".urdf":
         if not path.is_file():
-            raise RobotError(f"robot model {model!r}: no such URDF file")
+            raise _model_error(model, "no such URDF file")
         return path.stem, path.resolve()
     if path.suffix.lower() == ".xml":
-        raise RobotError(f"robot model {model!r}: MJCF files are not supported yet; give a URDF of the arm")
+        raise _model_error(model, "MJCF files are not supported yet; give the arm's URDF")
     close = difflib.get_close_matches(model.lower(), ARMS, n=1)
     hint = f"did you mean {close[0]!r}? " if close else ""
-    raise RobotError(f"unknown robot model {model!r}: {hint}give one of {', '.join(ARMS)} or a path to a .urdf file")
+    raise _model_error(model, f"not a known arm; {hint}give one of {', '.join(ARMS)} or a path to a .urdf file")
+
+
+def _model_error(model: str, why: str) -> RobotError:
+    """``model = 'NAME': why``, an error about the ``model`` field."""
+    error = RobotError(f"model = {model!r}: {why}")
+    error.field = "model"
+    return error
 
 
 def pose(position: object = (0.0, 0.0, 0.0), rotation: object | None = None) -> Array:

@@ -76,6 +76,8 @@ def _parser() -> argparse.ArgumentParser:
     add_viewing_args(run, f"default in the cell: {CELL_RECORDING}; a kinematic run records only when asked")
     run.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (the cell's "
                      "surroundings; default: the scenario's, clean)")
+    run.add_argument("--robot", metavar="NAME|PATH", help="override the scenario's [robot] model in the cell: "
+                     "ur3, ur5, ur10, panda or a URDF path (default: the scenario's, ur5)")
     run.set_defaults(command=_run)
     scenarios = commands.add_parser("scenarios", help="list the built-in scenarios")
     scenarios.set_defaults(command=_scenarios)
@@ -154,6 +156,8 @@ def _run(args: argparse.Namespace) -> int:
     in_cell = args.sim == "mujoco"
     if args.scene is not None and not in_cell:
         raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; use --sim mujoco")
+    if args.robot is not None and not in_cell:
+        raise VsLinesError(f"--robot {args.robot}: the arm is the cell's; use --sim mujoco")
     summary_path = args.summary or (CELL_SUMMARY if in_cell else None)
     viewing = viewing_from_args(args, CELL_RECORDING if in_cell else None)
     _check_writable(summary_path, "--summary")
@@ -161,7 +165,7 @@ def _run(args: argparse.Namespace) -> int:
     if viewing is not None:
         viewing.check_reachable()
     scenario = load_scenario(args.scenario)
-    scenario = scenario.with_scene(args.scene) if in_cell else scenario
+    scenario = scenario.with_scene(args.scene).with_robot(args.robot) if in_cell else scenario
     bar = ProgressBar(f"{scenario.name} ({args.sim})")
     try:
         summary = (_servo_in_cell if in_cell else _servo_kinematic)(args, scenario, viewing, bar)

@@ -89,7 +89,10 @@ def _chain(root: ET.Element, flange: str, source: str) -> list[ET.Element]:
     if flange not in links:
         close = difflib.get_close_matches(flange, links, n=1)
         hint = f"did you mean {close[0]!r}? " if close else ""
-        raise RobotError(f"{source} has no frame (link) {flange!r}: {hint}its links are {', '.join(links)}")
+        error = RobotError(f"flange_frame = {flange!r}: {source} has no such frame (link); {hint}"
+                           f"its links are {', '.join(links)}")
+        error.field = "flange_frame"
+        raise error
     parent_joint = {joint.find("child").get("link"): joint  # type: ignore[union-attr]
                     for joint in root.findall("joint") if joint.find("child") is not None}
     chain, link = [], flange

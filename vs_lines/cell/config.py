@@ -27,6 +27,8 @@ from vs_lines.validation import Spec, check_fields, invalid
 
 #: Camera centre to junction of the default view (``vs-lines snapshot``), which must be within reach [m].
 DEFAULT_VIEW_DISTANCE = 0.55
+#: Share of the arm's reach from its shoulder at most at which :func:`placed_base` puts the default view's camera.
+PLACEMENT_SHARE = 0.7
 DRIVINGS = settings.DRIVING.choices
 
 _VECTOR = {"position": Spec("vec3", unit="m"), "rotation_vector": Spec("vec3", unit="rad")}
@@ -139,14 +141,38 @@ class CellConfig:
         """The camera of the default view (``DEFAULT_VIEW_DISTANCE`` from the junction along the part's
         (−1, −1, −1)) must be within the arm's reach: the junction itself need not be, the camera looks at it
         from a distance. (Whether a scenario's own views are reachable is checked when it is taught.)"""
-        T_base_part = np.linalg.inv(self.rig.T_world_base) @ self.part.T_world_part
-        eye = T_base_part[:3, :3] @ (np.ones(3) * DEFAULT_VIEW_DISTANCE / math.sqrt(3)) + T_base_part[:3, 3]
+        T_base_world = np.linalg.inv(self.rig.T_world_base)
+        eye = T_base_world[:3, :3] @ default_view_eye(self.part.T_world_part) + T_base_world[:3, 3]
         distance = float(np.linalg.norm(eye - [0.0, 0.0, self.rig.shoulder_height_m]))
         if distance > self.rig.reach_m:
             raise CellError(f"part.position {self.part.position.tolist()} m puts the camera of the default view "
                             f"({DEFAULT_VIEW_DISTANCE} m from the junction along the part's (−1, −1, −1)) "
                             f"{distance:.3f} m from the {self.rig.name} shoulder; it must be within "
                             f"{self.rig.reach_m:.3f} m (the arm's reach): move the part closer to the arm")
+
+
+def default_view_eye(T_world_part: Array) -> Array:
+    """(3,) the camera centre of the default view in the world [m]: ``DEFAULT_VIEW_DISTANCE`` from the junction
+    along the part's (1, 1, 1)."""
+    return T_world_part[:3, :3] @ (np.ones(3) * DEFAULT_VIEW_DISTANCE / math.sqrt(3)) + T_world_part[:3, 3]
+
+
+def placed_base(rig: ArmRig, T_world_part: Array) -> Array:
+    """T_world_base (4, 4) of ``rig``'s arm in front of the part, derived from its reach: where ``rig`` puts it
+    (the world origin by default, the UR5's place) when the default view's camera is within ``PLACEMENT_SHARE``
+    of the reach from the shoulder; otherwise moved on the floor, its orientation kept, along the horizontal
+    line toward that camera until it is. A short arm (the UR3) so stands closer to the part; the UR5, UR10 and
+    Panda stay at the origin."""
+    T = np.array(rig.T_world_base)
+    limit = PLACEMENT_SHARE * rig.reach_m
+    w = default_view_eye(T_world_part) - T[:3, :3] @ [0.0, 0.0, rig.shoulder_height_m] - T[:3, 3]  # [m]
+    direction = np.array([w[0], w[1], 0.0]) / max(float(np.hypot(w[0], w[1])), 1e-12)
+    along = float(w @ direction)
+    room = along**2 - float(w @ w) + limit**2
+    if float(np.linalg.norm(w)) <= limit or room < 0:  # close enough, or too high above the base to help
+        return T
+    T[:3, 3] += (along - math.sqrt(room)) * direction
+    return T
 
 
 _SECTIONS = {"camera": CameraConfig, "laser": LaserConfig, "part": PartConfig}

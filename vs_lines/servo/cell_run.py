@@ -22,7 +22,6 @@ import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.arm import READY_Q
 from vs_lines.control.depth import identify_depth_gain
 from vs_lines.control.law import PluckerCommand
 from vs_lines.control.laws import LawContext, law_spec
@@ -137,12 +136,13 @@ def measure(session: CellSession) -> tuple[np.ndarray, VisionResult]:
     return image, session.tracker.track(image)
 
 
-def go_to(session: CellSession, T_world_camera: Array, q_start: Array = READY_Q) -> Array:
-    """Put the arm (at rest) where the camera is at ``T_world_camera``; returns q. UnreachableError if it cannot.
+def go_to(session: CellSession, T_world_camera: Array, q_start: Array | None = None) -> Array:
+    """Put the arm (at rest) where the camera is at ``T_world_camera``, inverse kinematics from ``q_start``
+    (default: the arm's ready posture); returns q. UnreachableError if it cannot.
 
     The camera's frames in flight are dropped (:meth:`Camera.flush`): the next frame measured is of this pose,
     as a real system waits for a fresh frame after a move before it measures."""
-    q = vr.solve_ik(session.robot, T_world_camera, q_start)
+    q = vr.solve_ik(session.robot, T_world_camera, session.robot.ready_q if q_start is None else q_start)
     vc.set_joint_positions(session.cell, q)
     session.camera.flush()
     return q

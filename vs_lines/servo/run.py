@@ -90,7 +90,7 @@ def run_in_cell(
                          orientation_predicted_cycles=result.orientation_held, lost_cycles=result.lost_cycles,
                          laser_missing_cycles=result.laser_missing_cycles, message=result.message,
                          imaging=loop.imaging.as_dict(),
-                         scene=run.config.scene.preset,
+                         scene=run.config.scene.preset, robot=run.config.rig.name,
                          **stop_rule_summary(law, run.teaching.floor, result.tolerances, schedule))
 
 

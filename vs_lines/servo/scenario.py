@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any, Literal, TypeVar
 import numpy as np
 
 from vs_lines import settings
+from vs_lines.arm import ARMS, DEFAULT_ARM, ArmRig, model_file, pose
 from vs_lines.control.activation import SCHEDULE_FIELDS, ScheduleConfig
 from vs_lines.control.gains import GAIN, Gains
 from vs_lines.control.laws import BASELINE_FIELDS, BaselineConfig, LawSpec
@@ -109,6 +110,17 @@ SCHEMA: dict[str, dict[str, Key]] = {
                         doc="the part frame's origin (the junction) in the world, in the cell; default: the cell's"),
         "rotation_vector": Key("vec3", None, unit="rad", optional=True,
                                doc="the part frame's orientation in the world, in the cell; default: the cell's"),
+    },
+    "robot": {
+        "model": Key("str", DEFAULT_ARM, doc=f"the arm, in the cell: {', '.join(ARMS)} (from example-robot-data) "
+                     "or a path to a URDF file"),
+        "flange_frame": Key("str", "", doc="the URDF link the camera and torch are mounted on; default: the named "
+                            "arm's (tool0 on a UR, panda_hand_tcp on the Panda), tool0 for a URDF path"),
+        "base_position": Key("vec3", None, unit="m", optional=True,
+                             doc="the arm's root link in the world; default: the origin, moved toward the part "
+                                 "when the arm is too short for the default view (`placed_base`)"),
+        "base_rotation_vector": Key("vec3", (0.0, 0.0, 0.0), unit="rad",
+                                    doc="the arm's root link's orientation in the world"),
     },
     "run": {
         "dt": Key("float", 0.02, 0.0, 1.0, True, unit="s", doc="control period"),
@@ -219,8 +231,31 @@ class Scenario:
                                   if k in ("position", "rotation_vector") and v is not None}
         part = self._build("part", PartConfig, **placed)
         return self._build("cell", CellConfig, camera=camera, laser=laser, driving=driving or cell["driving"],
-                           part=part, scene=self.scene(),
+                           part=part, scene=self.scene(), rig=self.rig(part.T_world_part),
                            offscreen=(max(640, width + 2 * mx), max(480, height + 2 * my)))
+
+    def rig(self, T_world_part: Array) -> ArmRig:
+        """The [robot] arm standing where the scenario puts it (default: :func:`vs_lines.cell.placed_base` for
+        the part at ``T_world_part``)."""
+        from vs_lines.cell.config import placed_base  # MuJoCo: cell only
+
+        robot = self.values["robot"]
+        position = robot["base_position"]
+        base = self._build("robot", pose, (0.0, 0.0, 0.0) if position is None else position,
+                           so3_exp(np.asarray(robot["base_rotation_vector"], dtype=float)))
+        rig = self._build("robot", ArmRig, T_world_base=base, model=robot["model"],
+                          flange_frame=robot["flange_frame"])
+        if position is None:
+            rig = dataclasses.replace(rig, T_world_base=placed_base(rig, T_world_part))
+        return rig
+
+    def with_robot(self, model: str | None) -> Scenario:
+        """This scenario with [robot] model = ``model`` (``--robot``; None: unchanged); its flange frame the
+        named arm's unless the file sets one."""
+        if model is None:
+            return self
+        self._build("robot", model_file, model, keys={"model": "--robot"})
+        return dataclasses.replace(self, values={**self.values, "robot": {**self.values["robot"], "model": model}})
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
                   render: Literal["quality", "fast"] | None = None, controller: str | LawSpec = "plucker",

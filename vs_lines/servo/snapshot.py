@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import pathlib
 
-from vs_lines.arm import READY_Q
 from vs_lines.cell.config import CellConfig
 from vs_lines.cell.errors import CellError
 from vs_lines.cell.render import make_renderer
@@ -23,7 +22,7 @@ def write_snapshots(out_dir: pathlib.Path, config: CellConfig | None = None) -> 
     config = config or CellConfig()
     cell = make_cell(config)
     robot = load_robot(config.rig)
-    set_joint_positions(cell, solve_ik(robot, default_desired_pose(config), READY_Q))
+    set_joint_positions(cell, solve_ik(robot, default_desired_pose(config), robot.ready_q))
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = {}
