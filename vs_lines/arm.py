@@ -27,6 +27,7 @@ import numpy as np
 
 from vs_lines.errors import RobotError
 from vs_lines.geometry.line import check_rotation
+from vs_lines.geometry.se3 import so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.urdf import UrdfChain, read_chain
 
@@ -44,22 +45,26 @@ PANDA_READY_Q.setflags(write=False)
 
 
 class NamedArm(NamedTuple):
-    """An arm of ``example-robot-data``: its URDF (path inside the package), flange frame, ready pose and the
-    name messages give it."""
+    """An arm of ``example-robot-data``: its URDF (path inside the package), flange frame, ready pose, the name
+    messages give it, and the camera's roll on the flange about its z axis [deg] (the default mount's)."""
 
     urdf: str
     flange_frame: str
     ready_q: Array
     label: str
+    mount_roll_deg: float = 0.0
 
 
 #: The arms ``[robot] model`` names. The Panda's flange is its hand's tool point (``panda_hand_tcp``, 10 cm
-#: beyond the hand's palm): a camera mounted on ``panda_link8`` would sit inside the hand.
+#: beyond the hand's palm): a camera mounted on ``panda_link8`` would sit inside the hand. Its camera is rolled
+#: by 180° on that frame: with image x along the hand's x, the `complex` scenario's start is the taught view
+#: turned past the wrist's range (joint 6 ≥ −1°), and servoing would need a wrist flip; rolled, the straight
+#: path between the two stays ≥ 0.5 rad inside every joint range.
 ARMS = {
     "ur3": NamedArm("robots/ur_description/urdf/ur3_robot.urdf", FLANGE_FRAME, READY_Q, "UR3"),
     "ur5": NamedArm("robots/ur_description/urdf/ur5_robot.urdf", FLANGE_FRAME, READY_Q, "UR5"),
     "ur10": NamedArm("robots/ur_description/urdf/ur10_robot.urdf", FLANGE_FRAME, READY_Q, "UR10"),
-    "panda": NamedArm("robots/panda_description/urdf/panda.urdf", "panda_hand_tcp", PANDA_READY_Q, "Panda"),
+    "panda": NamedArm("robots/panda_description/urdf/panda.urdf", "panda_hand_tcp", PANDA_READY_Q, "Panda", 180.0),
 }
 DEFAULT_ARM = "ur5"
 
@@ -130,9 +135,10 @@ def pose(position: object = (0.0, 0.0, 0.0), rotation: object | None = None) -> 
     return T
 
 
-def _default_mount() -> Array:
-    # Optical axis along the flange z axis, 4 cm in front of the flange, image x along the flange x.
-    return pose((0.0, 0.0, 0.04))
+def default_mount(roll_deg: float = 0.0) -> Array:
+    """T_flange_camera (4, 4): the optical axis along the flange z axis, 4 cm in front of the flange, image x
+    along the flange x turned by ``roll_deg`` about z."""
+    return pose((0.0, 0.0, 0.04), so3_exp(np.array([0.0, 0.0, np.radians(roll_deg)])))
 
 
 @dataclass(frozen=True)
@@ -141,7 +147,8 @@ class ArmRig:
 
     Attributes:
         T_world_base: (4, 4) pose of the URDF's root link in the world [m].
-        T_flange_camera: (4, 4) pose of the camera (computer-vision axes) in the ``flange_frame`` [m].
+        T_flange_camera: (4, 4) pose of the camera (computer-vision axes) in the ``flange_frame`` [m]; empty for
+            the named arm's :func:`default_mount` (a URDF path's: roll 0).
         model: a name of :data:`ARMS` (``ur3``, ``ur5``, ``ur10``, ``panda``) or a path to a URDF file.
         flange_frame: the URDF link the camera is mounted on; "" for the named arm's (``tool0`` on a UR).
         ready_q: the joint configuration inverse kinematics starts from [rad]; empty for the named arm's
@@ -153,12 +160,15 @@ class ArmRig:
     """
 
     T_world_base: Array = field(default_factory=lambda: pose())
-    T_flange_camera: Array = field(default_factory=_default_mount)
+    T_flange_camera: Array = field(default_factory=lambda: np.zeros(0))
     model: str = DEFAULT_ARM
     flange_frame: str = ""
     ready_q: Array = field(default_factory=lambda: np.zeros(0))
 
     def __post_init__(self) -> None:
+        named = ARMS.get(self.model) if isinstance(self.model, str) else None
+        if np.size(self.T_flange_camera) == 0:
+            object.__setattr__(self, "T_flange_camera", default_mount(named.mount_roll_deg if named else 0.0))
         for name in ("T_world_base", "T_flange_camera"):
             T = np.array(getattr(self, name), dtype=float)
             if T.shape != (4, 4) or not np.allclose(T[3], [0, 0, 0, 1]):
@@ -169,7 +179,6 @@ class ArmRig:
         if not isinstance(self.model, str) or not self.model:
             raise RobotError(f"robot model must be a name ({', '.join(ARMS)}) or a URDF path, got {self.model!r}")
         name, path = model_file(self.model)
-        named = ARMS.get(self.model)
         flange = self.flange_frame or (named.flange_frame if named else FLANGE_FRAME)
         object.__setattr__(self, "flange_frame", flange)
         object.__setattr__(self, "name", name)

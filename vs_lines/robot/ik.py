@@ -1,7 +1,8 @@
 """Inverse kinematics: joint positions that put the camera at a requested pose T_world_camera.
 
-Gauss-Newton on the body error e = log(T(q)⁻¹ T*) (6,) [m, rad] with the camera Jacobian, damped near
-singularities, clipped to the joint limits, restarted from seeded random configurations when it stalls.
+Gauss-Newton on the body error e = log(T(q)⁻¹ T*) (6,) [m, rad] with the camera Jacobian (for a redundant
+arm, plus a null-space pull toward the start), damped near singularities, clipped to the joint limits,
+restarted from seeded random configurations when it stalls.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import numpy as np
 
 from vs_lines.geometry import check_rotation
 from vs_lines.geometry.vectors import Array
+from vs_lines.robot.dls import null_space_velocity
 from vs_lines.robot.errors import UnreachableError
 from vs_lines.robot.model import RobotModel, camera_jacobian, camera_pose, pose_log
 
@@ -35,14 +37,17 @@ class IkConfig:
     seed: int = 0
 
 
-def _descend(robot: RobotModel, T_target: Array, q: Array, config: IkConfig) -> tuple[Array, Array]:
-    """Gauss-Newton from q; returns the final q and its error e (6,)."""
+def _descend(robot: RobotModel, T_target: Array, q: Array, config: IkConfig, rest: Array) -> tuple[Array, Array]:
+    """Gauss-Newton from q; returns the final q and its error e (6,). A redundant arm's steps also move it, in
+    the null space of J, toward ``rest`` (the caller's start): of its many solutions it finds one near it."""
     error = pose_log(camera_pose(robot, q), T_target)
     for _ in range(config.max_iterations):
         if np.max(np.abs(error)) < config.tolerance:
             break
         J = camera_jacobian(robot, q)  # (6, n)
         step = J.T @ np.linalg.solve(J @ J.T + config.damping * np.eye(6), error)
+        if robot.nq > 6:
+            step += null_space_velocity(J, q, rest, 1.0)  # [rad per iteration]
         step *= min(1.0, 0.5 / max(float(np.max(np.abs(step))), 1e-300))  # at most 0.5 rad per joint
         q = np.clip(q + step, robot.lower, robot.upper)
         error = pose_log(camera_pose(robot, q), T_target)
@@ -64,7 +69,7 @@ def solve_ik(robot: RobotModel, T_world_camera: Array, q_start: object,
                      for _ in range(config.restarts)]
     solutions, best = [], (np.inf, np.inf)
     for start in starts:
-        q, error = _descend(robot, T_target, start, config)
+        q, error = _descend(robot, T_target, start, config, q0)
         if np.max(np.abs(error)) < config.tolerance:
             solutions.append(q)
             if len(solutions) >= 4 or start is q0:
