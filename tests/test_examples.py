@@ -49,6 +49,16 @@ def test_a_scenario_built_in_code_runs_in_the_cell(tmp_path):
     assert summary["sim"] == "mujoco" and summary["steps"] == 5
 
 
+def test_a_custom_cell_built_in_code_runs_teach_and_servo(tmp_path):
+    """examples/custom_cell.py builds the Panda's cell with a calibrated camera and a moved part, teaches it and
+    servoes it (a few cycles here; the README reports full runs), and reports the arm it used."""
+    result = run_python([str(EXAMPLES / "custom_cell.py"), "--robot", "panda", "--max-steps", "5"], tmp_path)
+    assert result.returncode == 0, result.stderr
+    outcome = json.loads(result.stdout.splitlines()[-1])
+    assert outcome["robot"] == "Panda" and outcome["steps"] == 5 and outcome["status"] == "max_steps"
+    assert "Panda (7 joints)" in result.stdout
+
+
 def test_the_batch_study_tabulates_and_plots(tmp_path):
     """The sweep's records come back as a table (a row per law) and a PNG plot."""
     result = run_python([str(EXAMPLES / "batch_study.py"), "--runs", "3", "--workers", "1"], tmp_path)

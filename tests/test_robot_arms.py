@@ -172,3 +172,16 @@ def test_unknown_robot_key_and_missing_urdf_exit_2(tmp_path, capsys: pytest.Capt
     (tmp_path / "urdf.toml").write_text(text + f'\n[robot]\nmodel = "{tmp_path / "arm.urdf"}"\n')
     assert main(["run", "--scenario", str(tmp_path / "urdf.toml")]) == 2
     assert f"model = '{tmp_path / 'arm.urdf'}': no such URDF file" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("model", ["ur10", "panda"])
+def test_translation_converges_with_another_arm(model: str) -> None:
+    """`translation` with the UR10 and the 7-joint Panda reaches the taught pose within 0.5 mm and 0.05° from
+    rendered images."""
+    from vs_lines.servo.run import teach_and_servo
+
+    scenario = load_scenario("translation").with_robot(model)
+    run = teach_and_servo(scenario, scenario.cell_loop())
+    assert run.config.rig.name == vr.ArmRig(model=model).name
+    assert run.result.status == "converged", run.result.message
+    assert run.result.translation_error_m < 0.5e-3 and np.degrees(run.result.rotation_error_rad) < 0.05
