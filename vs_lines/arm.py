@@ -154,9 +154,10 @@ class ArmRig:
         ready_q: the joint configuration inverse kinematics starts from [rad]; empty for the named arm's
             (q = 0 for a URDF path, clipped into the joint ranges by the inverse kinematics).
 
-    ``name`` is the arm's in messages (``UR5``, ``Panda``, a URDF's file stem). Read from the model file
-    (:class:`vs_lines.urdf.UrdfChain`): ``joints``, ``reach_m``,
-    ``shoulder_height_m``, ``effort``, ``urdf_text``.
+    ``name`` is the arm's in messages (``UR5``, ``Panda``, a URDF's file stem); ``chain`` is what was read from
+    the model file (:class:`vs_lines.urdf.UrdfChain`: the torque limits ``effort`` and the URDF ``text`` both
+    the cell and the Pinocchio model build from), of which ``joints``, ``reach_m`` and ``shoulder_height_m``
+    are shorthands.
     """
 
     T_world_base: Array = field(default_factory=lambda: pose())
@@ -182,7 +183,7 @@ class ArmRig:
         flange = self.flange_frame or (named.flange_frame if named else FLANGE_FRAME)
         object.__setattr__(self, "flange_frame", flange)
         object.__setattr__(self, "name", name)
-        object.__setattr__(self, "_chain", read_chain(path, flange, name))
+        object.__setattr__(self, "chain", read_chain(path, flange, name))
         ready = np.array(self.ready_q, dtype=float)
         if ready.size == 0:
             ready = named.ready_q if named else np.zeros(len(self.joints))
@@ -193,33 +194,23 @@ class ArmRig:
         object.__setattr__(self, "ready_q", ready)
 
     name: str = field(init=False, default="", compare=False)
-    _chain: UrdfChain = field(init=False, repr=False, compare=False, default=None)  # type: ignore[assignment]
+    chain: UrdfChain = field(init=False, repr=False, compare=False, default=None)  # type: ignore[assignment]
 
     @property
     def joints(self) -> tuple[str, ...]:
         """The actuated joints' names, root to flange, in the order of q and q̇."""
-        return self._chain.joints
+        return self.chain.joints
 
     @property
     def reach_m(self) -> float:
         """Upper bound of the flange's distance from the shoulder [m] (:class:`vs_lines.urdf.UrdfChain`)."""
-        return self._chain.reach_m
+        return self.chain.reach_m
 
     @property
     def shoulder_height_m(self) -> float:
         """Height of the shoulder above the root link [m]."""
-        return self._chain.shoulder_height_m
-
-    @property
-    def effort(self) -> Array:
-        """(n,) the joints' torque limits from the URDF [N m]."""
-        return self._chain.effort
-
-    @property
-    def urdf_text(self) -> str:
-        """The URDF both the cell and the Pinocchio model build from (off-chain joints locked)."""
-        return self._chain.text
+        return self.chain.shoulder_height_m
 
     def urdf_path(self) -> Path:
         """The arm's URDF file."""
-        return self._chain.path
+        return self.chain.path

@@ -13,10 +13,10 @@ _PART_FILE = "trihedron.xml"
 
 
 def urdf_for_mujoco(rig: ArmRig) -> str:
-    """The arm's URDF (:attr:`ArmRig.urdf_text`: off-chain joints locked, mesh paths absolute) as text MuJoCo 4
+    """The arm's URDF (``rig.chain.text``: off-chain joints locked, mesh paths absolute) as text MuJoCo 4
     compiles: visuals dropped (``.dae`` meshes do not load; the STL collision meshes are drawn), static bodies
     kept (``fusestatic`` would remove the flange frame ``tool0``)."""
-    root = ET.fromstring(rig.urdf_text)
+    root = ET.fromstring(rig.chain.text)
     for link in root.findall("link"):
         for visual in link.findall("visual"):
             link.remove(visual)

@@ -160,7 +160,7 @@ def _add_actuators(spec: mujoco.MjSpec, model: mujoco.MjModel, config: CellConfi
     inertia = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, inertia)
     prefix = robot_prefix(config)
-    for name, effort in zip(config.rig.joints, config.rig.effort, strict=True):
+    for name, effort in zip(config.rig.joints, config.rig.chain.effort, strict=True):
         dof = int(model.joint(prefix + name).dofadr[0])
         servo = spec.add_actuator(name=f"servo_{name}", target=prefix + name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         servo.set_to_velocity(kv=inertia[dof, dof] / SERVO_TIME_CONSTANT)

@@ -59,9 +59,9 @@ class RobotModel:
 
 def load_robot(rig: ArmRig | None = None) -> RobotModel:
     """The rig's arm (default the UR5 of ``example-robot-data``), from the same URDF text as the cell
-    (:attr:`ArmRig.urdf_text`: off-chain joints locked), with a camera frame placed by ``rig.T_flange_camera``."""
+    (``rig.chain.text``: off-chain joints locked), with a camera frame placed by ``rig.T_flange_camera``."""
     rig = rig or ArmRig()
-    model = pin.buildModelFromXML(rig.urdf_text)
+    model = pin.buildModelFromXML(rig.chain.text)
     names = tuple(model.names[1:])
     if names != rig.joints:
         raise RobotError(f"the {rig.name} model: expected the joints {rig.joints}, Pinocchio read {names}")
