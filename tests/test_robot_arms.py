@@ -185,3 +185,27 @@ def test_translation_converges_with_another_arm(model: str) -> None:
     assert run.config.rig.name == vr.ArmRig(model=model).name
     assert run.result.status == "converged", run.result.message
     assert run.result.translation_error_m < 0.5e-3 and np.degrees(run.result.rotation_error_rad) < 0.05
+
+
+@pytest.mark.parametrize("model", ["ur10", "panda"])
+def test_the_torch_camera_and_laser_ride_every_arms_flange(model: str) -> None:
+    """In the shop scene, at the default view, the TCP site is T_world_camera · T_camera_tcp and its axis goes
+    through the junction, the eye camera is Pinocchio's camera, and the laser lands on the plates."""
+    from vs_lines.cell.torch import TCP_SITE, T_camera_tcp
+    from vs_lines.scenery import scene_preset
+
+    config = load_scenario("translation").with_robot(model).with_scene("shop").cell_config()
+    cell, robot = vc.make_cell(config), vr.load_robot(config.rig)
+    target = vc.default_desired_pose(config)
+    vc.set_joint_positions(cell, vr.solve_ik(robot, target, robot.ready_q))
+    assert config.scene == scene_preset("shop")
+    assert pose_error(vc.camera_pose(cell), target)[0] < 1e-9
+    T_world_tcp = vc.camera_pose(cell) @ T_camera_tcp()
+    site = cell.model.site(TCP_SITE).id
+    np.testing.assert_allclose(cell.data.site_xpos[site], T_world_tcp[:3, 3], atol=1e-9)
+    to_junction = vc.part_pose(cell)[:3, 3] - T_world_tcp[:3, 3]
+    assert np.linalg.norm(np.cross(to_junction, T_world_tcp[:3, 2])) < 1e-6
+    hit = vc.cast_laser(cell)
+    assert hit is not None
+    in_part = np.linalg.inv(vc.part_pose(cell)) @ np.r_[hit.point, 1.0]
+    assert np.all(in_part[:3] > -0.02) and np.all(in_part[:3] < 0.4)  # on the plates, not the floor
