@@ -209,3 +209,41 @@ def test_the_torch_camera_and_laser_ride_every_arms_flange(model: str) -> None:
     assert hit is not None
     in_part = np.linalg.inv(vc.part_pose(cell)) @ np.r_[hit.point, 1.0]
     assert np.all(in_part[:3] > -0.02) and np.all(in_part[:3] < 0.4)  # on the plates, not the floor
+
+
+def _own_urdf(tmp_path: Path, mesh_dir: Path | None) -> Path:
+    """The UR10's URDF as a user's file: wrist 3 continuous, meshes by absolute path (or a missing folder)."""
+    text = vr.ArmRig(model="ur10").urdf_path().read_text()
+    root = ET.fromstring(text)
+    for joint in root.findall("joint"):
+        if joint.get("name") == "wrist_3_joint":
+            joint.set("type", "continuous")
+            joint.remove(joint.find("limit"))
+            ET.SubElement(joint, "limit", effort="54.0", velocity="3.2")
+    for mesh in root.iter("mesh"):
+        name = mesh.get("filename", "").split("/meshes/")[-1]
+        mesh.set("filename", str((mesh_dir or tmp_path / "nowhere") / name))
+    path = tmp_path / "my_arm.urdf"
+    path.write_text(ET.tostring(root, encoding="unicode"))
+    return path
+
+
+def test_a_urdf_path_with_a_continuous_joint_builds_both_models(tmp_path) -> None:
+    """A URDF given by path (named by its stem) builds the cell and the Pinocchio model, one coordinate per joint
+    (its continuous joint within [−2π, 2π]), with the same camera pose."""
+    erd_meshes = vr.ArmRig(model="ur10").urdf_path().parents[1] / "meshes"
+    rig = vr.ArmRig(model=str(_own_urdf(tmp_path, erd_meshes)))
+    robot, cell = vr.load_robot(rig), vc.make_cell(vc.CellConfig(rig=rig))
+    assert rig.name == "my_arm" and robot.nq == robot.model.nv == 6 and cell.model.nq == 6
+    assert robot.upper[5] == pytest.approx(2 * np.pi) and robot.velocity_limit[5] == 3.2
+    q = random_q(robot, np.random.default_rng(4), 1)[0]
+    vc.set_joint_positions(cell, q)
+    assert pose_error(vc.camera_pose(cell), vr.camera_pose(robot, q))[0] < 1e-9
+
+
+def test_a_urdf_with_missing_meshes_exits_2_naming_the_mesh(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A mesh the URDF names but that does not exist is bad input: exit 2 naming the file and the mesh."""
+    path = _own_urdf(tmp_path, None)
+    assert main(["run", "--robot", str(path), "--summary", str(tmp_path / "s.json")]) == 2
+    err = capsys.readouterr().err
+    assert "my_arm model" in err and "nowhere" in err and "is not found" in err

@@ -7,7 +7,8 @@ Rx(roll) (the URDF convention); the chain's poses at q = 0 are in the root link'
 
 The arm's joints are the movable joints (revolute, continuous, prismatic) on the path from the root link to the
 flange; every other movable joint (a gripper's fingers) is *locked*: written back as a fixed joint at its zero
-position, so neither MuJoCo nor Pinocchio gives it a degree of freedom and q holds the arm's joints only.
+position, so neither MuJoCo nor Pinocchio gives it a degree of freedom and q holds the arm's joints only. A
+continuous joint of the arm becomes a revolute one with the range [−2π, 2π] (one coordinate per joint).
 
 Numpy and the standard library only: :mod:`vs_lines.cell` and :mod:`vs_lines.robot` both read it.
 """
@@ -69,18 +70,23 @@ def _origin(joint: ET.Element) -> Array:
     return T
 
 
-def _resolve_mesh(filename: str, urdf: Path) -> str:
-    """A mesh path MuJoCo can open: ``package://NAME/rest`` in the share folder that holds ``rest``'s first
-    part next to the URDF (example-robot-data's layout), a relative path from the URDF's folder."""
+def _resolve_mesh(filename: str, urdf: Path, source: str) -> str:
+    """A mesh path MuJoCo can open: ``package://NAME/rest`` as ``rest`` under the first folder above the URDF
+    that holds it (example-robot-data's layout), a relative path from the URDF's folder.
+
+    Raises:
+        RobotError: naming the mesh, when no such file exists.
+    """
     if filename.startswith(_PACKAGE_PREFIX):
         rest = Path(filename[len(_PACKAGE_PREFIX):]).parts[1:]  # drop the package name
-        for folder in urdf.parents:
-            candidate = folder.joinpath(*rest)
-            if candidate.is_file():
-                return str(candidate)
-        return filename
-    path = Path(filename)
-    return str(path if path.is_absolute() else (urdf.parent / path).resolve())
+        candidates = [folder.joinpath(*rest) for folder in urdf.parents]
+    else:
+        candidates = [urdf.parent / filename]  # an absolute filename stays itself
+    for candidate in candidates:
+        if candidate.is_file():
+            return str(candidate.resolve())
+    raise RobotError(f"{source}: its mesh {filename!r} is not found (looked next to the URDF and in the "
+                     "folders above it)")
 
 
 def _chain(root: ET.Element, flange: str, source: str) -> list[ET.Element]:
@@ -131,15 +137,24 @@ def read_chain(path: Path, flange_frame: str, name: str) -> UrdfChain:
             for child in joint.findall(tag):
                 joint.remove(child)
     for mesh in root.iter("mesh"):
-        mesh.set("filename", _resolve_mesh(mesh.get("filename", ""), path))
+        mesh.set("filename", _resolve_mesh(mesh.get("filename", ""), path, source))
+    for joint in joints:
+        if joint.get("type") == "continuous":  # Pinocchio would give it two coordinates (cos, sin)
+            joint.set("type", "revolute")
+            limit = joint.find("limit")
+            limit = ET.SubElement(joint, "limit") if limit is None else limit
+            limit.set("lower", f"{-2 * np.pi!r}")
+            limit.set("upper", f"{2 * np.pi!r}")
     T = np.eye(4)
     for joint in chain[: chain.index(joints[1]) + 1]:
         T = T @ _origin(joint)
     after_shoulder = chain[chain.index(joints[1]) + 1:]
     limits = [j.find("limit") for j in joints]
     effort = [float(limit.get("effort", "nan")) if limit is not None else np.nan for limit in limits]
+    torque = np.array(effort)
+    torque.setflags(write=False)
     return UrdfChain(path=path, flange_frame=flange_frame, joints=tuple(str(j.get("name")) for j in joints),
-                     locked=tuple(str(j.get("name")) for j in locked), effort=np.array(effort),
+                     locked=tuple(str(j.get("name")) for j in locked), effort=torque,
                      shoulder_height_m=float(T[2, 3]),
                      reach_m=float(sum(np.linalg.norm(_origin(j)[:3, 3]) for j in after_shoulder)),
                      text=ET.tostring(root, encoding="unicode"))
