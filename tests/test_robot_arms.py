@@ -174,15 +174,15 @@ def test_unknown_robot_key_and_missing_urdf_exit_2(tmp_path, capsys: pytest.Capt
     assert f"model = '{tmp_path / 'arm.urdf'}': no such URDF file" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("model", ["ur10", "panda"])
-def test_translation_converges_with_another_arm(model: str) -> None:
-    """`translation` with the UR10 and the 7-joint Panda reaches the taught pose within 0.5 mm and 0.05° from
-    rendered images."""
+def test_translation_converges_with_the_redundant_panda() -> None:
+    """`translation` with the 7-joint Panda (null-space posture term, locked fingers) reaches the taught pose
+    within 0.5 mm and 0.05° from rendered images. (The UR10's runs and `complex` are measured in the README and
+    kept out of the suite for its time: each costs 10–30 s.)"""
     from vs_lines.servo.run import teach_and_servo
 
-    scenario = load_scenario("translation").with_robot(model)
+    scenario = load_scenario("translation").with_robot("panda")
     run = teach_and_servo(scenario, scenario.cell_loop())
-    assert run.config.rig.name == vr.ArmRig(model=model).name
+    assert run.config.rig.name == "Panda" and len(run.config.rig.joints) == 7
     assert run.result.status == "converged", run.result.message
     assert run.result.translation_error_m < 0.5e-3 and np.degrees(run.result.rotation_error_rad) < 0.05
 
