@@ -66,6 +66,9 @@ def _add_robot(spec: mujoco.MjSpec, config: CellConfig) -> None:
     T = config.rig.T_world_base
     frame = spec.worldbody.add_frame(pos=T[:3, 3], quat=quat(T[:3, :3]))
     spec.attach(robot, prefix=robot_prefix(config), frame=frame)
+    if T[2, 3] > 0.01:  # a raised base stands on a pedestal (group 1, like the arm: the occlusion rays see it)
+        spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, fromto=[T[0, 3], T[1, 3], 0.0, *T[:3, 3]],
+                                size=[0.09, 0, 0], rgba=[0.3, 0.3, 0.32, 1], group=1, contype=0, conaffinity=0)
 
 
 def _lens(camera: CameraConfig) -> dict[str, object]:
