@@ -91,7 +91,7 @@ def servo_figures(profile: str, max_steps: int) -> dict[str, float]:
     scenario = load_scenario("translation")
     loop = scenario.cell_loop(max_steps=max_steps, render=profile)  # type: ignore[arg-type]
     config = scenario.cell_config()
-    session = cell_run.open_session(config, loop.profile, loop.imaging)
+    session = cell_run.open_session(config, loop.profile, loop.imaging, loop.calibration)
     try:
         T_world_part = config.part.T_world_part
         teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())

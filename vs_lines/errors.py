@@ -21,3 +21,8 @@ class RobotError(VsLinesError, ValueError):
     """The arm's description or a robot command is invalid; the message names the value and valid range.
 
     Defined here, not in :mod:`vs_lines.robot`, because :mod:`vs_lines.arm` raises it without Pinocchio."""
+
+
+class CalibrationError(VsLinesError, ValueError):
+    """A camera calibration (a file, or the images it is computed from) is unusable; the message names the file
+    and the node or value at fault."""

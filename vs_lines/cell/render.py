@@ -14,6 +14,7 @@ of :func:`vs_lines.geometry.intrinsics` (principal point ((W − 1)/2, (H − 1)
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass
 from typing import Literal
@@ -39,20 +40,22 @@ class CellRenderer:
     profile: Profile
     renderer: mujoco.Renderer
     option: mujoco.MjvOption
-    fovy_deg: float | None = None  #: a vertical field of view other than the model's camera's [deg]
+    lens: dict[str, Array] | None = None  #: the camera's model arrays (``cam_fovy``, ...) replaced while rendering
 
     def render(self, out: np.ndarray | None = None) -> np.ndarray:
         """The image of the camera at the cell's current state, (H, W, 3) uint8."""
-        if self.fovy_deg is None:
+        if self.lens is None:
             self.renderer.update_scene(self.cell.data, camera=self.camera, scene_option=self.option)
-        else:  # the scene's frustum is taken from the model's fovy when the scene is updated
+        else:  # the scene's frustum is taken from the model's camera when the scene is updated
             index = self.cell.model.camera(self.camera).id
-            model_fovy = float(self.cell.model.cam_fovy[index])
-            self.cell.model.cam_fovy[index] = self.fovy_deg
+            saved = {name: np.copy(getattr(self.cell.model, name)[index]) for name in self.lens}
             try:
+                for name, value in self.lens.items():
+                    getattr(self.cell.model, name)[index] = value
                 self.renderer.update_scene(self.cell.data, camera=self.camera, scene_option=self.option)
             finally:
-                self.cell.model.cam_fovy[index] = model_fovy
+                for name, value in saved.items():
+                    getattr(self.cell.model, name)[index] = value
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = self.profile == "quality"
         return self.renderer.render(out=out)
 
@@ -61,11 +64,24 @@ class CellRenderer:
         self.renderer.close()
 
 
+def _widened(cell: Cell, size: tuple[int, int]) -> dict[str, Array]:
+    """The eye camera's model arrays for an image of ``size`` (width, height) [px] centred on its own, with the
+    same focal length and principal-point offset in pixels: a field of view 2 atan(H / 2f) for a camera given
+    by its fovy, a sensor as much larger (same pixel pitch) for one given by focal and principal pixels."""
+    camera = cell.model.camera(EYE_CAMERA)
+    sensor = np.asarray(cell.model.cam_sensorsize[camera.id], dtype=float)
+    if sensor[1] > 0:
+        pitch = sensor / np.asarray(cell.model.cam_resolution[camera.id], dtype=float)
+        return {"cam_sensorsize": pitch * np.asarray(size, dtype=float)}
+    focal = float(camera_intrinsics(cell)[1, 1])
+    return {"cam_fovy": np.array([2.0 * math.degrees(math.atan(size[1] / 2.0 / focal))])}
+
+
 def make_renderer(cell: Cell, camera: str = EYE_CAMERA, profile: Profile = "quality",
-                  size: tuple[int, int] | None = None, fovy_deg: float | None = None) -> CellRenderer:
+                  size: tuple[int, int] | None = None, wide: bool = False) -> CellRenderer:
     """A renderer for ``camera`` (``eye`` or ``overview``) at ``size`` = (width, height) [px] (default: the
-    eye camera's configured resolution), with the vertical field of view ``fovy_deg`` [deg] (default: the
-    camera's; a wider one with a larger size renders the ideal image a distorting lens samples)."""
+    eye camera's configured resolution). ``wide``: the eye camera's focal length and principal point on the
+    larger ``size``, the same margin on each side: the ideal image a distorting lens samples."""
     if profile not in _SAMPLES:
         raise CellError(f"render profile must be one of {tuple(_SAMPLES)}, got {profile!r}")
     if camera not in (EYE_CAMERA, OVERVIEW_CAMERA):
@@ -88,8 +104,8 @@ def make_renderer(cell: Cell, camera: str = EYE_CAMERA, profile: Profile = "qual
             "libegl-mesa0, libgl1-mesa-dri, libgbm1), MUJOCO_GL=osmesa (libosmesa6) or MUJOCO_GL=glfw with "
             "a display.") from err
     option = mujoco.MjvOption()
-    return CellRenderer(cell=cell, camera=camera, profile=profile, renderer=renderer, option=option,
-                        fovy_deg=fovy_deg)
+    lens = _widened(cell, (width, height)) if wide and camera == EYE_CAMERA else None
+    return CellRenderer(cell=cell, camera=camera, profile=profile, renderer=renderer, option=option, lens=lens)
 
 
 def camera_intrinsics(cell: Cell) -> Array:

@@ -29,7 +29,7 @@ class Camera:
         if imaging.distorted:
             self.lens = lens_map(vc.camera_intrinsics(cell), camera.width, camera.height, imaging.distortion)
         self.renderer = vc.make_renderer(cell, profile=profile, size=self.lens.size if self.lens else None,
-                                         fovy_deg=self.lens.fovy_deg if self.lens else None)
+                                         wide=self.lens is not None)
         self.imaging = imaging
         self.rng = np.random.default_rng(imaging.seed)
         self._in_flight: deque[np.ndarray] = deque()  # ideal renders taken, not yet delivered

@@ -9,7 +9,6 @@ intrinsics (the image's principal point shifted by the margin).
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import cv2
@@ -31,14 +30,13 @@ class LensMap(NamedTuple):
 
     Attributes:
         map_x, map_y: (H, W) float32 render pixel coordinates of each output pixel [px].
-        size: (width, height) of the ideal render [px].
-        fovy_deg: its vertical field of view [deg] (the image's focal length over its taller size).
+        size: (width, height) of the ideal render [px], centred on the image (same focal length and principal
+            point offset: :func:`vs_lines.cell.make_renderer` with ``wide``).
     """
 
     map_x: np.ndarray
     map_y: np.ndarray
     size: tuple[int, int]
-    fovy_deg: float
 
 
 def lens_map(K: Array, width: int, height: int, coefficients: tuple[float, ...]) -> LensMap:
@@ -47,9 +45,7 @@ def lens_map(K: Array, width: int, height: int, coefficients: tuple[float, ...])
     mx, my = render_margin(coefficients, K, width, height)
     u, v = np.meshgrid(np.arange(width, dtype=float), np.arange(height, dtype=float))
     pu, pv = normalized_to_pixels(K, *undistort(*pixels_to_normalized(K, u, v), coefficients))
-    size = (width + 2 * mx, height + 2 * my)
-    fovy = 2.0 * math.degrees(math.atan(size[1] / 2.0 / K[1, 1]))
-    return LensMap((pu + mx).astype(np.float32), (pv + my).astype(np.float32), size, fovy)
+    return LensMap((pu + mx).astype(np.float32), (pv + my).astype(np.float32), (width + 2 * mx, height + 2 * my))
 
 
 def sensor_noise(signal: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:

@@ -8,6 +8,7 @@ from typing import Literal
 from vs_lines.control.activation import ScheduleConfig
 from vs_lines.control.gains import Gains
 from vs_lines.control.laws import BaselineConfig, LawSpec
+from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.servo.floor import StopOverrides
 from vs_lines.servo.imaging import Imaging
 
@@ -32,3 +33,5 @@ class CellLoopConfig:
     unreachable_steps: int = 25
     max_orientation_hold: int = 25  #: cycles the edge directions may be predicted (§4.4 singular view)
     lost_cycles: int = 0  #: cycles a lost edge is waited for (arm still, tracker re-detecting) before stopping
+    #: what the vision and the robot are told about the camera (K, distortion, mount); None: the cell's truth
+    calibration: CameraCalibration | None = None

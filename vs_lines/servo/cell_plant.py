@@ -28,16 +28,18 @@ from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.vision import Tracker, VisionResult
 
 
-def vision_measurement(cell: vc.Cell, features: LineFeatures, spot_px: Array, needs: frozenset[str]) -> Measurement:
-    """A batch of one: the tracked features and, where ``needs`` asks, the estimates from them and the cell's
-    calibrated laser (pose, the junction and edge ends as points, the line depths)."""
+def vision_measurement(cell: vc.Cell, K: Array, features: LineFeatures, spot_px: Array,
+                       needs: frozenset[str]) -> Measurement:
+    """A batch of one: the tracked features and, where ``needs`` asks, the estimates from them, the vision's
+    intrinsics K (3, 3) [px] and the cell's calibrated laser (pose, the junction and edge ends as points, the
+    line depths)."""
     batched = LineFeatures(features.h[None], features.u[None], features.junction[None],
                            np.asarray(features.laser)[None])
     extra = unmeasured(1, 3, 4)
     if needs:
         laser = cell.config.laser
         origin, direction = laser_beam(laser.baseline_m, laser.tilt_deg)
-        ray = view_line(np.linalg.inv(vc.camera_intrinsics(cell)), spot_px)
+        ray = view_line(np.linalg.inv(K), spot_px)
         T = estimate_pose(batched.u, batched.junction, ray[None], origin, direction)
         xy, depth = trihedron_points(T, vc.EDGE_LENGTH)
         extra = {"points_xy": xy, "points_depth": depth, "line_depth": trihedron_line_depths(T), "T_camera_part": T}
@@ -81,7 +83,8 @@ class CellPlant:
         complete = features is not None
         if features is None:
             features = self.vision.features
-        measurement = vision_measurement(self.cell, features, self.vision.spot_px, needs if complete else frozenset())
+        measurement = vision_measurement(self.cell, self.tracker.K, features, self.vision.spot_px,
+                                         needs if complete else frozenset())
         t2 = time.perf_counter()
         self.timing["render"].append((t1 - t0) * 1e3)
         self.timing["vision"].append((t2 - t1) * 1e3)

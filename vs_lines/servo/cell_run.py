@@ -14,6 +14,7 @@ should measure, is the noise floor the stop rules come from (:mod:`vs_lines.serv
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from collections.abc import Callable
 from typing import Literal, NamedTuple
@@ -28,6 +29,7 @@ from vs_lines.control.law import PluckerCommand
 from vs_lines.control.laws import LawContext, law_spec
 from vs_lines.control.measurement import NEEDS, Measurement
 from vs_lines.errors import VsLinesError
+from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.geometry.features import FeatureErrors, LineFeatures
 from vs_lines.geometry.laser import LaserLine
 from vs_lines.geometry.se3 import pose_error
@@ -121,14 +123,19 @@ class CellRun(NamedTuple):
 
 
 def open_session(config: vc.CellConfig, profile: Literal["quality", "fast"],
-                 imaging: Imaging | None = None) -> CellSession:
-    """Build the cell, the robot model, the eye camera with its imaging, and a tracker with the cell's K and the
-    lens's distortion."""
+                 imaging: Imaging | None = None, calibration: CameraCalibration | None = None) -> CellSession:
+    """Build the cell, the eye camera with its imaging, and what knows the camera only by its ``calibration``
+    (None: by the cell's truth, its K, the lens's distortion and the mount): the tracker (K, distortion) and
+    the robot model (the mount, where the calibration has one)."""
     cell = vc.make_cell(config)
     imaging = imaging or Imaging()
     camera = Camera(cell, profile, imaging)
-    tracker = Tracker(vc.camera_intrinsics(cell), distortion=imaging.distortion)
-    return CellSession(cell, vr.load_robot(config.rig), camera.renderer, tracker, camera)
+    K, distortion = (calibration.K, calibration.distortion) if calibration else (vc.camera_intrinsics(cell),
+                                                                                 imaging.distortion)
+    rig = config.rig
+    if calibration is not None and calibration.T_flange_camera is not None:
+        rig = dataclasses.replace(rig, T_flange_camera=calibration.T_flange_camera)
+    return CellSession(cell, vr.load_robot(rig), camera.renderer, Tracker(K, distortion=distortion), camera)
 
 
 def measure(session: CellSession) -> tuple[np.ndarray, VisionResult]:
@@ -167,7 +174,7 @@ def teach(session: CellSession, T_world_desired: Array,
         raise VsLinesError(f"at the taught pose the vision does not see the trihedron: {result.message}")
     session.tracker.teach(image, result)
     learner, spots, motion = LaserLineLearner(), [], []
-    around = teaching_poses(T_world_desired, result.features.junction, float(vc.camera_intrinsics(session.cell)[1, 1]))
+    around = teaching_poses(T_world_desired, result.features.junction, float(session.tracker.K[1, 1]))
     for T_world_camera in around.motion:
         go_to(session, T_world_camera, q)
         seen = take()[1]
@@ -196,8 +203,9 @@ def teach(session: CellSession, T_world_desired: Array,
     floor = teaching_floor(still_features, _stack(motion), _stack(turned), around.rotations, desired,
                            laser_residuals(-TEACH_STEPS_M, s_motion))
     spot = np.nanmean([f.spot_px for f in still], axis=0)
-    reference = vision_measurement(session.cell, desired, spot, frozenset(NEEDS))
-    return CellTeaching(desired, laser_line, k, q, T_world_desired, still[-1], reference, floor)
+    reference = vision_measurement(session.cell, session.tracker.K, desired, spot, frozenset(NEEDS))
+    # the taught pose as the cell has it: the camera where the arm put it (the robot knows it by its calibration)
+    return CellTeaching(desired, laser_line, k, q, vc.camera_pose(session.cell), still[-1], reference, floor)
 
 
 def _stack(features: list[LineFeatures]) -> LineFeatures:

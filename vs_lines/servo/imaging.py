@@ -37,8 +37,8 @@ from typing import Any
 import numpy as np
 
 from vs_lines.errors import ScenarioError
-from vs_lines.geometry import intrinsics
 from vs_lines.geometry.distortion import NO_DISTORTION, folds, is_distorted
+from vs_lines.geometry.vectors import Array
 from vs_lines.validation import Spec, check_fields, invalid
 
 #: Share of the noise variance at mid-grey that is read noise (the rest is shot noise, ∝ signal).
@@ -96,9 +96,10 @@ class Imaging:
         """Whether the lens distorts (any coefficient non-zero)."""
         return is_distorted(self.distortion)
 
-    def check_lens(self, fovy_deg: float, width: int, height: int) -> None:
-        """ScenarioError (field ``distortion``) when the distortion folds over inside this camera's image."""
-        radius = folds(self.distortion, intrinsics(fovy_deg, width, height), width, height)
+    def check_lens(self, K: Array, width: int, height: int) -> None:
+        """ScenarioError (field ``distortion``) when the distortion folds over inside the image of a camera with
+        intrinsics K (3, 3) [px]."""
+        radius = folds(self.distortion, K, width, height)
         if radius is not None:
             exc = invalid(ScenarioError, "distortion", list(self.distortion),
                           f"one-to-one over the {width}×{height} image; it folds over {radius:.0f} px from the "

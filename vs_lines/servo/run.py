@@ -112,7 +112,7 @@ def teach_and_servo(
     phase = on_phase or _ignore
     config = scenario.cell_config()
     phase(BUILDING)
-    session = cell_run.open_session(config, loop.profile, loop.imaging)
+    session = cell_run.open_session(config, loop.profile, loop.imaging, loop.calibration)
     recorder = None
     try:
         T_world_part = config.part.T_world_part

@@ -15,10 +15,13 @@ from typing import TYPE_CHECKING, Any, Literal, TypeVar
 import numpy as np
 
 from vs_lines import settings
+from vs_lines.arm import ArmRig
 from vs_lines.control.activation import SCHEDULE_FIELDS, ScheduleConfig
 from vs_lines.control.gains import GAIN, Gains
 from vs_lines.control.laws import BASELINE_FIELDS, BaselineConfig, LawSpec
-from vs_lines.errors import GeometryError, ScenarioError, VsLinesError
+from vs_lines.errors import CalibrationError, GeometryError, ScenarioError, VsLinesError
+from vs_lines.geometry.calibration import CameraCalibration
+from vs_lines.geometry.camera import camera_matrix
 from vs_lines.geometry.distortion import render_margin
 from vs_lines.geometry.se3 import look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
@@ -82,6 +85,19 @@ SCHEMA: dict[str, dict[str, Key]] = {
         **{name: Key("float", None, None, None, optional=True, unit="px",
                      doc=f"{name} of a calibrated camera (all four of fx, fy, cx, cy, or none: then from fovy)")
            for name in _PINHOLE_KEYS},
+        "distortion": Key("vec5", None, optional=True,
+                          doc="the lens's distortion (k1, k2, p1, p2, k3), OpenCV's model; the same as [imaging] "
+                              "distortion (set one of them)"),
+        "calibration": Key("str", None, optional=True,
+                           doc="an OpenCV FileStorage or ROS CameraInfo YAML (relative: to the scenario's folder): "
+                               "what the vision and the robot are told about the camera; the keys above, when set, "
+                               "are the simulated camera itself"),
+        "mount_translation": Key("vec3", None, unit="m", optional=True,
+                                 doc="the camera's optical centre in the flange frame; default: the "
+                                     "calibration's, else (0, 0, 0.04)"),
+        "mount_rotation_vector": Key("vec3", None, unit="rad", optional=True,
+                                     doc="the camera's orientation in the flange frame; default: the "
+                                         "calibration's, else aligned with the flange"),
         "unbounded": Key("bool", _CAMERA.unbounded, doc="infinite image plane: features never leave the view"),
         "min_visible_fraction": Key.of(settings.MIN_VISIBLE_FRACTION, "share of each edge that must stay in the "
                                        "image"),
@@ -210,16 +226,12 @@ class Scenario:
         laser = self._build("laser", LaserConfig, baseline_m=las["baseline"], tilt_deg=las["tilt_deg"],
                             keys={"baseline_m": "[laser] baseline"})
         width, height = cam["width"], cam["height"]  # a distorting lens samples a wider ideal render
-        distortion = self.imaging().distortion
-        if camera.pinhole is not None and any(distortion):
-            raise ScenarioError(f"{self.source}: [camera] fx, fy, cx, cy with [imaging] distortion: a distorting "
-                                "lens is rendered wide from fovy; drop one of them (not supported together yet)")
-        mx, my = render_margin(distortion, camera.K, width, height)
+        mx, my = render_margin(self.imaging().distortion, camera.K, width, height)
         placed: dict[str, Any] = {k: np.array(v) for k, v in self.values["part"].items()
                                   if k in ("position", "rotation_vector") and v is not None}
         part = self._build("part", PartConfig, **placed)
         return self._build("cell", CellConfig, camera=camera, laser=laser, driving=driving or cell["driving"],
-                           part=part, scene=self.scene(),
+                           part=part, scene=self.scene(), rig=ArmRig(T_flange_camera=self._mount()),
                            offscreen=(max(640, width + 2 * mx), max(480, height + 2 * my)))
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
@@ -232,17 +244,70 @@ class Scenario:
             baseline=self._build("baseline", BaselineConfig, base["gain"], base["interaction_at"]),
             dt=run["dt"], max_steps=max_steps if max_steps is not None else cell["max_steps"],
             overrides=self.stop_overrides(), settle_steps=run["settle_steps"], profile=render or cell["render"],
-            imaging=self.imaging(seed), lost_cycles=cell["lost_cycles"],
+            imaging=self.imaging(seed), lost_cycles=cell["lost_cycles"], calibration=self.calibration(),
         )
 
     def imaging(self, seed: int = 0) -> Imaging:
         """The camera's image formation: [imaging] preset with the keys the scenario sets, the noise seeded by
         ``seed``; a distortion that folds over inside the [camera]'s image is refused."""
         values, cam = self.values["imaging"], self.values["camera"]
-        imaging = self._build("imaging", Imaging.from_preset, values["preset"], seed,
-                              **{key: values[key] for key in IMAGING})
-        self._build("imaging", imaging.check_lens, cam["fovy"], cam["width"], cam["height"])
+        overrides = {key: values[key] for key in IMAGING} | {"distortion": self._distortion()}
+        imaging = self._build("imaging", Imaging.from_preset, values["preset"], seed, **overrides)
+        K = self._build("camera", camera_matrix, cam["fovy"], cam["width"], cam["height"], self._pinhole(),
+                        keys={"fovy_deg": "[camera] fovy"})
+        self._build("imaging", imaging.check_lens, K, cam["width"], cam["height"])
         return imaging
+
+    def calibration(self) -> CameraCalibration | None:
+        """[camera] calibration: the file read (a relative path from the scenario file's folder), or None.
+
+        Raises:
+            ScenarioError: the file is missing, unreadable or malformed (naming the file and the node), or is of
+                another image size than the [camera]'s.
+        """
+        cam = self.values["camera"]
+        if cam["calibration"] is None:
+            return None
+        from vs_lines.vision.calibration_file import read_calibration  # OpenCV: only for a calibration file
+
+        path = Path(cam["calibration"])
+        if not path.is_absolute() and Path(self.source).is_file():
+            path = Path(self.source).parent / path
+        label = f"{self.source}: [camera] calibration = {cam['calibration']!r}"
+        try:
+            calibration = read_calibration(path)
+        except CalibrationError as exc:
+            raise ScenarioError(f"{label}: {exc}") from None
+        if (calibration.width, calibration.height) != (cam["width"], cam["height"]):
+            raise ScenarioError(f"{label}: it is of a {calibration.width}×{calibration.height} image, the [camera] "
+                                f"is {cam['width']}×{cam['height']}: set [camera] width = {calibration.width} and "
+                                f"height = {calibration.height}")
+        return calibration
+
+    def _distortion(self) -> tuple[float, ...] | None:
+        """The simulated lens's distortion: [camera] or [imaging] distortion (one of them), else the
+        calibration's, else None (the [imaging] preset's)."""
+        given = self.values["camera"]["distortion"], self.values["imaging"]["distortion"]
+        if None not in given:
+            raise ScenarioError(f"{self.source}: [camera] distortion and [imaging] distortion are the same lens: "
+                                "set only one of them")
+        explicit = given[0] if given[0] is not None else given[1]
+        if explicit is not None:
+            return tuple(explicit)
+        calibration = self.calibration()
+        return calibration.distortion if calibration is not None else None
+
+    def _mount(self) -> Array:
+        """T_flange_camera (4, 4) of the simulated camera: [camera] mount_translation and mount_rotation_vector,
+        each else the calibration's, else the arm's default mount."""
+        cam, calibration = self.values["camera"], self.calibration()
+        T = np.array(ArmRig().T_flange_camera if calibration is None or calibration.T_flange_camera is None
+                     else calibration.T_flange_camera)
+        if cam["mount_translation"] is not None:
+            T[:3, 3] = cam["mount_translation"]
+        if cam["mount_rotation_vector"] is not None:
+            T[:3, :3] = so3_exp(np.asarray(cam["mount_rotation_vector"]))
+        return T
 
     def with_imaging(self, preset: str) -> Scenario:
         """This scenario with [imaging] preset = ``preset`` (the keys it sets itself still override it)."""
@@ -268,11 +333,12 @@ class Scenario:
                            keys={"mode": "[control] activation"})
 
     def _pinhole(self) -> tuple[float, float, float, float] | None:
-        """[camera] (fx, fy, cx, cy), or None; all four or none."""
+        """[camera] (fx, fy, cx, cy), else the calibration's, or None (from fovy); all four or none."""
         cam = self.values["camera"]
         given = [cam[name] for name in _PINHOLE_KEYS]
         if all(v is None for v in given):
-            return None
+            calibration = self.calibration()
+            return calibration.pinhole if calibration is not None else None
         if any(v is None for v in given):
             missing = [n for n, v in zip(_PINHOLE_KEYS, given, strict=True) if v is None]
             raise ScenarioError(f"{self.source}: [camera] fx, fy, cx, cy come together: add {', '.join(missing)}")
