@@ -114,6 +114,18 @@ def _parser() -> argparse.ArgumentParser:
     snapshot.add_argument("--out", type=Path, default=Path("."), help="output folder (default: %(default)s)")
     snapshot.add_argument("--scene", choices=PRESETS, default="clean", help="[scene] preset (default: %(default)s)")
     snapshot.set_defaults(command=_snapshot)
+    calibrate = commands.add_parser("calibrate", help="calibrate the cell's camera (intrinsics, distortion, mount) "
+                                    "from images of a chessboard; ends with a JSON line of its errors")
+    calibrate.add_argument("--out", type=Path, required=True, metavar="FILE.yaml",
+                           help="the calibration, OpenCV FileStorage YAML ([camera] calibration reads it)")
+    calibrate.add_argument("--scenario", default=DEFAULT_SCENARIO, help="the cell's camera: its [camera] and "
+                           "[imaging] (default: %(default)s)")
+    calibrate.add_argument("--views", type=_positive_int, default=20,
+                           help="arm poses that must see the board, 15-30 (default: %(default)s)")
+    calibrate.add_argument("--render", choices=("quality", "fast"), default="quality",
+                           help="render profile (default: %(default)s)")
+    calibrate.add_argument("--seed", type=int, default=0, help="seed of the camera's noise (default: %(default)s)")
+    calibrate.set_defaults(command=_calibrate)
     return parser
 
 
@@ -256,6 +268,19 @@ def _snapshot(args: argparse.Namespace) -> int:
 
     for path in write_snapshots(args.out, CellConfig(scene=scene_preset(args.scene))).values():
         print(path)
+    return EXIT_CONVERGED
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    _check_writable(args.out, "--out")
+    from vs_lines.servo.calibrate import calibrate  # MuJoCo, Pinocchio and OpenCV: only here
+    from vs_lines.vision.calibration_file import write_calibration
+
+    outcome = calibrate(load_scenario(args.scenario), args.views, profile=args.render, seed=args.seed)
+    write_calibration(args.out, outcome.calibration)
+    fx, fy, cx, cy = outcome.calibration.pinhole
+    print(json.dumps({"out": str(args.out), "views": outcome.views, "poses_tried": outcome.planned,
+                      "rms_px": outcome.rms_px, "fx": fx, "fy": fy, "cx": cx, "cy": cy, **outcome.errors}))
     return EXIT_CONVERGED
 
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from vs_lines import settings
 from vs_lines.arm import ArmRig
+from vs_lines.cell.board import Board
 from vs_lines.cell.errors import CellError
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry import so3_exp
@@ -111,6 +112,7 @@ class CellConfig:
         driving: ``physics`` (actuators, mj_step) or ``kinematic`` (joint positions integrated directly).
         timestep: physics time step [s].
         offscreen: (width, height) of the offscreen framebuffer [px]; every rendered image must fit in it.
+        board: a calibration target in the cell (:mod:`vs_lines.cell.board`), or None.
     """
 
     camera: CameraConfig = field(default_factory=CameraConfig)
@@ -121,6 +123,7 @@ class CellConfig:
     driving: Literal["physics", "kinematic"] = settings.DRIVING.default
     timestep: float = settings.TIMESTEP_S.default
     offscreen: tuple[int, int] = (640, 480)
+    board: Board | None = None
 
     def __post_init__(self) -> None:
         check_fields(self, _CELL, CellError)

@@ -16,6 +16,7 @@ import numpy as np
 
 from vs_lines.arm import UR5_JOINTS
 from vs_lines.cell.assets import part_model_path, ur5_urdf_for_mujoco
+from vs_lines.cell.board import add_board
 from vs_lines.cell.config import CameraConfig, CellConfig
 from vs_lines.cell.shop import (
     add_clutter,
@@ -180,6 +181,9 @@ def build_spec(config: CellConfig) -> mujoco.MjSpec:
     _add_robot(spec, config)
     _add_tools(spec, config)
     _add_part(spec, config)
+    if config.board is not None:  # the calibration target (vs-lines calibrate)
+        T = config.board.T_world_board
+        add_board(spec, spec.worldbody.add_frame(pos=T[:3, 3], quat=quat(T[:3, :3])), config.board)
     _add_actuators(spec, spec.compile())
     return spec
 
