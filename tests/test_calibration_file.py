@@ -118,3 +118,16 @@ def test_the_example_files_are_the_cameras_they_say():
     assert scenario.kinematic_setup().camera.pinhole == right.pinhole
     assert scenario.imaging().distortion == right.distortion == (-0.2, 0.0, 0.0, 0.0, 0.0)
     np.testing.assert_allclose(nominal.K, scenario.kinematic_setup().camera.__class__().K, atol=1e-5)
+
+
+def test_a_distorting_calibrated_camera_told_its_calibration_converges_in_the_cell(tmp_path):
+    """fx ≠ fy, the principal point 15 px off centre, k1 = −0.2: rendered wide and distorted, undistorted by
+    the vision with the calibration it is told, servoed back to the taught pose."""
+    from vs_lines.servo.run import teach_and_servo
+
+    keys = ("fx = 530.0\nfy = 500.0\ncx = 304.5\ncy = 254.5\ndistortion = [-0.2, 0, 0, 0, 0]\n"
+            f"calibration = {str(EXAMPLE / 'camera.yaml')!r}")
+    scenario = load_scenario(_scenario(tmp_path, keys))
+    result = teach_and_servo(scenario, scenario.cell_loop()).result
+    assert result.status == "converged", result.message
+    assert result.translation_error_m < 5e-4 and np.degrees(result.rotation_error_rad) < 0.05

@@ -74,7 +74,7 @@ def _widened(cell: Cell, size: tuple[int, int]) -> dict[str, Array]:
         pitch = sensor / np.asarray(cell.model.cam_resolution[camera.id], dtype=float)
         return {"cam_sensorsize": pitch * np.asarray(size, dtype=float)}
     focal = float(camera_intrinsics(cell)[1, 1])
-    return {"cam_fovy": np.array([2.0 * math.degrees(math.atan(size[1] / 2.0 / focal))])}
+    return {"cam_fovy": np.array(2.0 * math.degrees(math.atan(size[1] / 2.0 / focal)))}
 
 
 def make_renderer(cell: Cell, camera: str = EYE_CAMERA, profile: Profile = "quality",
