@@ -17,18 +17,13 @@ from vs_lines.cli import main
 from vs_lines.geometry.camera import intrinsics, project
 from vs_lines.geometry.se3 import inverse, transform_points
 from vs_lines.servo.calibrate import MAX_TILT_DEG, calibration_views
+from vs_lines.servo.scenario import load_scenario
 from vs_lines.vision.calibration_file import read_calibration
 from vs_lines.vision.chessboard import find_corners
 
 #: A camera unlike the nominal one, on a mount the robot is not told: fx ≠ fy, principal point 15 px off the
 #: centre, a barrel lens, the camera 2.5 cm off the flange's axis and turned 7.5°.
-ODD = """[desired]
-distance = 0.5
-view_direction = [-1, -1, -1]
-up = [0, 0, 1]
-[initial]
-translation = [0, 0, 0]
-rotation_vector = [0, 0, 0]
+ODD = """
 [camera]
 fx = 530.0
 fy = 500.0
@@ -100,7 +95,7 @@ def test_calibrate_recovers_an_odd_camera_and_its_mount(tmp_path, capsys):
     """The workflow's target: focal lengths within 0.2 %, principal point within 1 px, hand-eye within 1 mm
     and 0.1°, from 15–30 views; the file it writes is what [camera] calibration reads."""
     scenario = tmp_path / "odd.toml"
-    scenario.write_text(ODD)
+    scenario.write_text(Path(load_scenario("translation").source).read_text() + ODD)  # its camera only
     out = tmp_path / "odd.yaml"
     assert main(["calibrate", "--out", str(out), "--scenario", str(scenario)]) == 0
     report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])

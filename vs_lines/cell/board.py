@@ -19,7 +19,7 @@ import numpy as np
 
 from vs_lines.cell.errors import CellError
 from vs_lines.cell.textures import add_textured_material
-from vs_lines.geometry import so3_exp
+from vs_lines.geometry import make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.validation import Spec, check_fields
 
@@ -71,10 +71,7 @@ class Board:
     @property
     def T_world_board(self) -> Array:
         """(4, 4) pose of the board frame in the world."""
-        T = np.eye(4)
-        T[:3, :3] = so3_exp(self.rotation_vector)
-        T[:3, 3] = self.position
-        return T
+        return make_pose(so3_exp(self.rotation_vector), self.position)
 
     @property
     def centre(self) -> Array:
