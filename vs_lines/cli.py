@@ -279,7 +279,7 @@ def _calibrate(args: argparse.Namespace) -> int:
     outcome = calibrate(load_scenario(args.scenario), args.views, profile=args.render, seed=args.seed)
     write_calibration(args.out, outcome.calibration)
     fx, fy, cx, cy = outcome.calibration.pinhole
-    print(json.dumps({"out": str(args.out), "views": outcome.views, "poses_tried": outcome.planned,
+    print(json.dumps({"out": str(args.out), "views": outcome.views, "poses_tried": outcome.tried,
                       "rms_px": outcome.rms_px, "fx": fx, "fy": fy, "cx": cx, "cy": cy, **outcome.errors}))
     return EXIT_CONVERGED
 

@@ -2,11 +2,12 @@
 
 The workflow of a real cell, in the simulator: a board (:class:`vs_lines.cell.board.Board`) lies in the cell;
 the arm shows it to the camera from ``views`` poses (:func:`calibration_views`) planned with what is known
-before calibrating (the [camera]'s nominal field of view, the mount the robot is told); at each pose the camera
-takes a frame (its [imaging], the lens included), the vision finds the board's corners and the robot reports
-its flange pose (Pinocchio's forward kinematics). ``cv2.calibrateCamera`` gives K and the distortion,
-``cv2.calibrateHandEye`` T_flange_camera (:mod:`vs_lines.vision.chessboard`). The result is compared with the
-cell's truth — the camera it renders, its lens, its mount — for the report only.
+before calibrating (the calibration it is told, else the [camera]'s nominal field of view; the mount the
+robot is told); at each pose the camera takes a frame (its [imaging], the lens included), the vision finds
+the board's corners and the robot reports its flange pose (Pinocchio's forward kinematics).
+``cv2.calibrateCamera`` gives K and the distortion, ``cv2.calibrateHandEye`` T_flange_camera
+(:mod:`vs_lines.vision.chessboard`). The result is compared with the cell's truth — the camera it renders,
+its lens, its mount — for the report only.
 """
 
 from __future__ import annotations
@@ -49,7 +50,7 @@ class CalibrationOutcome(NamedTuple):
 
     calibration: CameraCalibration
     views: int
-    planned: int
+    tried: int
     rms_px: float
     errors: dict[str, Any]
 
@@ -105,30 +106,11 @@ def calibrate(scenario: Scenario, views: int = VIEWS, board: Board | None = None
     mount = told.T_flange_camera if told is not None and told.T_flange_camera is not None else ArmRig().T_flange_camera
     robot = vr.load_robot(dataclasses.replace(config.rig, T_flange_camera=mount))  # what the robot is told
     width, height = config.camera.width, config.camera.height
-    K_nominal = intrinsics(config.camera.fovy_deg, width, height)  # the data sheet's
+    K_known = told.K if told is not None else intrinsics(config.camera.fovy_deg, width, height)  # the data sheet's
     cell = vc.make_cell(config)
     camera = Camera(cell, profile, loop.imaging)
-    flanges: list[Array] = []
-    found: list[Array] = []
-    q, tried = READY_Q, 0
-    candidates = calibration_views(board, K_nominal, width, height, 2 * views)
-    try:  # every other candidate first: a whole spiral, then the ones between, until ``views`` saw the board
-        for T_world_camera in candidates[::2] + candidates[1::2]:
-            if len(found) == views:
-                break
-            tried += 1
-            try:
-                q = vr.solve_ik(robot, T_world_camera, q)
-            except vr.UnreachableError:
-                continue
-            vc.set_joint_positions(cell, q)
-            camera.flush()
-            T_told = vr.camera_pose(robot, q)
-            predicted = project(K_nominal, transform_points(inverse(T_told) @ board.T_world_board, board.corners()))
-            corners = find_corners(camera.frame(), board.inner, predicted)
-            if corners is not None:
-                flanges.append(T_told @ inverse(mount))
-                found.append(corners)
+    try:
+        flanges, found, tried = _show_board(cell, camera, robot, board, K_known, views)
     finally:
         camera.close()
     if len(found) < MIN_VIEWS:
@@ -139,6 +121,35 @@ def calibrate(scenario: Scenario, views: int = VIEWS, board: Board | None = None
     calibration = CameraCalibration(fit.K, fit.distortion, width, height, T_flange_camera)
     truth = CameraCalibration(config.camera.K, loop.imaging.distortion, width, height, config.rig.T_flange_camera)
     return CalibrationOutcome(calibration, len(found), tried, fit.rms_px, truth_errors(calibration, truth))
+
+
+def _show_board(cell: vc.Cell, camera: Camera, robot: vr.RobotModel, board: Board, K: Array,
+                views: int) -> tuple[list[Array], list[Array], int]:
+    """Move the arm through up to 2 ``views`` planned poses (every other one first: a whole spiral, then those
+    between) until ``views`` frames showed the whole board; returns, per such frame, the flange pose the robot
+    reports (T_world_flange) and the corners found, and how many poses were tried."""
+    candidates = calibration_views(board, K, cell.config.camera.width, cell.config.camera.height, 2 * views)
+    mount = robot.rig.T_flange_camera
+    flanges: list[Array] = []
+    found: list[Array] = []
+    q, tried = READY_Q, 0
+    for T_world_camera in candidates[::2] + candidates[1::2]:
+        if len(found) == views:
+            break
+        tried += 1
+        try:
+            q = vr.solve_ik(robot, T_world_camera, q)
+        except vr.UnreachableError:
+            continue
+        vc.set_joint_positions(cell, q)
+        camera.flush()
+        T_told = vr.camera_pose(robot, q)
+        predicted = project(K, transform_points(inverse(T_told) @ board.T_world_board, board.corners()))
+        corners = find_corners(camera.frame(), board.inner, predicted)
+        if corners is not None:
+            flanges.append(T_told @ inverse(mount))
+            found.append(corners)
+    return flanges, found, tried
 
 
 def truth_errors(calibration: CameraCalibration, truth: CameraCalibration) -> dict[str, Any]:

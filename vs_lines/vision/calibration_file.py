@@ -39,7 +39,7 @@ def read_calibration(path: str | Path) -> CameraCalibration:
         raise CalibrationError(f"{path}: no such calibration file")
     try:
         storage = cv2.FileStorage(str(path), cv2.FILE_STORAGE_READ | cv2.FILE_STORAGE_FORMAT_YAML)
-    except Exception as exc:  # OpenCV's parser raises cv2.error or SystemError  # noqa: BLE001
+    except Exception as exc:  # OpenCV's parser raises cv2.error, or a SystemError around it
         raise CalibrationError(f"{path}: not a readable YAML file ({_reason(exc)})") from None
     try:
         if not storage.isOpened() or not storage.root().isMap():
@@ -88,7 +88,7 @@ def _reason(exc: Exception) -> str:
 
 def _integer(path: Path, name: str, node: cv2.FileNode) -> int:
     value = node.real() if node.isInt() or node.isReal() else float("nan")
-    if not (value == int(value) if np.isfinite(value) else False) or value < 1:
+    if not np.isfinite(value) or value != int(value) or value < 1:
         raise CalibrationError(f"{path}: node {name} must be a positive integer [px]")
     return int(value)
 
