@@ -169,7 +169,7 @@ class ArmRig:
     def __post_init__(self) -> None:
         named = ARMS.get(self.model) if isinstance(self.model, str) else None
         if np.size(self.T_flange_camera) == 0:
-            object.__setattr__(self, "T_flange_camera", default_mount(named.mount_roll_deg if named else 0.0))
+            object.__setattr__(self, "T_flange_camera", self.default_mount())
         for name in ("T_world_base", "T_flange_camera"):
             T = np.array(getattr(self, name), dtype=float)
             if T.shape != (4, 4) or not np.allclose(T[3], [0, 0, 0, 1]):
@@ -192,6 +192,12 @@ class ArmRig:
                              f"({', '.join(self.joints)}), got {self.ready_q!r}")
         ready.setflags(write=False)
         object.__setattr__(self, "ready_q", ready)
+
+    def default_mount(self) -> Array:
+        """The camera mount this arm gets unless told another: :func:`default_mount` with the named arm's roll
+        (0 for a URDF path)."""
+        named = ARMS.get(self.model) if isinstance(self.model, str) else None
+        return default_mount(named.mount_roll_deg if named else 0.0)
 
     name: str = field(init=False, default="", compare=False)
     chain: UrdfChain = field(init=False, repr=False, compare=False, default=None)  # type: ignore[assignment]
