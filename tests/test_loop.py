@@ -13,6 +13,7 @@ from vs_lines.geometry.features import FeatureErrors, LineFeatures
 from vs_lines.servo.conditions import apply_condition
 from vs_lines.servo.floor import (
     LATCH_FACTOR,
+    PLATEAU_WINDOWS,
     TOLERANCE_FACTOR,
     NoiseFloor,
     Settling,
@@ -97,6 +98,26 @@ def test_a_law_with_a_free_dof_settles_where_its_errors_stop_falling_near_the_fl
     assert not any(falling.update(errors_of(v), np.array([True]))[0] for v in decay)
     far = Settling(tol, ("orientation",), 1, free=True)
     assert not any(far.update(errors_of(LATCH_FACTOR * 1.2), np.array([True]))[0] for _ in range(40))
+
+
+def test_every_law_comes_to_rest_on_a_plateau_above_the_floor_after_plateau_windows(rng):
+    """A 6-DoF law whose errors jitter at 2 floors (a view the taught floor does not describe) settles once they
+    have stayed within LATCH_FACTOR floors for PLATEAU_WINDOWS windows, flagged at_rest; one excursion beyond
+    restarts the count; errors within the floor settle at once and are not at rest."""
+    tol = Tolerances(1.0, 1.0, 1.0, settle_steps=10)
+    plateau = PLATEAU_WINDOWS * 10
+    six = Settling(tol, ("orientation",), 1)
+    jitter = 2.0 + rng.uniform(-0.3, 0.3, plateau + 20)
+    outcome = [bool(six.update(errors_of(v), np.array([True]))[0]) for v in jitter]
+    assert outcome.index(True) == 9 + plateau - 1 and bool(six.at_rest[0])  # counted from the first full window
+    broken = Settling(tol, ("orientation",), 1)
+    values = [2.0] * (plateau // 2) + [LATCH_FACTOR * TOLERANCE_FACTOR * 1.1] + [2.0] * (plateau + 20)
+    outcome = [bool(broken.update(errors_of(v), np.array([True]))[0]) for v in values]
+    # counted again once the excursion has left the 10-cycle window: plateau cycles after that
+    assert outcome.index(True) == plateau // 2 + 10 + plateau - 1
+    within = Settling(tol, ("orientation",), 1)
+    assert [bool(within.update(errors_of(0.5), np.array([True]))[0]) for _ in range(10)][-1]
+    assert not within.at_rest[0]
 
 
 class FakePlant:

@@ -26,6 +26,13 @@ From it the loop derives, unless a scenario sets them:
   servo still corrects a real error, and stops once it is below what the measurement resolves;
 - a law that leaves a DoF free may come to rest away from the taught pose, where that floor need not hold;
   it has also settled once its errors stop falling within ``LATCH_FACTOR`` floors (:class:`Settling`);
+- every law has also settled once its errors have stayed within ``LATCH_FACTOR`` floors for
+  ``PLATEAU_WINDOWS`` windows on end (``PLATEAU_WINDOWS × settle_steps`` cycles, 4 s by default: four time
+  constants of the default gains, after which what is left of a real error is 2 %): the image the servo
+  comes back to need not be the taught one (a part placed elsewhere is lit differently; a frame seen through
+  another camera pose samples the render differently), and its vision error is then a plateau a little above
+  the taught floor, which no amount of servoing removes. Such a run is ``converged`` with a ``message`` that
+  says it came to rest above the floor;
 - the latches of the schedule: T_Ω of eq (40), the orientation error that starts the translation, and the
   partial-pose error that starts depth control (§4.5), at least ``LATCH_FACTOR`` × the floor, so that noise
   cannot keep them shut.
@@ -52,6 +59,8 @@ from vs_lines.validation import Spec, check_fields
 TOLERANCE_FACTOR = 3.0
 #: The schedule's latches are at least this many floors, so that they open under noise.
 LATCH_FACTOR = 5.0
+#: Windows of ``settle_steps`` cycles on end within ``LATCH_FACTOR`` floors after which any law has come to rest.
+PLATEAU_WINDOWS = 20
 #: The percentile of the errors over the teaching frames that defines the floor.
 FLOOR_PERCENTILE = 95.0
 
@@ -200,6 +209,8 @@ class Settling:
     a run has also settled when its errors have stopped falling near the floor: over the last ``settle_steps``
     cycles their median is within ``LATCH_FACTOR`` floors and not below the median of the ``settle_steps``
     before (no progress left to make), and no cycle exceeded ``LATCH_FACTOR × TOLERANCE_FACTOR`` floors.
+    Every law has also settled at such a plateau once it has lasted ``PLATEAU_WINDOWS`` windows; ``at_rest``
+    (B,) tells, after each update, which runs settled only by one of these two rest rules.
 
     Args:
         tolerances: the floor-level bounds and the window length ``settle_steps``.
@@ -214,6 +225,8 @@ class Settling:
         self.steps = tolerances.settle_steps
         self.window = np.full(((2 if free else 1) * self.steps, batch, len(controls)), np.inf)
         self.cycles = 0
+        self.near = np.zeros(batch, dtype=int)  #: cycles on end with every window median within LATCH floors
+        self.at_rest = np.zeros(batch, dtype=bool)
 
     def update(self, errors: FeatureErrors, complete: Array) -> Array:
         """Add this cycle's errors ((B,) each; ``complete`` (B,) False where nothing was measured); (B,) True
@@ -222,16 +235,21 @@ class Settling:
         values = np.where(complete[:, None] & ~np.isnan(values), values, np.inf)
         self.window[self.cycles % len(self.window)] = values
         self.cycles += 1
-        if not self.free:  # the whole window is the recent one: its order does not matter
+        if self.free:
+            newest = (self.cycles - 1 - np.arange(len(self.window))) % len(self.window)  # newest first
+            median, largest = _median_and_max(self.window[newest[:self.steps]])
+        else:  # the whole window is the recent one: its order does not matter
             median, largest = _median_and_max(self.window)
-            return np.asarray(((median <= self.bound) & (largest <= TOLERANCE_FACTOR * self.bound)).all(-1))
-        newest = (self.cycles - 1 - np.arange(len(self.window))) % len(self.window)  # newest first
-        median, largest = _median_and_max(self.window[newest[:self.steps]])
-        settled = (median <= self.bound) & (largest <= TOLERANCE_FACTOR * self.bound)
-        before, _ = _median_and_max(self.window[newest[self.steps:]])
-        resting = ((median <= LATCH_FACTOR * self.bound) & (median >= before)
-                   & (largest <= LATCH_FACTOR * TOLERANCE_FACTOR * self.bound)).all(-1)
-        return np.asarray(settled.all(-1) | (resting & np.isfinite(before).all(-1)))
+        settled = ((median <= self.bound) & (largest <= TOLERANCE_FACTOR * self.bound)).all(-1)
+        near = ((median <= LATCH_FACTOR * self.bound)
+                & (largest <= LATCH_FACTOR * TOLERANCE_FACTOR * self.bound)).all(-1)
+        self.near = np.where(near, self.near + 1, 0)
+        resting = self.near >= PLATEAU_WINDOWS * self.steps
+        if self.free:
+            before, _ = _median_and_max(self.window[newest[self.steps:]])
+            resting |= near & (median >= before).all(-1) & np.isfinite(before).all(-1)
+        self.at_rest = resting & ~settled
+        return np.asarray(settled | resting)
 
 
 def _median_and_max(window: Array) -> tuple[Array, Array]:

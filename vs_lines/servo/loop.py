@@ -41,6 +41,8 @@ class Status(StrEnum):
 #: The loop keeps each run's status as a small integer (an index into ``_BY_CODE``): comparing enum members in
 #: object arrays costs more than the rest of a kinematic cycle's bookkeeping. Hooks and results get Status.
 _BY_CODE = np.array(list(Status), dtype=object)
+#: The message of a run that converged by coming to rest above the taught floor (:class:`Settling`).
+AT_REST = "came to rest within 5 noise floors, above the taught floor (the view differs from the taught one)"
 _RUNNING, _CONVERGED, _MAX_STEPS, _LOST_FEATURES, _DIVERGED, _UNREACHABLE, _INTERRUPTED = range(len(_BY_CODE))
 
 #: Every status a finished run can have, in the summary's wording.
@@ -156,7 +158,9 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
                 status[run] = _LOST_FEATURES
                 message[run] = (f"laser spot not seen ({law.name} needs it)" if no_spot[run]
                                 else plant.why_lost(int(run)))
-            _stop(status, running & settling.update(errors, complete), _CONVERGED)
+            settled = running & settling.update(errors, complete)
+            _stop(status, settled, _CONVERGED)
+            message[settled & settling.at_rest] = AT_REST
             if i == settings.max_steps:
                 _stop(status, status == _RUNNING, _MAX_STEPS)
                 message[status == _MAX_STEPS] = f"not converged within {settings.max_steps} steps"
