@@ -1,13 +1,15 @@
 """The arm's description, a plain value shared by the MuJoCo cell and the Pinocchio model: the arm's model file
-(a name from ``example-robot-data`` or a URDF path), its flange frame, the joints and reach read from that file
-(:mod:`vs_lines.urdf`), its base pose and the camera mount. The default is the UR5.
+(a name from ``example-robot-data``, a URDF or an MJCF path), its flange frame, the joints, limits and reach read
+from that file (:mod:`vs_lines.urdf`, :mod:`vs_lines.mjcf`), its base pose and the camera mount. The default is
+the UR5.
 
 Frames (all 4×4 homogeneous matrices, ``T_ab`` maps coordinates in b to a, X_a = R_ab X_b + t_ab, metres):
 
 ==================  ==========================================================================================
 ``world``           the cell frame, z up, floor at z = 0
-``base``            the URDF's root link (``base_link`` of a UR, ``panda_link0`` of the Panda)
-``flange``          the URDF frame the tools are mounted on (``tool0`` of a UR, z out of the flange)
+``base``            the URDF's root link (``base_link`` of a UR, ``panda_link0`` of the Panda); an MJCF's world
+``flange``          the frame the tools are mounted on (``tool0`` of a UR, z out of the flange): a URDF link,
+                    an MJCF body or site
 ``camera``          the eye-in-hand camera, computer-vision axes: x right, y down, z forward (optical axis)
 ==================  ==========================================================================================
 
@@ -19,17 +21,21 @@ from __future__ import annotations
 
 import difflib
 import importlib.metadata
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from vs_lines.chain import ArmChain
 from vs_lines.errors import RobotError
 from vs_lines.geometry.line import check_rotation
 from vs_lines.geometry.se3 import so3_exp
 from vs_lines.geometry.vectors import Array
-from vs_lines.urdf import UrdfChain, read_chain
+from vs_lines.mjcf import read_mjcf_chain
+from vs_lines.urdf import read_chain
 
 #: The six actuated joints of the UR5, base to wrist, in the order of q and q̇.
 UR5_JOINTS = ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
@@ -67,6 +73,8 @@ ARMS = {
     "panda": NamedArm("robots/panda_description/urdf/panda.urdf", "panda_hand_tcp", PANDA_READY_Q, "Panda", 180.0),
 }
 DEFAULT_ARM = "ur5"
+#: The model file suffixes ``[robot] model`` reads as a path.
+MODEL_SUFFIXES = (".urdf", ".xml", ".mjcf")
 
 
 def example_robot_data_file(suffix: str) -> Path:
@@ -97,24 +105,62 @@ def ur5_collision_mesh_dir() -> Path:
 
 
 def model_file(model: str) -> tuple[str, Path]:
-    """The arm's name in messages and its URDF for ``[robot] model``: a name of :data:`ARMS`, or a path to a
-    URDF file (its name is the file's stem).
+    """The arm's name in messages and its model file for ``[robot] model``: a name of :data:`ARMS`, or a path to
+    a URDF or MJCF file (:data:`MODEL_SUFFIXES`; its name is the file's stem).
 
     Raises:
-        RobotError: an unknown name (with the closest one), a missing file, an MJCF or other file type.
+        RobotError: an unknown name (with the closest one), a missing file, another file type.
     """
     if model in ARMS:
         return ARMS[model].label, example_robot_data_file(ARMS[model].urdf)
     path = Path(model).expanduser()
-    if path.suffix.lower() == ".urdf":
+    if path.suffix.lower() in MODEL_SUFFIXES:
         if not path.is_file():
-            raise _model_error(model, "no such URDF file")
+            raise _model_error(model, f"no such {'URDF' if path.suffix.lower() == '.urdf' else 'MJCF'} file")
         return path.stem, path.resolve()
-    if path.suffix.lower() == ".xml":
-        raise _model_error(model, "MJCF files are not supported yet; give the arm's URDF")
     close = difflib.get_close_matches(model.lower(), ARMS, n=1)
     hint = f"did you mean {close[0]!r}? " if close else ""
-    raise _model_error(model, f"not a known arm; {hint}give one of {', '.join(ARMS)} or a path to a .urdf file")
+    raise _model_error(model, f"not a known arm; {hint}give one of {', '.join(ARMS)} or a path to a .urdf or "
+                              ".xml (MJCF) file")
+
+
+def read_model(path: Path, flange_frame: str, name: str) -> ArmChain:
+    """The chain of the model file at ``path``: an MJCF (root element ``<mujoco>``) by :mod:`vs_lines.mjcf`,
+    anything else as a URDF by :mod:`vs_lines.urdf` (which names a wrong root element)."""
+    try:
+        _, root = next(ET.iterparse(path, events=("start",)))
+    except (OSError, ET.ParseError, StopIteration) as exc:
+        raise RobotError(f"the {name} model {path} cannot be read: {exc}") from None
+    reader = read_mjcf_chain if root.tag == "mujoco" else read_chain
+    return reader(path, flange_frame, name)
+
+
+def velocity_limits(chain: ArmChain, given: ArrayLike, name: str) -> Array:
+    """(n,) joint velocity limits [rad/s; m/s for a slide]: ``given`` (one number > 0 for every joint, or one
+    per joint), else the model file's (:attr:`ArmChain.velocity`).
+
+    Raises:
+        RobotError: ``given`` is not positive finite numbers of the right count, or the file gives no limit for
+            some joint and ``given`` is empty (an MJCF without velocity actuators): the message says what to add.
+    """
+    values = np.array(given, dtype=float) if np.size(given) else np.array(chain.velocity, dtype=float)
+    n = len(chain.joints)
+    if np.size(given) and (values.shape not in ((), (1,), (n,)) or not np.all(np.isfinite(values) & (values > 0))):
+        error = RobotError(f"velocity_limit = {np.asarray(given).tolist()!r}: must be one number > 0 or {n} numbers "
+                           f"> 0 [rad/s], one per joint of the {name} ({', '.join(chain.joints)})")
+        error.field = "velocity_limit"
+        raise error
+    values = np.broadcast_to(values, (n,)).copy()
+    missing = [joint for joint, value in zip(chain.joints, values, strict=True) if not np.isfinite(value)]
+    if missing:
+        error = RobotError(f"velocity_limit is needed: the {name} model {chain.path} gives no velocity limit for "
+                           f"{', '.join(missing)} (an MJCF has none unless a <velocity> actuator's ctrlrange "
+                           "sets it); add [robot] velocity_limit = 3.14 [rad/s] (one number for every joint, "
+                           f"or {n}, one per joint)")
+        error.field = "velocity_limit"
+        raise error
+    values.setflags(write=False)
+    return values
 
 
 def _model_error(model: str, why: str) -> RobotError:
@@ -149,13 +195,17 @@ class ArmRig:
         T_world_base: (4, 4) pose of the URDF's root link in the world [m].
         T_flange_camera: (4, 4) pose of the camera (computer-vision axes) in the ``flange_frame`` [m]; empty for
             the named arm's :func:`default_mount` (a URDF path's: roll 0).
-        model: a name of :data:`ARMS` (``ur3``, ``ur5``, ``ur10``, ``panda``) or a path to a URDF file.
-        flange_frame: the URDF link the camera is mounted on; "" for the named arm's (``tool0`` on a UR).
+        model: a name of :data:`ARMS` (``ur3``, ``ur5``, ``ur10``, ``panda``) or a path to a URDF or MJCF file.
+        flange_frame: the URDF link (MJCF body or site) the camera is mounted on; "" for the named arm's
+            (``tool0`` on a UR, ``tool0`` for a path).
         ready_q: the joint configuration inverse kinematics starts from [rad]; empty for the named arm's
-            (q = 0 for a URDF path, clipped into the joint ranges by the inverse kinematics).
+            (q = 0 for a path, clipped into the joint ranges by the inverse kinematics).
+        velocity_limit: the joints' velocity limits [rad/s]: one number for all, or one per joint; empty for
+            the model file's (:func:`velocity_limits`; an MJCF has them only from velocity actuators). Stored
+            as (n,).
 
     ``name`` is the arm's in messages (``UR5``, ``Panda``, a URDF's file stem); ``chain`` is what was read from
-    the model file (:class:`vs_lines.urdf.UrdfChain`: the torque limits ``effort`` and the URDF ``text`` both
+    the model file (:class:`vs_lines.chain.ArmChain`: the torque limits ``effort`` and the model ``text`` both
     the cell and the Pinocchio model build from), of which ``joints``, ``reach_m`` and ``shoulder_height_m``
     are shorthands.
     """
@@ -165,6 +215,7 @@ class ArmRig:
     model: str = DEFAULT_ARM
     flange_frame: str = ""
     ready_q: Array = field(default_factory=lambda: np.zeros(0))
+    velocity_limit: Array = field(default_factory=lambda: np.zeros(0))
 
     def __post_init__(self) -> None:
         named = ARMS.get(self.model) if isinstance(self.model, str) else None
@@ -178,12 +229,14 @@ class ArmRig:
             T.setflags(write=False)
             object.__setattr__(self, name, T)
         if not isinstance(self.model, str) or not self.model:
-            raise RobotError(f"robot model must be a name ({', '.join(ARMS)}) or a URDF path, got {self.model!r}")
+            raise RobotError(f"robot model must be a name ({', '.join(ARMS)}) or a URDF or MJCF path, "
+                             f"got {self.model!r}")
         name, path = model_file(self.model)
         flange = self.flange_frame or (named.flange_frame if named else FLANGE_FRAME)
         object.__setattr__(self, "flange_frame", flange)
         object.__setattr__(self, "name", name)
-        object.__setattr__(self, "chain", read_chain(path, flange, name))
+        object.__setattr__(self, "chain", read_model(path, flange, name))
+        object.__setattr__(self, "velocity_limit", velocity_limits(self.chain, self.velocity_limit, name))
         ready = np.array(self.ready_q, dtype=float)
         if ready.size == 0:
             ready = named.ready_q if named else np.zeros(len(self.joints))
@@ -200,7 +253,7 @@ class ArmRig:
         return default_mount(named.mount_roll_deg if named else 0.0)
 
     name: str = field(init=False, default="", compare=False)
-    chain: UrdfChain = field(init=False, repr=False, compare=False, default=None)  # type: ignore[assignment]
+    chain: ArmChain = field(init=False, repr=False, compare=False, default=None)  # type: ignore[assignment]
 
     @property
     def joints(self) -> tuple[str, ...]:
@@ -209,7 +262,7 @@ class ArmRig:
 
     @property
     def reach_m(self) -> float:
-        """Upper bound of the flange's distance from the shoulder [m] (:class:`vs_lines.urdf.UrdfChain`)."""
+        """Upper bound of the flange's distance from the shoulder [m] (:class:`vs_lines.chain.ArmChain`)."""
         return self.chain.reach_m
 
     @property
@@ -218,5 +271,5 @@ class ArmRig:
         return self.chain.shoulder_height_m
 
     def urdf_path(self) -> Path:
-        """The arm's URDF file."""
+        """The arm's model file (a URDF, or an MJCF: ``chain.format``)."""
         return self.chain.path

@@ -17,12 +17,12 @@ from __future__ import annotations
 
 import difflib
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
+from vs_lines.chain import ArmChain
 from vs_lines.errors import RobotError
 from vs_lines.geometry.se3 import so3_exp
 from vs_lines.geometry.vectors import Array
@@ -32,30 +32,8 @@ MOVABLE = ("revolute", "continuous", "prismatic")
 _PACKAGE_PREFIX = "package://"
 
 
-@dataclass(frozen=True)
-class UrdfChain:
-    """The serial chain of an arm's URDF, root link to flange frame.
-
-    Attributes:
-        path: the URDF file.
-        flange_frame: the link the tools are mounted on.
-        joints: the actuated joints, root to flange, in the order of q.
-        locked: the movable joints off the chain, made fixed at their zero position (a gripper's fingers).
-        effort: (n,) the joints' torque limits [N m] (force for a prismatic joint [N]), from ``<limit effort>``.
-        shoulder_height_m: height above the root link of the second joint's origin at q = 0 (the shoulder).
-        reach_m: the chain's length beyond the shoulder, Σ‖xyz‖ of the joint origins from the third joint to
-            the flange: no configuration puts the flange farther than this from the second joint's origin.
-        text: the URDF with the locked joints fixed and every mesh path made absolute.
-    """
-
-    path: Path
-    flange_frame: str
-    joints: tuple[str, ...]
-    locked: tuple[str, ...]
-    effort: Array
-    shoulder_height_m: float
-    reach_m: float
-    text: str
+#: The chain a URDF gives (the name this module has always exported).
+UrdfChain = ArmChain
 
 
 def _origin(joint: ET.Element) -> Array:
@@ -150,11 +128,16 @@ def read_chain(path: Path, flange_frame: str, name: str) -> UrdfChain:
         T = T @ _origin(joint)
     after_shoulder = chain[chain.index(joints[1]) + 1:]
     limits = [j.find("limit") for j in joints]
-    effort = [float(limit.get("effort", "nan")) if limit is not None else np.nan for limit in limits]
-    torque = np.array(effort)
-    torque.setflags(write=False)
-    return UrdfChain(path=path, flange_frame=flange_frame, joints=tuple(str(j.get("name")) for j in joints),
+    torque, speed = (_limit(limits, attribute) for attribute in ("effort", "velocity"))
+    return ArmChain(path=path, flange_frame=flange_frame, joints=tuple(str(j.get("name")) for j in joints),
                      locked=tuple(str(j.get("name")) for j in locked), effort=torque,
                      shoulder_height_m=float(T[2, 3]),
                      reach_m=float(sum(np.linalg.norm(_origin(j)[:3, 3]) for j in after_shoulder)),
-                     text=ET.tostring(root, encoding="unicode"))
+                     text=ET.tostring(root, encoding="unicode"), velocity=speed)
+
+
+def _limit(limits: list[ET.Element | None], attribute: str) -> Array:
+    """(n,) read-only: each joint's ``<limit attribute>``, NaN where it has none."""
+    values = np.array([float(limit.get(attribute, "nan")) if limit is not None else np.nan for limit in limits])
+    values.setflags(write=False)
+    return values

@@ -1,4 +1,4 @@
-"""Files the cell is built from: the arm's URDF prepared for MuJoCo, and the trihedron part's MJCF."""
+"""Files the cell is built from: the arm's URDF or MJCF prepared for MuJoCo, and the trihedron part's MJCF."""
 
 from __future__ import annotations
 
@@ -10,6 +10,12 @@ from vs_lines.cell.errors import CellError
 from vs_lines.resources import data_dir
 
 _PART_FILE = "trihedron.xml"
+
+
+def arm_for_mujoco(rig: ArmRig) -> str:
+    """The arm's model text for ``MjSpec.from_string``: an MJCF's ``rig.chain.text`` as it is (already stripped
+    of what the cell adds itself, :mod:`vs_lines.mjcf`), a URDF's through :func:`urdf_for_mujoco`."""
+    return rig.chain.text if rig.chain.format == "mjcf" else urdf_for_mujoco(rig)
 
 
 def urdf_for_mujoco(rig: ArmRig) -> str:

@@ -15,7 +15,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from vs_lines.cell.assets import part_model_path, urdf_for_mujoco
+from vs_lines.cell.assets import arm_for_mujoco, part_model_path
 from vs_lines.cell.board import add_board
 from vs_lines.cell.config import CameraConfig, CellConfig
 from vs_lines.cell.shop import (
@@ -56,7 +56,7 @@ def robot_prefix(config: CellConfig) -> str:
 
 
 def _add_robot(spec: mujoco.MjSpec, config: CellConfig) -> None:
-    robot = mujoco.MjSpec.from_string(urdf_for_mujoco(config.rig))
+    robot = mujoco.MjSpec.from_string(arm_for_mujoco(config.rig))
     for geom in robot.geoms:
         geom.group, geom.contype, geom.conaffinity = 1, 0, 0
         geom.rgba = [0.70, 0.72, 0.75, 1.0]
@@ -84,8 +84,21 @@ def _lens(camera: CameraConfig) -> dict[str, object]:
             "principal_pixel": [(camera.width - 1) / 2.0 - cx, (camera.height - 1) / 2.0 - cy]}
 
 
+def _flange_body(spec: mujoco.MjSpec, config: CellConfig) -> mujoco.MjsBody:
+    """The body whose frame is the flange: the flange body itself, or, for an MJCF site, a fixed body
+    ``<site>_body`` added to the site's body at the site's pose (as MuJoCo compiles it)."""
+    name = robot_prefix(config) + config.rig.flange_frame
+    body = spec.body(name)
+    if body is not None:
+        return body
+    model = spec.compile()
+    site = model.site(name)
+    parent = spec.body(model.body(int(site.bodyid[0])).name)
+    return parent.add_body(name=name + "_body", pos=site.pos.copy(), quat=site.quat.copy(), gravcomp=1.0)
+
+
 def _add_tools(spec: mujoco.MjSpec, config: CellConfig) -> None:
-    flange = spec.body(robot_prefix(config) + config.rig.flange_frame)
+    flange = _flange_body(spec, config)
     T = config.rig.T_flange_camera
     flange.add_camera(name=EYE_CAMERA, pos=T[:3, 3], quat=quat(T[:3, :3] @ CV_FROM_MJ),
                       resolution=[config.camera.width, config.camera.height], **_lens(config.camera))

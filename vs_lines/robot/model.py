@@ -7,7 +7,9 @@ first [m/s, rad/s]; ξ = J(q) q̇.
 
 from __future__ import annotations
 
+import tempfile
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -29,7 +31,8 @@ class RobotModel:
         data: its ``pinocchio.Data`` (scratch memory, mutated by every query).
         rig: the arm's description (URDF, joints, flange frame), base pose and camera mount.
         camera_frame: index of the camera frame in ``model.frames``.
-        lower, upper: (n,) joint position limits [rad]; velocity_limit: (n,) [rad/s], from the URDF.
+        lower, upper: (n,) joint position limits [rad], from the model file as Pinocchio reads it;
+            velocity_limit: (n,) [rad/s], the rig's (the file's, or ``[robot] velocity_limit``).
     """
 
     model: pin.Model
@@ -58,10 +61,11 @@ class RobotModel:
 
 
 def load_robot(rig: ArmRig | None = None) -> RobotModel:
-    """The rig's arm (default the UR5 of ``example-robot-data``), from the same URDF text as the cell
-    (``rig.chain.text``: off-chain joints locked), with a camera frame placed by ``rig.T_flange_camera``."""
+    """The rig's arm (default the UR5 of ``example-robot-data``), from the same URDF or MJCF text as the cell
+    (``rig.chain.text``: off-chain joints locked), with a camera frame placed by ``rig.T_flange_camera`` on the
+    flange frame (a URDF link, an MJCF body or site: Pinocchio makes a frame of each)."""
     rig = rig or ArmRig()
-    model = pin.buildModelFromXML(rig.chain.text)
+    model = _build_model(rig.chain.text, rig.chain.format)
     names = tuple(model.names[1:])
     if names != rig.joints:
         raise RobotError(f"the {rig.name} model: expected the joints {rig.joints}, Pinocchio read {names}")
@@ -72,7 +76,18 @@ def load_robot(rig: ArmRig | None = None) -> RobotModel:
     camera_frame = model.addFrame(frame)
     return RobotModel(model=model, data=model.createData(), rig=rig, camera_frame=camera_frame,
                       lower=model.lowerPositionLimit.copy(), upper=model.upperPositionLimit.copy(),
-                      velocity_limit=model.velocityLimit.copy())
+                      velocity_limit=np.array(rig.velocity_limit))
+
+
+def _build_model(text: str, language: str) -> pin.Model:
+    """Pinocchio's model of a URDF or an MJCF text (its MJCF parser reads files only: through a temporary one;
+    the text's asset paths are absolute)."""
+    if language == "urdf":
+        return pin.buildModelFromXML(text)
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "arm.xml"
+        path.write_text(text)
+        return pin.buildModelFromMJCF(str(path))
 
 
 def _check_q(robot: RobotModel, q: object) -> Array:

@@ -1,0 +1,45 @@
+"""An arm's serial chain as read from its model file (a URDF, :mod:`vs_lines.urdf`, or an MJCF,
+:mod:`vs_lines.mjcf`): the plain value both the MuJoCo cell and the Pinocchio model build from.
+
+Numpy only: :mod:`vs_lines.cell` and :mod:`vs_lines.robot` both read it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+from vs_lines.geometry.vectors import Array
+
+
+@dataclass(frozen=True)
+class ArmChain:
+    """The serial chain of an arm's model file, root to flange frame.
+
+    Attributes:
+        path: the model file.
+        flange_frame: the frame the tools are mounted on (a URDF link; an MJCF body or site).
+        joints: the actuated joints, root to flange, in the order of q.
+        locked: the movable joints off the chain, made fixed at their zero (reference) position.
+        effort: (n,) the joints' torque limits [N m] (force for a prismatic joint [N]); NaN: none given.
+        shoulder_height_m: height above the root frame of the second joint's origin at q = 0 (the shoulder).
+        reach_m: an upper bound of the flange's distance from the second joint's origin (the chain's length
+            beyond the shoulder).
+        text: the model with the locked joints fixed, every asset path made absolute, and (MJCF) what the cell
+            adds itself stripped; both MuJoCo and Pinocchio build from it.
+        velocity: (n,) the joints' velocity limits [rad/s] (m/s for a prismatic joint) read from the file; NaN
+            where it gives none.
+        format: ``"urdf"`` or ``"mjcf"``, the language of ``text``.
+    """
+
+    path: Path
+    flange_frame: str
+    joints: tuple[str, ...]
+    locked: tuple[str, ...]
+    effort: Array
+    shoulder_height_m: float
+    reach_m: float
+    text: str
+    velocity: Array
+    format: Literal["urdf", "mjcf"] = "urdf"
