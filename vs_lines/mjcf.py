@@ -104,9 +104,9 @@ def _rotation(body: ET.Element, degree: bool, eulerseq: str) -> Array:
         return so3_exp(axis_angle[:3] / np.linalg.norm(axis_angle[:3]) * axis_angle[3] * scale)
     if "euler" in body.attrib:
         R = np.eye(3)
-        for axis, angle in zip(eulerseq, _numbers(body.get("euler"), 3, ()) * scale, strict=True):
-            turn = so3_exp(np.eye(3)["xyz".index(axis.lower())] * angle)
-            R = R @ turn if axis.islower() else turn @ R  # lower case: axes that move with the frame
+        for letter, angle in zip(eulerseq, _numbers(body.get("euler"), 3, ()) * scale, strict=True):
+            turn = so3_exp(np.eye(3)["xyz".index(letter.lower())] * angle)
+            R = R @ turn if letter.islower() else turn @ R  # lower case: axes that move with the frame
         return R
     if "xyaxes" in body.attrib:
         xy = _numbers(body.get("xyaxes"), 6, ())
@@ -115,15 +115,17 @@ def _rotation(body: ET.Element, degree: bool, eulerseq: str) -> Array:
         y /= np.linalg.norm(y)
         return np.column_stack([x, y, np.cross(x, y)])
     if "zaxis" in body.attrib:
-        z = _numbers(body.get("zaxis"), 3, ())
-        z = z / np.linalg.norm(z)
-        axis = np.cross([0.0, 0.0, 1.0], z)
-        angle = np.arctan2(np.linalg.norm(axis), z[2])
-        return so3_exp(axis / np.linalg.norm(axis) * angle) if np.linalg.norm(axis) > 1e-12 else (
-            np.eye(3) if z[2] > 0 else np.diag([1.0, -1.0, -1.0]))
-    w, x, y, z = _numbers(body.get("quat"), 4, (1.0, 0.0, 0.0, 0.0))
-    return so3_exp(np.array([x, y, z]) / max(np.linalg.norm([x, y, z]), 1e-300)
-                   * 2.0 * np.arctan2(np.linalg.norm([x, y, z]), w))
+        normal = _numbers(body.get("zaxis"), 3, ())  # the minimal rotation taking z onto it
+        normal = normal / np.linalg.norm(normal)
+        axis = np.cross([0.0, 0.0, 1.0], normal)
+        sine = float(np.linalg.norm(axis))
+        if sine < 1e-12:
+            return np.eye(3) if normal[2] > 0 else np.diag([1.0, -1.0, -1.0])
+        return so3_exp(axis / sine * np.arctan2(sine, normal[2]))
+    quaternion = _numbers(body.get("quat"), 4, (1.0, 0.0, 0.0, 0.0))  # w x y z, not necessarily unit
+    vector = quaternion[1:]
+    norm = float(np.linalg.norm(vector))
+    return so3_exp(vector / norm * 2.0 * np.arctan2(norm, quaternion[0])) if norm > 0 else np.eye(3)
 
 
 def _flange_body(worldbody: ET.Element, flange: str, source: str) -> ET.Element:
