@@ -125,14 +125,21 @@ def model_file(model: str) -> tuple[str, Path]:
 
 
 def read_model(path: Path, flange_frame: str, name: str) -> ArmChain:
-    """The chain of the model file at ``path``: an MJCF (root element ``<mujoco>``) by :mod:`vs_lines.mjcf`,
-    anything else as a URDF by :mod:`vs_lines.urdf` (which names a wrong root element)."""
+    """The chain of the model file at ``path``: a URDF (root element ``<robot>``) by :mod:`vs_lines.urdf`, an
+    MJCF (``<mujoco>``) by :mod:`vs_lines.mjcf`, whatever its suffix.
+
+    Raises:
+        RobotError: an unreadable file or another root element, naming the file.
+    """
     try:
         _, root = next(ET.iterparse(path, events=("start",)))
     except (OSError, ET.ParseError, StopIteration) as exc:
         raise RobotError(f"the {name} model {path} cannot be read: {exc}") from None
-    reader = read_mjcf_chain if root.tag == "mujoco" else read_chain
-    return reader(path, flange_frame, name)
+    readers = {"robot": read_chain, "mujoco": read_mjcf_chain}
+    if root.tag not in readers:
+        raise RobotError(f"the {name} model {path} is neither a URDF nor an MJCF (its root element is "
+                         f"<{root.tag}>, not <robot> or <mujoco>)")
+    return readers[root.tag](path, flange_frame, name)
 
 
 def velocity_limits(chain: ArmChain, given: ArrayLike, name: str) -> Array:

@@ -4,8 +4,9 @@ both the MuJoCo cell and the Pinocchio model are built from.
 
 Frames and units: a body's ``pos`` and orientation (``quat`` w x y z, ``axisangle``, ``euler`` in
 ``<compiler eulerseq>``, ``xyaxes``, ``zaxis``) are its pose in its parent body [m]; angles are in
-``<compiler angle>`` (MJCF's default: degrees). The arm's ``base`` is the MJCF's world frame (its
-``<worldbody>``): the top body keeps its own pose in the file.
+``<compiler angle>`` (MJCF's default: degrees). The arm's ``base`` is its top body (the ``<worldbody>`` child
+that holds the flange), as a URDF's root link: Pinocchio's MJCF parser makes that body its root and drops its
+pose in the file, so the text drops it too, and ``[robot] base_position`` / ``base_rotation_vector`` place it.
 
 What the text keeps: the arm's body tree (the ``<worldbody>`` child that holds the flange) with its geoms,
 sites, cameras and inertias, ``<compiler>`` (asset folders resolved into absolute paths), ``<default>`` and
@@ -52,6 +53,8 @@ VELOCITY_ACTUATORS = ("velocity", "intvelocity")
 _ACTUATORS = ("general", "motor", "position", "velocity", "intvelocity", "damper", "cylinder", "muscle",
               "adhesion")
 #: Asset elements with a ``file`` and the ``<compiler>`` folder it is relative to (else ``assetdir``).
+#: A body's pose attributes (the top body's are dropped: it is the base).
+_POSE = ("pos", "quat", "axisangle", "euler", "xyaxes", "zaxis")
 _ASSET_DIRS = {"mesh": "meshdir", "skin": "meshdir", "hfield": "meshdir", "texture": "texturedir"}
 
 
@@ -237,16 +240,25 @@ def _is_velocity_servo(defaults: _Defaults, actuator: ET.Element) -> bool:
     return bool(gain[0] != 0 and bias[0] == 0 and bias[1] == 0 and bias[2] == -gain[0])
 
 
-@lru_cache(maxsize=16)
 def read_mjcf_chain(path: Path, flange_frame: str, name: str) -> ArmChain:
     """The chain of the MJCF at ``path`` up to ``flange_frame`` (a body or a site); ``name`` (the arm's) goes
-    into messages.
+    into messages. Cached while the file is unchanged (its modification time).
 
     Raises:
         RobotError: an unreadable file, a missing flange frame (with the closest body or site name), an
             ``<include>``, a ball or free joint or an unlimited slide on the chain, an unnamed joint, a missing
             asset file, fewer than six joints on the chain.
     """
+    try:
+        modified = path.stat().st_mtime_ns
+    except OSError as exc:
+        raise RobotError(f"the {name} model {path} cannot be read as an MJCF: {exc}") from None
+    return _read(path, modified, flange_frame, name)
+
+
+@lru_cache(maxsize=16)
+def _read(path: Path, modified: int, flange_frame: str, name: str) -> ArmChain:
+    """:func:`read_mjcf_chain` of the file as it was at time ``modified`` [ns]."""
     source = f"the {name} model {path}"
     try:
         root = ET.parse(path).getroot()
@@ -265,6 +277,8 @@ def read_mjcf_chain(path: Path, flange_frame: str, name: str) -> ArmChain:
     autolimits = settings.get("autolimits", "true") == "true"
     defaults = _Defaults(root)
     bodies = _chain(worldbody, _flange_body(worldbody, flange_frame, source), source)
+    for key in _POSE:
+        bodies[0].attrib.pop(key, None)
     joints: list[ET.Element] = []
     for depth, body in enumerate(bodies):
         cls = _class_of(bodies[: depth + 1])
@@ -304,6 +318,7 @@ def read_mjcf_chain(path: Path, flange_frame: str, name: str) -> ArmChain:
         for key in ("_body", "_class"):
             del joint.attrib[key]
     _resolve_assets(root, compiler, path, source)
+    _unit_axes(worldbody)
     return ArmChain(path=path, flange_frame=flange_frame, joints=tuple(names), locked=tuple(locked),
                     effort=effort, shoulder_height_m=shoulder, reach_m=reach,
                     text=ET.tostring(root, encoding="unicode"), velocity=velocity, format="mjcf")
@@ -311,7 +326,7 @@ def read_mjcf_chain(path: Path, flange_frame: str, name: str) -> ArmChain:
 
 def _shoulder_and_reach(bodies: list[ET.Element], joints: list[ET.Element], degree: bool,
                         eulerseq: str) -> tuple[float, float]:
-    """The height of the second joint's anchor in the world frame at q = 0, and an upper bound of the flange's
+    """The height of the second joint's anchor in the base (top body) frame at q = 0, and an upper bound of the flange's
     distance from it: ‖anchor‖ in its body plus Σ‖pos‖ of the bodies after it (rotations keep lengths)."""
     shoulder_body = joints[1].get("_body")
     T = np.eye(4)
@@ -326,6 +341,15 @@ def _shoulder_and_reach(bodies: list[ET.Element], joints: list[ET.Element], degr
     after = bodies[[b.get("name") for b in bodies].index(shoulder_body) + 1:]
     reach = np.linalg.norm(anchor) + sum(np.linalg.norm(_numbers(b.get("pos"), 3, (0.0, 0.0, 0.0))) for b in after)
     return float((T[:3, :3] @ anchor + T[:3, 3])[2]), float(reach)
+
+
+def _unit_axes(worldbody: ET.Element) -> None:
+    """Every ``axisangle`` with a unit axis: MuJoCo normalises it, Pinocchio 4.1's MJCF parser does not."""
+    for element in worldbody.iter():
+        if "axisangle" in element.attrib:
+            axis_angle = _numbers(element.get("axisangle"), 4, ())
+            axis = axis_angle[:3] / np.linalg.norm(axis_angle[:3])
+            element.set("axisangle", " ".join(repr(float(v)) for v in (*axis, axis_angle[3])))
 
 
 def _strip(root: ET.Element, worldbody: ET.Element, top: ET.Element, keep: set[str]) -> list[str]:

@@ -25,7 +25,7 @@ import numpy as np
 
 from vs_lines.errors import VsLinesError
 
-KINDS = ("float", "int", "bool", "str", "vec3", "vec5", "choice")
+KINDS = ("float", "int", "bool", "str", "vec3", "vec5", "choice", "floats")
 _LENGTHS = {"vec3": 3, "vec5": 5}  # entries of each vector kind
 
 
@@ -34,7 +34,7 @@ class Spec:
     """What one configuration value may be.
 
     Attributes:
-        kind: one of :data:`KINDS`.
+        kind: one of :data:`KINDS` (``floats``: one number or a list of them, each in the range).
         default: the default value (None: the value is required).
         low, high: bounds of a number or integer (None: unbounded).
         open_low, open_high: whether ``low`` / ``high`` themselves are excluded.
@@ -73,7 +73,8 @@ class Spec:
         low = "" if self.low is None else f"{'>' if self.open_low else '≥'} {self.low:g}"
         high = "" if self.high is None else f"{'<' if self.open_high else '≤'} {self.high:g}"
         bounds = " and ".join(b for b in (low, high) if b)
-        name = "an integer" if self.kind == "int" else "a finite number"
+        name = {"int": "an integer", "floats": "a finite number, or a list of them, each"}.get(self.kind,
+                                                                                             "a finite number")
         return f"{name}{' ' + bounds if bounds else ''}{unit}"
 
     def check(self, value: Any, name: str, error: type[VsLinesError] = VsLinesError) -> Any:
@@ -81,9 +82,9 @@ class Spec:
         ``error`` ``"<name> = <value>: must be <describe()>"`` with ``error.field = name``."""
         if not self._valid(value):
             raise invalid(error, name, value, self.describe())
-        if self.kind == "float":
+        if self.kind == "float" or (self.kind == "floats" and _is_number(value)):
             return float(value)
-        if self.kind in _LENGTHS:
+        if self.kind in _LENGTHS or self.kind == "floats":
             array = np.array(value, dtype=float)
             array.setflags(write=False)
             return array
@@ -98,6 +99,8 @@ class Spec:
             return isinstance(value, str) and value in self.choices
         if self.kind in _LENGTHS:
             return _is_vector(value, _LENGTHS[self.kind])
+        if self.kind == "floats" and isinstance(value, (list, tuple, np.ndarray)):
+            return len(value) > 0 and all(_is_number(v) and math.isfinite(v) and self._in_range(v) for v in value)
         if self.kind == "int" and not _is_integer(value):
             return False
         if not _is_number(value) or not math.isfinite(value):

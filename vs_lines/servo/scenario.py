@@ -132,9 +132,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "robot": {
         "model": Key("str", DEFAULT_ARM, doc=f"the arm, in the cell: {', '.join(ARMS)} (from example-robot-data) "
-                     "or a path to a URDF file"),
-        "flange_frame": Key("str", "", doc="the URDF link the camera and torch are mounted on; default: the named "
-                            "arm's (tool0 on a UR, panda_hand_tcp on the Panda), tool0 for a URDF path"),
+                     "or a path to a URDF or MJCF (.xml) file"),
+        "flange_frame": Key("str", "", doc="the URDF link (MJCF body or site) the camera and torch are mounted on; "
+                            "default: the named arm's (tool0 on a UR, panda_hand_tcp on the Panda), tool0 for a path"),
+        "velocity_limit": Key("floats", None, 0.0, None, True, unit="rad/s", optional=True,
+                              doc="the joints' velocity limits, one for all or one per joint; default: the model "
+                                  "file's (an MJCF's velocity actuators' ctrlrange; required when it has none)"),
         "base_position": Key("vec3", None, unit="m", optional=True,
                              doc="the arm's root link in the world; default: the origin, moved toward the part "
                                  "when the arm is too short for the default view (`placed_base`)"),
@@ -258,8 +261,9 @@ class Scenario:
         position = robot["base_position"]
         base = self._build("robot", pose, (0.0, 0.0, 0.0) if position is None else position,
                            so3_exp(np.asarray(robot["base_rotation_vector"], dtype=float)))
+        speeds = () if robot["velocity_limit"] is None else robot["velocity_limit"]
         rig = self._build("robot", ArmRig, T_world_base=base, model=robot["model"],
-                          flange_frame=robot["flange_frame"])
+                          flange_frame=robot["flange_frame"], velocity_limit=speeds)
         rig = dataclasses.replace(rig, T_flange_camera=self._mount(rig.default_mount()))
         if position is None:
             rig = dataclasses.replace(rig, T_world_base=placed_base(rig, T_world_part))

@@ -9,6 +9,8 @@ import difflib
 from dataclasses import dataclass, fields
 from typing import Any
 
+import numpy as np
+
 from vs_lines.errors import ScenarioError, VsLinesError
 from vs_lines.validation import Spec
 
@@ -30,7 +32,8 @@ class Key(Spec):
     def check(self, value: Any, name: str, error: type[VsLinesError] = ScenarioError) -> Any:
         """The validated value (vectors as tuples), or a :class:`ScenarioError` naming ``name``."""
         checked = super().check(value, name, error)
-        return tuple(checked.tolist()) if self.kind in ("vec3", "vec5") else checked
+        vector = self.kind in ("vec3", "vec5") or isinstance(checked, np.ndarray)
+        return tuple(checked.tolist()) if vector else checked
 
 
 def validate(data: dict[str, Any], schema: dict[str, dict[str, Key]], source: str) -> dict[str, dict[str, Any]]:
