@@ -22,6 +22,7 @@ from __future__ import annotations
 import difflib
 import importlib.metadata
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
@@ -135,7 +136,7 @@ def read_model(path: Path, flange_frame: str, name: str) -> ArmChain:
         _, root = next(ET.iterparse(path, events=("start",)))
     except (OSError, ET.ParseError, StopIteration) as exc:
         raise RobotError(f"the {name} model {path} cannot be read: {exc}") from None
-    readers = {"robot": read_chain, "mujoco": read_mjcf_chain}
+    readers: dict[str, Callable[[Path, str, str], ArmChain]] = {"robot": read_chain, "mujoco": read_mjcf_chain}
     if root.tag not in readers:
         raise RobotError(f"the {name} model {path} is neither a URDF nor an MJCF (its root element is "
                          f"<{root.tag}>, not <robot> or <mujoco>)")
