@@ -77,7 +77,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (the cell's "
                      "surroundings; default: the scenario's, clean)")
     run.add_argument("--robot", metavar="NAME|PATH", help="override the scenario's [robot] model in the cell: "
-                     "ur3, ur5, ur10, panda or a URDF path (default: the scenario's, ur5)")
+                     "ur3, ur5, ur10, panda or a URDF or MJCF path (default: the scenario's, ur5)")
     run.set_defaults(command=_run)
     scenarios = commands.add_parser("scenarios", help="list the built-in scenarios")
     scenarios.set_defaults(command=_scenarios)

@@ -1,6 +1,6 @@
 """An arm's URDF read as a plain value: the serial chain from the root link to the flange frame, its actuated
-joints, their torque limits, the shoulder, the reach, and the one URDF text both the MuJoCo cell and the
-Pinocchio model are built from.
+joints, their torque and velocity limits, the shoulder, the reach, and the one URDF text both the MuJoCo cell
+and the Pinocchio model are built from.
 
 Frames and units: a joint's ``<origin xyz rpy>`` is its pose in its parent link [m, rad], R = Rz(yaw) Ry(pitch)
 Rx(roll) (the URDF convention); the chain's poses at q = 0 are in the root link's frame (the arm's ``base``).
