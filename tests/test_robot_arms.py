@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from arm_checks import check_ik_round_trip, check_jacobian_by_finite_differences, random_q
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
@@ -25,11 +26,6 @@ TRANSLATION = Path(load_scenario("translation").source)
 @pytest.fixture(scope="module", params=ARMS)
 def robot(request: pytest.FixtureRequest) -> vr.RobotModel:
     return vr.load_robot(vr.ArmRig(model=request.param))
-
-
-def random_q(robot: vr.RobotModel, rng: np.random.Generator, count: int) -> np.ndarray:
-    """Configurations drawn inside the joint ranges (those wider than ±π clipped to ±π) [rad]."""
-    return rng.uniform(np.maximum(robot.lower, -np.pi), np.minimum(robot.upper, np.pi), size=(count, robot.nq))
 
 
 def test_the_panda_moves_its_seven_arm_joints_only() -> None:
@@ -57,24 +53,13 @@ def test_mujoco_and_pinocchio_agree_on_the_camera(model: str) -> None:
 
 def test_camera_jacobian_matches_finite_differences(robot: vr.RobotModel) -> None:
     """J q̇ equals the camera's body twist log(T(q)⁻¹ T(q + ε q̇))/ε at seeded configurations."""
-    rng = np.random.default_rng(7)
-    eps = 1e-6
-    for q in random_q(robot, rng, 10):
-        qdot = rng.normal(size=robot.nq)
-        twist = vr.pose_log(vr.camera_pose(robot, q), vr.camera_pose(robot, q + eps * qdot))
-        assert vr.camera_jacobian(robot, q).shape == (6, robot.nq)
-        np.testing.assert_allclose(vr.camera_jacobian(robot, q) @ qdot, twist / eps, atol=1e-5 * np.abs(qdot).sum())
+    check_jacobian_by_finite_differences(robot)
 
 
 def test_ik_round_trip(robot: vr.RobotModel) -> None:
     """For poses made by forward kinematics, IK from the ready posture finds q, inside the limits, with the same
     camera pose to 1e-9 m and rad."""
-    for q_true in random_q(robot, np.random.default_rng(11), 5):
-        target = vr.camera_pose(robot, q_true)
-        q = vr.solve_ik(robot, target, robot.ready_q)
-        translation, rotation = pose_error(vr.camera_pose(robot, q), target)
-        assert translation < 1e-9 and rotation < 1e-9
-        assert np.all(q >= robot.lower) and np.all(q <= robot.upper)
+    check_ik_round_trip(robot)
 
 
 def test_limits_are_the_urdfs(robot: vr.RobotModel) -> None:

@@ -13,6 +13,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from arm_checks import check_ik_round_trip, check_jacobian_by_finite_differences, random_q
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
@@ -69,10 +70,6 @@ def mjcf(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def arm(request: pytest.FixtureRequest, mjcf: Path) -> vr.RobotModel:
     """The MJCF UR5, its flange the body ``tool0`` or the site ``tcp``."""
     return vr.load_robot(vr.ArmRig(model=str(mjcf), flange_frame=request.param))
-
-
-def random_q(robot: vr.RobotModel, rng: np.random.Generator, count: int) -> np.ndarray:
-    return rng.uniform(np.maximum(robot.lower, -np.pi), np.minimum(robot.upper, np.pi), size=(count, robot.nq))
 
 
 def max_camera_disagreement(cell: vc.Cell, robot: vr.RobotModel, configurations: np.ndarray) -> float:
@@ -133,23 +130,13 @@ def test_the_mjcf_ur5_is_the_urdf_ur5(mjcf: Path) -> None:
 
 
 def test_camera_jacobian_matches_finite_differences(arm: vr.RobotModel) -> None:
-    """J q̇ equals the camera's body twist log(T(q)⁻¹ T(q + ε q̇))/ε at seeded configurations."""
-    rng = np.random.default_rng(7)
-    eps = 1e-6
-    for q in random_q(arm, rng, 10):
-        qdot = rng.normal(size=arm.nq)
-        twist = vr.pose_log(vr.camera_pose(arm, q), vr.camera_pose(arm, q + eps * qdot))
-        np.testing.assert_allclose(vr.camera_jacobian(arm, q) @ qdot, twist / eps, atol=1e-5 * np.abs(qdot).sum())
+    """J q̇ equals the camera's body twist log(T(q)⁻¹ T(q + ε q̇))/ε, flange a body or a site."""
+    check_jacobian_by_finite_differences(arm)
 
 
 def test_ik_round_trip(arm: vr.RobotModel) -> None:
-    """For poses made by forward kinematics, IK from the ready posture finds a q inside the limits with the same
-    camera pose to 1e-9 m and rad."""
-    for q_true in random_q(arm, np.random.default_rng(11), 5):
-        target = vr.camera_pose(arm, q_true)
-        q = vr.solve_ik(arm, target, arm.ready_q)
-        assert max(pose_error(vr.camera_pose(arm, q), target)) < 1e-9
-        assert np.all(q >= arm.lower) and np.all(q <= arm.upper)
+    """IK from q = 0 (a path's ready posture) reaches poses made by forward kinematics to 1e-9, within limits."""
+    check_ik_round_trip(arm)
 
 
 @pytest.mark.parametrize("orientation", ['euler="30 -40 50"', 'axisangle="1 2 3 70"', 'xyaxes="1 1 0 -1 1 1"',

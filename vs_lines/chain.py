@@ -6,11 +6,30 @@ Numpy only: :mod:`vs_lines.cell` and :mod:`vs_lines.robot` both read it.
 
 from __future__ import annotations
 
+import difflib
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
+from vs_lines.errors import RobotError
 from vs_lines.geometry.vectors import Array
+
+
+def read_root(path: Path, source: str, tag: str, language: str) -> ET.Element:
+    """The root element of the model file at ``path``, which must be ``<tag>``; ``source`` names the file and
+    the arm in messages, ``language`` the format with its article (``a URDF``, ``an MJCF``).
+
+    Raises:
+        RobotError: an unreadable file, or another root element.
+    """
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError) as exc:
+        raise RobotError(f"{source} cannot be read as {language}: {exc}") from None
+    if root.tag != tag:
+        raise RobotError(f"{source} is not {language} (its root element is <{root.tag}>, not <{tag}>)")
+    return root
 
 
 @dataclass(frozen=True)
@@ -43,3 +62,15 @@ class ArmChain:
     text: str
     velocity: Array
     format: Literal["urdf", "mjcf"] = "urdf"
+
+
+def missing_flange(flange: str, source: str, kind: str, plural: str, names: list[str]) -> RobotError:
+    """The error for a ``flange_frame`` the file lacks: ``kind`` says what a frame is in that file (``link``;
+    ``plural``: ``links``), the closest of ``names`` is offered, all of them listed; its field is
+    ``flange_frame``."""
+    close = difflib.get_close_matches(flange, names, n=1)
+    hint = f"did you mean {close[0]!r}? " if close else ""
+    error = RobotError(f"flange_frame = {flange!r}: {source} has no such frame ({kind}); {hint}"
+                       f"its {plural} are {', '.join(names)}")
+    error.field = "flange_frame"
+    return error

@@ -32,14 +32,13 @@ Numpy and the standard library only: :mod:`vs_lines.cell` and :mod:`vs_lines.rob
 
 from __future__ import annotations
 
-import difflib
 import xml.etree.ElementTree as ET
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from vs_lines.chain import ArmChain
+from vs_lines.chain import ArmChain, missing_flange, read_root
 from vs_lines.errors import RobotError
 from vs_lines.geometry.se3 import so3_exp
 from vs_lines.geometry.vectors import Array
@@ -142,12 +141,7 @@ def _flange_body(worldbody: ET.Element, flange: str, source: str) -> ET.Element:
                 break
             return body
     names = [n for n in bodies if n] + [s.get("name", "") for s in worldbody.iter("site") if s.get("name")]
-    close = difflib.get_close_matches(flange, names, n=1)
-    hint = f"did you mean {close[0]!r}? " if close else ""
-    error = RobotError(f"flange_frame = {flange!r}: {source} has no such frame (body or site on an arm body); "
-                       f"{hint}its bodies and sites are {', '.join(names)}")
-    error.field = "flange_frame"
-    raise error
+    raise missing_flange(flange, source, "body or site", "bodies and sites", names)
 
 
 def _chain(worldbody: ET.Element, flange_body: ET.Element, source: str) -> list[ET.Element]:
@@ -260,12 +254,7 @@ def read_mjcf_chain(path: Path, flange_frame: str, name: str) -> ArmChain:
 def _read(path: Path, modified: int, flange_frame: str, name: str) -> ArmChain:
     """:func:`read_mjcf_chain` of the file as it was at time ``modified`` [ns]."""
     source = f"the {name} model {path}"
-    try:
-        root = ET.parse(path).getroot()
-    except (OSError, ET.ParseError) as exc:
-        raise RobotError(f"{source} cannot be read as an MJCF: {exc}") from None
-    if root.tag != "mujoco":
-        raise RobotError(f"{source} is not an MJCF (its root element is <{root.tag}>, not <mujoco>)")
+    root = read_root(path, source, "mujoco", "an MJCF")
     if root.find(".//include") is not None:
         raise RobotError(f"{source}: <include> is not read; flatten the file first: "
                          "mujoco.MjSpec.from_file(PATH).to_xml()")

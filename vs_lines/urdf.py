@@ -15,14 +15,13 @@ Numpy and the standard library only: :mod:`vs_lines.cell` and :mod:`vs_lines.rob
 
 from __future__ import annotations
 
-import difflib
 import xml.etree.ElementTree as ET
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from vs_lines.chain import ArmChain
+from vs_lines.chain import ArmChain, missing_flange, read_root
 from vs_lines.errors import RobotError
 from vs_lines.geometry.se3 import so3_exp
 from vs_lines.geometry.vectors import Array
@@ -71,12 +70,7 @@ def _chain(root: ET.Element, flange: str, source: str) -> list[ET.Element]:
     """The joints from the root link to the ``flange`` link, root first."""
     links = [link.get("name", "") for link in root.findall("link")]
     if flange not in links:
-        close = difflib.get_close_matches(flange, links, n=1)
-        hint = f"did you mean {close[0]!r}? " if close else ""
-        error = RobotError(f"flange_frame = {flange!r}: {source} has no such frame (link); {hint}"
-                           f"its links are {', '.join(links)}")
-        error.field = "flange_frame"
-        raise error
+        raise missing_flange(flange, source, "link", "links", links)
     parent_joint = {joint.find("child").get("link"): joint  # type: ignore[union-attr]
                     for joint in root.findall("joint") if joint.find("child") is not None}
     chain, link = [], flange
@@ -96,12 +90,7 @@ def read_chain(path: Path, flange_frame: str, name: str) -> UrdfChain:
             joints on the chain.
     """
     source = f"the {name} model {path}"
-    try:
-        root = ET.parse(path).getroot()
-    except (OSError, ET.ParseError) as exc:
-        raise RobotError(f"{source} cannot be read as a URDF: {exc}") from None
-    if root.tag != "robot":
-        raise RobotError(f"{source} is not a URDF (its root element is <{root.tag}>, not <robot>)")
+    root = read_root(path, source, "robot", "a URDF")
     chain = _chain(root, flange_frame, source)
     joints = [j for j in chain if j.get("type") in MOVABLE]
     if len(joints) < 6:
