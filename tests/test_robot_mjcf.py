@@ -7,6 +7,7 @@ limits read from the file, orientations and degrees as MuJoCo reads them, and cl
 
 from __future__ import annotations
 
+import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -212,3 +213,40 @@ def test_bad_paths_and_frames_exit_2_naming_them(tmp_path: Path, mjcf: Path, cap
     moved.write_text(mjcf.read_text().replace("collision/base.stl", "collision/nowhere.stl"))
     assert main(["run", "--robot", str(moved), *summary]) == 2
     assert "the moved model" in (err := capsys.readouterr().err) and "nowhere.stl' is not found" in err
+
+
+def test_default_classes_velocity_shortcuts_and_asset_folders(tmp_path: Path, mjcf: Path) -> None:
+    """Joint ranges from nested ``<default>`` classes (``childclass`` on the top body, ``class`` on the elbow),
+    ``<velocity>`` actuators whose ctrlrange and gear come from their class, and meshes relative to
+    ``<compiler meshdir>``: the limits are the classes' in the chain, in Pinocchio and in MuJoCo, and the cell
+    builds with the meshes found."""
+    root = ET.parse(mjcf).getroot()
+    defaults = ET.Element("default")
+    wide = ET.SubElement(defaults, "default", {"class": "wide"})
+    ET.SubElement(wide, "joint", range="-4 4")
+    ET.SubElement(ET.SubElement(wide, "default", {"class": "elbow"}), "joint", range="-2.5 2.5")
+    ET.SubElement(ET.SubElement(defaults, "default", {"class": "servo"}), "velocity", ctrlrange="-3 3", gear="1.5")
+    for joint in root.iter("joint"):
+        del joint.attrib["range"]
+        if joint.get("name") == "elbow_joint":
+            joint.set("class", "elbow")
+    root.insert(1, defaults)
+    next(root.iter("body")).set("childclass", "wide")
+    actuators = root.find("actuator")
+    for actuator in list(actuators):  # type: ignore[arg-type]
+        actuators.remove(actuator)  # type: ignore[union-attr]
+        ET.SubElement(actuators, "velocity", {"joint": actuator.get("joint", ""), "class": "servo", "kv": "10"})
+    meshes = [mesh for mesh in root.iter("mesh") if "file" in mesh.attrib]
+    folder = Path(meshes[0].get("file", "")).parent
+    root.find("compiler").set("meshdir", os.path.relpath(folder, tmp_path))  # type: ignore[union-attr]
+    for mesh in meshes:
+        mesh.set("file", Path(mesh.get("file", "")).name)
+    path = tmp_path / "classes.xml"
+    path.write_text(ET.tostring(root, encoding="unicode"))
+    rig = vr.ArmRig(model=str(path))
+    expected = np.array([4.0, 4.0, 2.5, 4.0, 4.0, 4.0])
+    np.testing.assert_allclose(rig.velocity_limit, np.full(6, 2.0))
+    robot, cell = vr.load_robot(rig), vc.make_cell(vc.CellConfig(rig=rig))
+    np.testing.assert_array_equal(robot.upper, expected)
+    np.testing.assert_array_equal(cell.model.jnt_range[:, 1], expected)
+    assert f'file="{folder / "base.stl"}"' in rig.chain.text and "meshdir" not in rig.chain.text

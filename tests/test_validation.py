@@ -49,6 +49,16 @@ def test_integers_vectors_choices_and_booleans():
     assert Spec("float", high=1.0, open_high=True).describe() == "a finite number < 1"
 
 
+def test_floats_take_one_number_or_a_list_each_in_range():
+    """``floats``: a number (as float) or a non-empty list (as a read-only array), every entry in range."""
+    spec = Spec("floats", low=0.0, open_low=True, unit="rad/s")
+    assert spec.check(2, "v") == 2.0 and isinstance(spec.check(2, "v"), float)
+    np.testing.assert_array_equal(spec.check([1, 2.5], "v"), [1.0, 2.5])
+    for bad in ([], [1, 0], [1, "2"], 0, float("inf"), True):
+        with pytest.raises(VsLinesError, match="must be a finite number, or a list of them, each > 0 \\[rad/s\\]"):
+            spec.check(bad, "v")
+
+
 def test_library_messages_name_the_field_without_cli_or_scenario_wording():
     """The dataclasses' errors name the field, the value and the range; the scenario layer adds the rest."""
     with pytest.raises(ScenarioError) as info:
