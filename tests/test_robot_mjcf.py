@@ -250,3 +250,31 @@ def test_default_classes_velocity_shortcuts_and_asset_folders(tmp_path: Path, mj
     np.testing.assert_array_equal(robot.upper, expected)
     np.testing.assert_array_equal(cell.model.jnt_range[:, 1], expected)
     assert f'file="{folder / "base.stl"}"' in rig.chain.text and "meshdir" not in rig.chain.text
+
+
+@pytest.mark.parametrize("offsets", [False, True])
+def test_reach_bounds_the_flange_and_is_not_vacuous(tmp_path: Path, mjcf: Path, offsets: bool) -> None:
+    """Over 3000 configurations (MuJoCo's kinematics of the chain's text) the flange, the body ``tool0`` or the
+    site ``tcp``, never lies farther from the shoulder joint's anchor than reach_m, and comes within 25 % of it;
+    also with hinges placed off their bodies' origins (``pos`` on the shoulder lift and wrist 1)."""
+    path = mjcf
+    if offsets:
+        root = ET.parse(mjcf).getroot()
+        for joint in root.iter("joint"):
+            if joint.get("name") in ("shoulder_lift_joint", "wrist_1_joint"):
+                joint.set("pos", "0.02 -0.03 0.05")
+        path = tmp_path / "offsets.xml"
+        path.write_text(ET.tostring(root, encoding="unicode"))
+    for flange in ("tool0", "tcp"):
+        rig = vr.ArmRig(model=str(path), flange_frame=flange)
+        model = mujoco.MjModel.from_xml_string(rig.chain.text)
+        data = mujoco.MjData(model)
+        shoulder = model.joint("shoulder_lift_joint").id
+        distances = []
+        for q in np.random.default_rng(2).uniform(-np.pi, np.pi, size=(3000, 6)):
+            data.qpos[:] = q
+            mujoco.mj_kinematics(model, data)
+            point = data.site_xpos[model.site(flange).id] if flange == "tcp" else data.xpos[model.body(flange).id]
+            distances.append(np.linalg.norm(point - data.xanchor[shoulder]))
+        assert max(distances) <= rig.reach_m
+        assert max(distances) > 0.75 * rig.reach_m

@@ -301,7 +301,10 @@ def _read(path: Path, modified: int, flange_frame: str, name: str) -> ArmChain:
                                        "actuatorfrcrange", autolimits)) for j in joints])
     effort.setflags(write=False)
     velocity = _velocity_limits(root, defaults, names, autolimits)
-    shoulder, reach = _shoulder_and_reach(bodies, joints, degree, eulerseq)
+    anchors = [_numbers(defaults.get(j, "pos", j.get("_class", "main")), 3, (0.0, 0.0, 0.0)) for j in joints]
+    site = next((e for e in bodies[-1].findall("site") if e.get("name") == flange_frame), None)
+    flange = np.zeros(3) if site is None else _numbers(defaults.get(site, "pos", _class_of(bodies)), 3, (0.0,) * 3)
+    shoulder, reach = _shoulder_and_reach(bodies, joints, anchors, flange, degree, eulerseq)
     locked = _strip(root, worldbody, bodies[0], set(names))
     for joint in joints:
         for key in ("_body", "_class"):
@@ -313,23 +316,23 @@ def _read(path: Path, modified: int, flange_frame: str, name: str) -> ArmChain:
                     text=ET.tostring(root, encoding="unicode"), velocity=velocity, format="mjcf")
 
 
-def _shoulder_and_reach(bodies: list[ET.Element], joints: list[ET.Element], degree: bool,
-                        eulerseq: str) -> tuple[float, float]:
-    """The height of the second joint's anchor in the base (top body) frame at q = 0, and an upper bound of the flange's
-    distance from it: ‖anchor‖ in its body plus Σ‖pos‖ of the bodies after it (rotations keep lengths)."""
-    shoulder_body = joints[1].get("_body")
-    T = np.eye(4)
+def _shoulder_and_reach(bodies: list[ET.Element], joints: list[ET.Element], anchors: list[Array],
+                        flange: Array, degree: bool, eulerseq: str) -> tuple[float, float]:
+    """The height of the second joint's anchor in the base (top body) frame at q = 0, and an upper bound of the
+    flange's distance from it. ``anchors`` are the joints' ``pos`` in their bodies, ``flange`` the flange's in
+    its body (a site's ``pos``, else 0). Each joint's anchor and the next one's (or the flange) are fixed in one
+    body, so their distance is the same at every q; the bound is the sum of those distances from the second
+    joint on (as a URDF's Σ‖xyz‖ of its joint origins)."""
+    points, T = [], np.eye(4)
     for body in bodies:
         step = np.eye(4)
         step[:3, :3] = _rotation(body, degree, eulerseq)
         step[:3, 3] = _numbers(body.get("pos"), 3, (0.0, 0.0, 0.0))
         T = T @ step
-        if body.get("name") == shoulder_body:
-            break
-    anchor = _numbers(joints[1].get("pos"), 3, (0.0, 0.0, 0.0))
-    after = bodies[[b.get("name") for b in bodies].index(shoulder_body) + 1:]
-    reach = np.linalg.norm(anchor) + sum(np.linalg.norm(_numbers(b.get("pos"), 3, (0.0, 0.0, 0.0))) for b in after)
-    return float((T[:3, :3] @ anchor + T[:3, 3])[2]), float(reach)
+        points += [T[:3, :3] @ p + T[:3, 3] for j, p in zip(joints, anchors, strict=True)
+                   if j.get("_body") == body.get("name")]
+    points.append(T[:3, :3] @ flange + T[:3, 3])
+    return float(points[1][2]), float(np.linalg.norm(np.diff(points[1:], axis=0), axis=1).sum())
 
 
 def _unit_axes(worldbody: ET.Element) -> None:
