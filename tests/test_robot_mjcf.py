@@ -278,3 +278,40 @@ def test_reach_bounds_the_flange_and_is_not_vacuous(tmp_path: Path, mjcf: Path, 
             distances.append(np.linalg.norm(point - data.xanchor[shoulder]))
         assert max(distances) <= rig.reach_m
         assert max(distances) > 0.75 * rig.reach_m
+
+
+def _edit_joint(joint_name: str, /, **attributes: str):
+    """An edit of the MJCF: the joint ``joint_name`` given ``attributes`` ("" removes one)."""
+    def edit(root: ET.Element) -> None:
+        joint = next(j for j in root.iter("joint") if j.get("name") == joint_name)
+        for key, value in attributes.items():
+            joint.attrib.pop(key, None) if value == "" else joint.set(key, value)
+    return edit
+
+
+def _add_freejoint(root: ET.Element) -> None:
+    ET.SubElement(next(root.iter("body")), "freejoint", name="float")
+
+
+def _add_include(root: ET.Element) -> None:
+    ET.SubElement(root, "include", file="other.xml")
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (_add_freejoint, "body 'base_link' has a free joint; the arm must be fixed to the world"),
+    (_edit_joint("wrist_1_joint", type="ball"), "joint 'wrist_1_joint' is a ball joint; the arm's joints must be"),
+    (_edit_joint("elbow_joint", name=""), "body 'forearm_link' has a joint with no name; name it"),
+    (_edit_joint("wrist_3_joint", type="slide", range=""), "slide joint 'wrist_3_joint' has no range; add range="),
+    (_add_include, "<include> is not read; flatten the file first"),
+])
+def test_chains_it_cannot_read_are_refused_naming_the_file_and_the_body(tmp_path: Path, mjcf: Path, edit,
+                                                                         message: str) -> None:
+    """A free or ball joint, an unnamed joint, a slide with no range or an ``<include>`` is a clear error that
+    names the file (and the body or joint)."""
+    root = ET.parse(mjcf).getroot()
+    edit(root)
+    path = tmp_path / "bad_arm.xml"
+    path.write_text(ET.tostring(root, encoding="unicode"))
+    with pytest.raises(vr.RobotError, match=f"the bad_arm model {path}") as info:
+        vr.ArmRig(model=str(path))
+    assert message in str(info.value)

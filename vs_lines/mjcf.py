@@ -35,6 +35,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from functools import lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -234,6 +235,47 @@ def _is_velocity_servo(defaults: _Defaults, actuator: ET.Element) -> bool:
     return bool(gain[0] != 0 and bias[0] == 0 and bias[1] == 0 and bias[2] == -gain[0])
 
 
+class _Joint(NamedTuple):
+    """A joint of the chain: its element, its body, and the default class it falls under."""
+
+    element: ET.Element
+    body: ET.Element
+    cls: str
+
+
+def _chain_joints(bodies: list[ET.Element], defaults: _Defaults, degree: bool, autolimits: bool,
+                  source: str) -> list[_Joint]:
+    """The hinges and slides of ``bodies``, root first; an unlimited hinge is given [−2π, 2π] in the text.
+
+    Raises:
+        RobotError: a free or ball joint, an unnamed joint, a slide without a range.
+    """
+    joints = []
+    for depth, body in enumerate(bodies):
+        cls = _class_of(bodies[: depth + 1])
+        where = f"{source}: body {body.get('name')!r}"
+        for joint in body:
+            if joint.tag == "freejoint":
+                raise RobotError(f"{where} has a free joint; the arm must be fixed to the world")
+            if joint.tag != "joint":
+                continue
+            kind = defaults.get(joint, "type", cls, "hinge")
+            if kind not in ("hinge", "slide"):
+                raise RobotError(f"{where}: joint {joint.get('name')!r} is a {kind} joint; the arm's joints must "
+                                 "be hinges or slides (one coordinate each)")
+            if not joint.get("name"):
+                raise RobotError(f"{where} has a joint with no name; name it")
+            if _limited(defaults, joint, cls, "limited", "range", autolimits) is None:
+                if kind == "slide":
+                    raise RobotError(f"{where}: slide joint {joint.get('name')!r} has no range; add "
+                                     'range="LOW HIGH" [m]')
+                turn = 360.0 if degree else 2 * np.pi
+                joint.set("range", f"{-turn!r} {turn!r}")
+                joint.set("limited", "true")
+            joints.append(_Joint(joint, body, cls))
+    return joints
+
+
 def read_mjcf_chain(path: Path, flange_frame: str, name: str) -> ArmChain:
     """The chain of the MJCF at ``path`` up to ``flange_frame`` (a body or a site); ``name`` (the arm's) goes
     into messages. Cached while the file is unchanged (its modification time).
@@ -268,47 +310,19 @@ def _read(path: Path, modified: int, flange_frame: str, name: str) -> ArmChain:
     bodies = _chain(worldbody, _flange_body(worldbody, flange_frame, source), source)
     for key in _POSE:
         bodies[0].attrib.pop(key, None)
-    joints: list[ET.Element] = []
-    for depth, body in enumerate(bodies):
-        cls = _class_of(bodies[: depth + 1])
-        for joint in body:
-            if joint.tag == "freejoint":
-                raise RobotError(f"{source}: body {body.get('name')!r} has a free joint; the arm must be fixed "
-                                 "to the world")
-            if joint.tag != "joint":
-                continue
-            kind = defaults.get(joint, "type", cls, "hinge")
-            if kind not in ("hinge", "slide"):
-                raise RobotError(f"{source}: joint {joint.get('name')!r} of body {body.get('name')!r} is a {kind} "
-                                 "joint; the arm's joints must be hinges or slides (one coordinate each)")
-            if not joint.get("name"):
-                raise RobotError(f"{source}: a joint of body {body.get('name')!r} has no name; name it")
-            if _limited(defaults, joint, cls, "limited", "range", autolimits) is None:
-                if kind == "slide":
-                    raise RobotError(f"{source}: slide joint {joint.get('name')!r} has no range; add range=\"LOW "
-                                     "HIGH\" [m]")
-                turn = 360.0 if degree else 2 * np.pi
-                joint.set("range", f"{-turn!r} {turn!r}")
-                joint.set("limited", "true")
-            joints.append(joint)
-            joint.set("_body", str(body.get("name")))
-            joint.set("_class", cls)
-    names = [str(j.get("name")) for j in joints]
+    joints = _chain_joints(bodies, defaults, degree, autolimits, source)
+    names = [str(j.element.get("name")) for j in joints]
     if len(joints) < 6:
         raise RobotError(f"{source} has {len(joints)} movable joints between its world and {flange_frame!r}; "
                          "the camera needs at least 6 to take any pose")
-    effort = np.array([_bound(_limited(defaults, j, j.get("_class", "main"), "actuatorfrclimited",
-                                       "actuatorfrcrange", autolimits)) for j in joints])
+    effort = np.array([_bound(_limited(defaults, j.element, j.cls, "actuatorfrclimited", "actuatorfrcrange",
+                                       autolimits)) for j in joints])
     effort.setflags(write=False)
     velocity = _velocity_limits(root, defaults, names, autolimits)
-    anchors = [_numbers(defaults.get(j, "pos", j.get("_class", "main")), 3, (0.0, 0.0, 0.0)) for j in joints]
     site = next((e for e in bodies[-1].findall("site") if e.get("name") == flange_frame), None)
     flange = np.zeros(3) if site is None else _numbers(defaults.get(site, "pos", _class_of(bodies)), 3, (0.0,) * 3)
-    shoulder, reach = _shoulder_and_reach(bodies, joints, anchors, flange, degree, eulerseq)
+    shoulder, reach = _shoulder_and_reach(bodies, joints, defaults, flange, degree, eulerseq)
     locked = _strip(root, worldbody, bodies[0], set(names))
-    for joint in joints:
-        for key in ("_body", "_class"):
-            del joint.attrib[key]
     _resolve_assets(root, compiler, path, source)
     _unit_axes(worldbody)
     return ArmChain(path=path, flange_frame=flange_frame, joints=tuple(names), locked=tuple(locked),
@@ -316,11 +330,11 @@ def _read(path: Path, modified: int, flange_frame: str, name: str) -> ArmChain:
                     text=ET.tostring(root, encoding="unicode"), velocity=velocity, format="mjcf")
 
 
-def _shoulder_and_reach(bodies: list[ET.Element], joints: list[ET.Element], anchors: list[Array],
-                        flange: Array, degree: bool, eulerseq: str) -> tuple[float, float]:
-    """The height of the second joint's anchor in the base (top body) frame at q = 0, and an upper bound of the
-    flange's distance from it. ``anchors`` are the joints' ``pos`` in their bodies, ``flange`` the flange's in
-    its body (a site's ``pos``, else 0). Each joint's anchor and the next one's (or the flange) are fixed in one
+def _shoulder_and_reach(bodies: list[ET.Element], joints: list[_Joint], defaults: _Defaults, flange: Array,
+                        degree: bool, eulerseq: str) -> tuple[float, float]:
+    """The height of the second joint's anchor (its ``pos`` in its body) in the base (top body) frame at q = 0,
+    and an upper bound of the flange's distance from it; ``flange`` is the flange's position in its body (a
+    site's ``pos``, else 0). Each joint's anchor and the next one's (or the flange) are fixed in one
     body, so their distance is the same at every q; the bound is the sum of those distances from the second
     joint on (as a URDF's Σ‖xyz‖ of its joint origins)."""
     points, T = [], np.eye(4)
@@ -329,8 +343,8 @@ def _shoulder_and_reach(bodies: list[ET.Element], joints: list[ET.Element], anch
         step[:3, :3] = _rotation(body, degree, eulerseq)
         step[:3, 3] = _numbers(body.get("pos"), 3, (0.0, 0.0, 0.0))
         T = T @ step
-        points += [T[:3, :3] @ p + T[:3, 3] for j, p in zip(joints, anchors, strict=True)
-                   if j.get("_body") == body.get("name")]
+        points += [T[:3, :3] @ _numbers(defaults.get(j.element, "pos", j.cls), 3, (0.0, 0.0, 0.0)) + T[:3, 3]
+                   for j in joints if j.body is body]
     points.append(T[:3, :3] @ flange + T[:3, 3])
     return float(points[1][2]), float(np.linalg.norm(np.diff(points[1:], axis=0), axis=1).sum())
 
