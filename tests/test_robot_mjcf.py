@@ -297,17 +297,25 @@ def _add_include(root: ET.Element) -> None:
     ET.SubElement(root, "include", file="other.xml")
 
 
+def _wrap_in_frame(root: ET.Element) -> None:
+    parent = next(b for b in root.iter("body") if b.find("body[@name='wrist_3_link']") is not None)
+    wrist = parent.find("body[@name='wrist_3_link']")
+    parent.remove(wrist)  # type: ignore[arg-type]
+    ET.SubElement(parent, "frame").append(wrist)  # type: ignore[arg-type]
+
+
 @pytest.mark.parametrize(("edit", "message"), [
     (_add_freejoint, "body 'base_link' has a free joint; the arm must be fixed to the world"),
     (_edit_joint("wrist_1_joint", type="ball"), "joint 'wrist_1_joint' is a ball joint; the arm's joints must be"),
     (_edit_joint("elbow_joint", name=""), "body 'forearm_link' has a joint with no name; name it"),
     (_edit_joint("wrist_3_joint", type="slide", range=""), "slide joint 'wrist_3_joint' has no range; add range="),
     (_add_include, "<include> is not read; flatten the file first"),
+    (_wrap_in_frame, "<frame> on the path to 'tool0' is not read; fold its pose into the bodies"),
 ])
 def test_chains_it_cannot_read_are_refused_naming_the_file_and_the_body(tmp_path: Path, mjcf: Path, edit,
                                                                          message: str) -> None:
-    """A free or ball joint, an unnamed joint, a slide with no range or an ``<include>`` is a clear error that
-    names the file (and the body or joint)."""
+    """A free or ball joint, an unnamed joint, a slide with no range, an ``<include>`` or a ``<frame>`` on the
+    chain is a clear error that names the file (and the body or joint)."""
     root = ET.parse(mjcf).getroot()
     edit(root)
     path = tmp_path / "bad_arm.xml"

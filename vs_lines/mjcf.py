@@ -24,8 +24,9 @@ read from the velocity actuators' ``ctrlrange`` (``<velocity>``, ``<intvelocity>
 as a velocity servo; divided by the ``gear``) before the actuators are dropped, NaN for a joint with none.
 Torque limits: the joint's ``actuatorfrcrange``.
 
-Not read: ``<include>``, ``<frame>``, ``<replicate>`` and ``<attach>`` on the path (flatten the file first:
-``mujoco.MjSpec.from_file(PATH).to_xml()``); a ball or free joint on the chain.
+Not read: ``<include>`` (flatten the file first: ``mujoco.MjSpec.from_file(PATH).to_xml()``); a ``<frame>``,
+``<replicate>`` or ``<attach>`` on the path to the flange (fold its pose into the bodies inside it); a ball or
+free joint on the chain.
 
 Numpy and the standard library only: :mod:`vs_lines.cell` and :mod:`vs_lines.robot` both read it.
 """
@@ -152,7 +153,7 @@ def _chain(worldbody: ET.Element, flange_body: ET.Element, source: str) -> list[
     while element is not worldbody:
         if element.tag != "body":
             raise RobotError(f"{source}: <{element.tag}> on the path to {flange_body.get('name')!r} is not read; "
-                             "flatten the file first: mujoco.MjSpec.from_file(PATH).to_xml()")
+                             "fold its pose into the bodies inside it")
         chain.append(element)
         element = parent[element]
     return chain[::-1]
