@@ -1,6 +1,6 @@
 """An arm's URDF read as a plain value: the serial chain from the root link to the flange frame, its actuated
-joints, their torque limits, the shoulder, the reach, and the one URDF text both the MuJoCo cell and the
-Pinocchio model are built from.
+joints, their torque and velocity limits, the shoulder, the reach, and the one URDF text both the MuJoCo cell
+and the Pinocchio model are built from.
 
 Frames and units: a joint's ``<origin xyz rpy>`` is its pose in its parent link [m, rad], R = Rz(yaw) Ry(pitch)
 Rx(roll) (the URDF convention); the chain's poses at q = 0 are in the root link's frame (the arm's ``base``).
@@ -15,14 +15,13 @@ Numpy and the standard library only: :mod:`vs_lines.cell` and :mod:`vs_lines.rob
 
 from __future__ import annotations
 
-import difflib
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
+from vs_lines.chain import ArmChain, missing_flange, read_root
 from vs_lines.errors import RobotError
 from vs_lines.geometry.se3 import so3_exp
 from vs_lines.geometry.vectors import Array
@@ -32,30 +31,8 @@ MOVABLE = ("revolute", "continuous", "prismatic")
 _PACKAGE_PREFIX = "package://"
 
 
-@dataclass(frozen=True)
-class UrdfChain:
-    """The serial chain of an arm's URDF, root link to flange frame.
-
-    Attributes:
-        path: the URDF file.
-        flange_frame: the link the tools are mounted on.
-        joints: the actuated joints, root to flange, in the order of q.
-        locked: the movable joints off the chain, made fixed at their zero position (a gripper's fingers).
-        effort: (n,) the joints' torque limits [N m] (force for a prismatic joint [N]), from ``<limit effort>``.
-        shoulder_height_m: height above the root link of the second joint's origin at q = 0 (the shoulder).
-        reach_m: the chain's length beyond the shoulder, Σ‖xyz‖ of the joint origins from the third joint to
-            the flange: no configuration puts the flange farther than this from the second joint's origin.
-        text: the URDF with the locked joints fixed and every mesh path made absolute.
-    """
-
-    path: Path
-    flange_frame: str
-    joints: tuple[str, ...]
-    locked: tuple[str, ...]
-    effort: Array
-    shoulder_height_m: float
-    reach_m: float
-    text: str
+#: The chain a URDF gives (the name this module has always exported).
+UrdfChain = ArmChain
 
 
 def _origin(joint: ET.Element) -> Array:
@@ -93,12 +70,7 @@ def _chain(root: ET.Element, flange: str, source: str) -> list[ET.Element]:
     """The joints from the root link to the ``flange`` link, root first."""
     links = [link.get("name", "") for link in root.findall("link")]
     if flange not in links:
-        close = difflib.get_close_matches(flange, links, n=1)
-        hint = f"did you mean {close[0]!r}? " if close else ""
-        error = RobotError(f"flange_frame = {flange!r}: {source} has no such frame (link); {hint}"
-                           f"its links are {', '.join(links)}")
-        error.field = "flange_frame"
-        raise error
+        raise missing_flange(flange, source, "link", "links", links)
     parent_joint = {joint.find("child").get("link"): joint  # type: ignore[union-attr]
                     for joint in root.findall("joint") if joint.find("child") is not None}
     chain, link = [], flange
@@ -118,12 +90,7 @@ def read_chain(path: Path, flange_frame: str, name: str) -> UrdfChain:
             joints on the chain.
     """
     source = f"the {name} model {path}"
-    try:
-        root = ET.parse(path).getroot()
-    except (OSError, ET.ParseError) as exc:
-        raise RobotError(f"{source} cannot be read as a URDF: {exc}") from None
-    if root.tag != "robot":
-        raise RobotError(f"{source} is not a URDF (its root element is <{root.tag}>, not <robot>)")
+    root = read_root(path, source, "robot", "a URDF")
     chain = _chain(root, flange_frame, source)
     joints = [j for j in chain if j.get("type") in MOVABLE]
     if len(joints) < 6:
@@ -150,11 +117,16 @@ def read_chain(path: Path, flange_frame: str, name: str) -> UrdfChain:
         T = T @ _origin(joint)
     after_shoulder = chain[chain.index(joints[1]) + 1:]
     limits = [j.find("limit") for j in joints]
-    effort = [float(limit.get("effort", "nan")) if limit is not None else np.nan for limit in limits]
-    torque = np.array(effort)
-    torque.setflags(write=False)
-    return UrdfChain(path=path, flange_frame=flange_frame, joints=tuple(str(j.get("name")) for j in joints),
+    torque, speed = (_limit(limits, attribute) for attribute in ("effort", "velocity"))
+    return ArmChain(path=path, flange_frame=flange_frame, joints=tuple(str(j.get("name")) for j in joints),
                      locked=tuple(str(j.get("name")) for j in locked), effort=torque,
                      shoulder_height_m=float(T[2, 3]),
                      reach_m=float(sum(np.linalg.norm(_origin(j)[:3, 3]) for j in after_shoulder)),
-                     text=ET.tostring(root, encoding="unicode"))
+                     text=ET.tostring(root, encoding="unicode"), velocity=speed)
+
+
+def _limit(limits: list[ET.Element | None], attribute: str) -> Array:
+    """(n,) read-only: each joint's ``<limit attribute>``, NaN where it has none."""
+    values = np.array([float(limit.get(attribute, "nan")) if limit is not None else np.nan for limit in limits])
+    values.setflags(write=False)
+    return values
