@@ -30,6 +30,8 @@ DEFAULT_VIEW_DISTANCE = 0.55
 DRIVINGS = settings.DRIVING.choices
 
 _VECTOR = {"position": Spec("vec3", unit="m"), "rotation_vector": Spec("vec3", unit="rad")}
+#: The largest seam sag the bent plates model [m] (a bend, not a fold: the field of :mod:`vs_lines.cell.seams`).
+SEAM_SAG_M = Spec("float", 0.0, 0.0, 0.02, unit="m")
 _LASER = {"baseline_m": settings.LASER_BASELINE_M, "tilt_deg": settings.LASER_TILT_DEG,
           "spot_radius_m": settings.LASER_SPOT_RADIUS_M}
 _CELL = {"driving": settings.DRIVING, "timestep": settings.TIMESTEP_S}
@@ -87,9 +89,10 @@ class PartConfig:
 
     position: Array = field(default_factory=lambda: np.array([0.95, 0.50, 0.10]))
     rotation_vector: Array = field(default_factory=lambda: np.array([0.0, 0.0, math.pi]))
+    seam_sag_m: float = 0.0  #: [m] the plates' bend drops each seam's far end by this (:mod:`vs_lines.cell.seams`)
 
     def __post_init__(self) -> None:
-        check_fields(self, _VECTOR, CellError)
+        check_fields(self, {**_VECTOR, "seam_sag_m": SEAM_SAG_M}, CellError)
 
     @property
     def T_world_part(self) -> Array:

@@ -57,6 +57,11 @@ def cast_laser(cell: Cell) -> LaserHit | None:
                     normal=normal)
 
 
+#: The spot marker floats this many of its radii off the hit, toward the camera (on the hit's view line, so
+#: that it is seen whole and its image centred on the hit's).
+SPOT_LIFT = 1.5
+
+
 def update_spot(cell: Cell) -> LaserHit | None:
     """Cast the laser and move the spot marker to its hit (out of sight when it hits nothing)."""
     hit = cast_laser(cell)
@@ -64,7 +69,7 @@ def update_spot(cell: Cell) -> LaserHit | None:
         position = _HIDDEN
     else:
         sight = camera_pose(cell)[:3, 3] - hit.point
-        position = hit.point + 1.5 * cell.config.laser.spot_radius_m * sight / np.linalg.norm(sight)
+        position = hit.point + SPOT_LIFT * cell.config.laser.spot_radius_m * sight / np.linalg.norm(sight)
     cell.data.mocap_pos[cell.spot_mocap] = position
     cell.data.xpos[cell.spot_body] = position  # what mj_kinematics would compute from mocap_pos
     cell.data.geom_xpos[cell.spot_geom] = position

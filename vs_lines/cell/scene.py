@@ -16,8 +16,10 @@ import numpy as np
 
 from vs_lines.arm import UR5_JOINTS
 from vs_lines.cell.assets import part_model_path, ur5_urdf_for_mujoco
+from vs_lines.cell.bend import bend_plates
 from vs_lines.cell.config import CameraConfig, CellConfig
 from vs_lines.cell.shop import (
+    PLATES,
     add_clutter,
     add_hall,
     add_lamps,
@@ -25,6 +27,7 @@ from vs_lines.cell.shop import (
     add_table,
     add_tack_welds,
     dress_plates,
+    plate_length,
 )
 from vs_lines.cell.torch import add_torch
 from vs_lines.geometry import look_at
@@ -100,6 +103,8 @@ def _add_part(spec: mujoco.MjSpec, config: CellConfig) -> None:
     T, scene = config.part.T_world_part, config.scene
     part = mujoco.MjSpec.from_file(str(part_model_path()))
     dress_plates(part, scene)
+    if config.part.seam_sag_m > 0:
+        bend_plates(part, PLATES, config.part.seam_sag_m, plate_length(part))
     add_tack_welds(part, scene)
     add_marker_lines(part, scene)
     frame = spec.worldbody.add_frame(pos=T[:3, 3], quat=quat(T[:3, :3]))

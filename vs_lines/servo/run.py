@@ -78,15 +78,21 @@ def run_in_cell(
     law = law_spec(controller)
     loop = scenario.cell_loop(activation, max_steps, render, law, seed)
     run = teach_and_servo(scenario, loop, record=record, progress=progress, on_phase=on_phase)
+    return cell_summary(scenario, loop, run)
+
+
+def cell_summary(scenario: Scenario, loop: CellLoopConfig, run: Any) -> dict[str, Any]:
+    """The summary (docs/architecture.md) of a cell run (a ``CellRun``) with the loop settings ``loop``."""
+    law = law_spec(loop.controller)
     result = run.result
     errors = result.errors
     final = final_errors(float(errors.orientation), float(errors.image), float(errors.laser_px),
                          result.translation_error_m, result.rotation_error_rad)
     schedule = dataclasses.replace(loop.schedule, translation_threshold=result.thresholds[0],
                                    depth_threshold=result.thresholds[1])
-    return build_summary(scenario.name, "mujoco", law.name, loop.schedule.mode.value, seed, result.status,
-                         result.steps, loop.dt, final, result.timing_ms, result.lines_lost, render=loop.profile,
-                         max_abs_omega_rad_s=result.max_abs_omega,
+    return build_summary(scenario.name, "mujoco", law.name, loop.schedule.mode.value, loop.imaging.seed,
+                         result.status, result.steps, loop.dt, final, result.timing_ms, result.lines_lost,
+                         render=loop.profile, max_abs_omega_rad_s=result.max_abs_omega,
                          orientation_predicted_cycles=result.orientation_held, lost_cycles=result.lost_cycles,
                          laser_missing_cycles=result.laser_missing_cycles, message=result.message,
                          imaging=loop.imaging.as_dict(),

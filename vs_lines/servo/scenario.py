@@ -109,6 +109,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
                         doc="the part frame's origin (the junction) in the world, in the cell; default: the cell's"),
         "rotation_vector": Key("vec3", None, unit="rad", optional=True,
                                doc="the part frame's orientation in the world, in the cell; default: the cell's"),
+        "seam_sag_mm": Key("float", 0.0, 0.0, 20.0, unit="mm",
+                           doc="the plates' bend drops each seam's far end by this (the seams curve), in the cell"),
     },
     "run": {
         "dt": Key("float", 0.02, 0.0, 1.0, True, unit="s", doc="control period"),
@@ -217,7 +219,8 @@ class Scenario:
         mx, my = render_margin(distortion, camera.K, width, height)
         placed: dict[str, Any] = {k: np.array(v) for k, v in self.values["part"].items()
                                   if k in ("position", "rotation_vector") and v is not None}
-        part = self._build("part", PartConfig, **placed)
+        part = self._build("part", PartConfig, **placed, seam_sag_m=self.values["part"]["seam_sag_mm"] / 1e3,
+                           keys={"seam_sag_m": "[part] seam_sag_mm"})
         return self._build("cell", CellConfig, camera=camera, laser=laser, driving=driving or cell["driving"],
                            part=part, scene=self.scene(),
                            offscreen=(max(640, width + 2 * mx), max(480, height + 2 * my)))
