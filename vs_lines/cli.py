@@ -30,6 +30,7 @@ EXIT_STATUS_HELP = f"""exit status:
   {EXIT_CLOSED_PIPE:<3}  the output pipe was closed early (e.g. `vs-lines scenarios | head -1`)"""
 DEFAULT_SCENARIO = "complex"
 CELL_SUMMARY, CELL_RECORDING = Path("vs-lines-run.json"), Path("vs-lines-run.rrd")  #: a cell run's defaults
+WELD_SUMMARY = Path("vs-lines-weld.json")  #: a weld's default summary
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -77,6 +78,29 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (the cell's "
                      "surroundings; default: the scenario's, clean)")
     run.set_defaults(command=_run)
+    weld = commands.add_parser("weld", help="reach the junction, then weld the seams from the images; prints the "
+                               "JSON summary with its `seams`")
+    weld.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
+    weld.add_argument("--sim", choices=("mujoco",), default="mujoco", help="simulator (the cell only)")
+    weld.add_argument("--render", choices=("quality", "fast"), help="render profile (default: the scenario's)")
+    weld.add_argument("--controller", choices=CONTROLLERS, default="plucker", help="law of the reach phase")
+    weld.add_argument("--activation", choices=("sequential", "simultaneous", "smooth"),
+                      help="override the scenario's activation schedule")
+    weld.add_argument("--summary", type=Path, default=None, help=f"also write the JSON summary to this file "
+                      f"(default: {WELD_SUMMARY})")
+    weld.add_argument("--max-steps", type=_positive_int, help="override the reach phase's step budget")
+    weld.add_argument("--seed", type=int, default=0, help="random seed, recorded in the summary")
+    add_viewing_args(weld, "the reach phase's recording is not written by weld yet")
+    weld.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset")
+    weld.add_argument("--speed", type=float, default=10.0, metavar="MM_S", help="travel speed [mm/s] (default: "
+                      "%(default)s)")
+    weld.add_argument("--seams", default="x,y,z", help="the seams to weld, in order (default: %(default)s)")
+    weld.add_argument("--playback", choices=("vision", "cad"), default="vision",
+                      help="weld from the images, or play the nominal (CAD) seams back (default: %(default)s)")
+    weld.add_argument("--part-offset", type=_metres_degrees, default=(0.0, 0.0), metavar="M,DEG",
+                      help="the part stands M [m] and DEG [deg] off its nominal pose, unknown to the robot "
+                      "(default: 0,0)")
+    weld.set_defaults(command=_weld)
     scenarios = commands.add_parser("scenarios", help="list the built-in scenarios")
     scenarios.set_defaults(command=_scenarios)
     sweep = commands.add_parser("sweep", help="seeded Monte-Carlo study; ends with a JSON summary line")
@@ -207,6 +231,22 @@ def _say_what_was_written(summary_path: Path | None, viewing: Viewing | None) ->
 
 def _notice(text: str) -> None:
     print(f"vs-lines: {text}", file=sys.stderr, flush=True)
+
+
+def _weld(args: argparse.Namespace) -> int:
+    from vs_lines.servo.weld import WeldSettings, run_weld  # imports MuJoCo, Pinocchio and OpenCV: only here
+
+    summary_path = args.summary or WELD_SUMMARY
+    _check_writable(summary_path, "--summary")
+    settings = WeldSettings(speed_m_s=args.speed / 1e3, seams=tuple(args.seams.split(",")), playback=args.playback,
+                            part_offset=args.part_offset)
+    scenario = load_scenario(args.scenario).with_scene(args.scene)
+    loop = scenario.cell_loop(args.activation, args.max_steps, args.render, args.controller, args.seed)
+    summary = run_weld(scenario, settings, loop)
+    write_json_atomically(summary_path, summary)
+    print(json.dumps(summary))
+    _say_what_was_written(summary_path, None)
+    return EXIT_CONVERGED if summary["welded"] else EXIT_NOT_CONVERGED
 
 
 def _scenarios(args: argparse.Namespace) -> int:

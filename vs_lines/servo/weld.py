@@ -51,7 +51,7 @@ from vs_lines.validation import Spec, check_fields
 from vs_lines.vision.seam import SeamTracker
 
 #: [m] the part's position at the welding station (world), where the torch reaches all three seams.
-WELD_STATION = (0.75, 0.40, 0.10)
+WELD_STATION = (0.80, 0.45, 0.05)
 #: Cycles the torch is held on the seam, arc off, before it travels (it settles after the drive there).
 HOLD_CYCLES = 40
 #: Seams' errors are counted from the first cycle at speed; the tolerance below which the loop never settles.

@@ -118,12 +118,16 @@ class SeamPlant(CellPlant):
         """Add the seam point the laser measured to the path; False when it is refused (beside the seam)."""
         spot = laser_spot_point(view.spot_px, self.K, *self.laser, self.cell.config.laser.spot_radius_m, SPOT_LIFT)
         normal = T_world_camera[:3, :3].T @ self.model.lit_normal
-        point, _ = seam_point_from_laser(view.h, normal, spot)
+        point, direction = seam_point_from_laser(view.h, normal, spot)
         world = transform_points(T_world_camera, point)
         along = self.model.along(world)
         if self.model.off(world) > GATE_M:
             self.refused += 1
             return False
+        if len(self.path) == 1:  # the first measurement: the seam from its start to here is its measured line
+            direction = T_world_camera[:3, :3] @ direction * np.sign(direction @ (T_world_camera[:3, :3].T @
+                                                                                  self.model.direction))
+            self.path = [world + (s - along) * direction for s in np.linspace(0.0, along, 12)[:-1]]
         if self.model.along(self.path[-1]) < along <= self.model.length:  # ahead of the path, on the seam
             self.path.append(world)
         return True
