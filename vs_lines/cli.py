@@ -30,7 +30,7 @@ EXIT_STATUS_HELP = f"""exit status:
   {EXIT_CLOSED_PIPE:<3}  the output pipe was closed early (e.g. `vs-lines scenarios | head -1`)"""
 DEFAULT_SCENARIO = "complex"
 CELL_SUMMARY, CELL_RECORDING = Path("vs-lines-run.json"), Path("vs-lines-run.rrd")  #: a cell run's defaults
-WELD_SUMMARY = Path("vs-lines-weld.json")  #: a weld's default summary
+WELD_SUMMARY, WELD_RECORDING = Path("vs-lines-weld.json"), Path("vs-lines-weld.rrd")  #: a weld's defaults
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -90,7 +90,7 @@ def _parser() -> argparse.ArgumentParser:
                       f"(default: {WELD_SUMMARY})")
     weld.add_argument("--max-steps", type=_positive_int, help="override the reach phase's step budget")
     weld.add_argument("--seed", type=int, default=0, help="random seed, recorded in the summary")
-    add_viewing_args(weld, "the reach phase's recording is not written by weld yet")
+    add_viewing_args(weld, f"default: {WELD_RECORDING}: the part, the true seams, the beads and the errors")
     weld.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset")
     weld.add_argument("--speed", type=float, default=10.0, metavar="MM_S", help="travel speed [mm/s] (default: "
                       "%(default)s)")
@@ -237,15 +237,23 @@ def _weld(args: argparse.Namespace) -> int:
     from vs_lines.servo.weld import WeldSettings, run_weld  # imports MuJoCo, Pinocchio and OpenCV: only here
 
     summary_path = args.summary or WELD_SUMMARY
+    viewing = viewing_from_args(args, WELD_RECORDING)
     _check_writable(summary_path, "--summary")
+    _check_writable(viewing.path if viewing is not None else None, "--record")
     settings = WeldSettings(speed_m_s=args.speed / 1e3, seams=tuple(args.seams.split(",")), playback=args.playback,
                             part_offset=args.part_offset)
     scenario = load_scenario(args.scenario).with_scene(args.scene)
     loop = scenario.cell_loop(args.activation, args.max_steps, args.render, args.controller, args.seed)
-    summary = run_weld(scenario, settings, loop)
+    run = run_weld(scenario, settings, loop)
+    summary = run.summary
+    if viewing is not None:
+        from vs_lines.servo.weld_recording import record_weld
+
+        camera = scenario.cell_config().camera
+        record_weld(viewing, run, camera.K, camera.width, camera.height)
     write_json_atomically(summary_path, summary)
     print(json.dumps(summary))
-    _say_what_was_written(summary_path, None)
+    _say_what_was_written(summary_path, viewing)
     return EXIT_CONVERGED if summary["welded"] else EXIT_NOT_CONVERGED
 
 

@@ -86,9 +86,8 @@ def seam_errors(T_world_part: Array, k: int, sag_m: float, length_m: float, tips
         s = s + np.einsum("ij,ij->i", at(s)[0], travel_sign * at(s)[1])
     offset, t, b, taught = at(s)
     lateral_axis = np.cross(t, b)
-    cosine = np.clip(np.einsum("ij,ij->i", axes, taught), -1.0, 1.0)
-    return SeamErrors(s, np.einsum("ij,ij->i", offset, lateral_axis), np.einsum("ij,ij->i", offset, b),
-                      np.arccos(cosine))
+    angle = np.arctan2(np.linalg.norm(np.cross(axes, taught), axis=1), np.einsum("ij,ij->i", axes, taught))
+    return SeamErrors(s, np.einsum("ij,ij->i", offset, lateral_axis), np.einsum("ij,ij->i", offset, b), angle)
 
 
 def seams_in_world(T_world_part: Array, k: int, s: Array, sag_m: float, length_m: float) -> Array:

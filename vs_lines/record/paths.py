@@ -12,6 +12,8 @@
     world/camera_path          LineStrips3D: the camera trajectory
     world/laser                LineStrips3D over time: the beam from its origin to the spot
     plots/...                  Scalars over time: the paper's plots (see the constants below)
+    world/weld/<seam>/true, .../bead, .../measured   the weld: the true seam, the bead, the measured seam
+    plots/weld/<seam>/lateral, .../standoff          Scalars over the weld's time [mm]
 """
 
 TIMELINE = "sim_time"  #: duration timeline [s]
@@ -26,6 +28,8 @@ JUNCTION = "world/camera/image/junction"
 LASER_SPOT = "world/camera/image/laser"
 CAMERA_PATH = "world/camera_path"
 LASER_BEAM = "world/laser"
+WELD = "world/weld"
+WELD_PLOTS = "plots/weld"
 
 ROTATION_CONTROL = "plots/control/rotation"  #: Ω [rad/s], eq (43)
 TRANSLATION_CONTROL = "plots/control/translation"  #: V = V_h + V_l [m/s], eqs (49), (53)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import rerun as rr
+import rerun.blueprint as rrb
 
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry.vectors import Array
@@ -21,12 +22,14 @@ WEB_PORT = 9090  #: rerun's default port of the web viewer
 _SERVED: list[tuple[rr.RecordingStream, str]] = []
 
 
-def open_recording(target: Path | Viewing, application_id: str = "vs-lines") -> rr.RecordingStream:
-    """A recording stream to ``target`` (a .rrd path, or a :class:`Viewing`), with the vs-lines blueprint."""
+def open_recording(target: Path | Viewing, application_id: str = "vs-lines",
+                   blueprint: rrb.Blueprint | None = None) -> rr.RecordingStream:
+    """A recording stream to ``target`` (a .rrd path, or a :class:`Viewing`), with ``blueprint`` (default: the
+    servo loop's)."""
     viewing = target if isinstance(target, Viewing) else Viewing("file", path=Path(target))
     stream = rr.RecordingStream(application_id)
     _connect(stream, viewing)
-    stream.send_blueprint(servo_blueprint())
+    stream.send_blueprint(blueprint or servo_blueprint())
     return stream
 
 

@@ -273,11 +273,22 @@ def measured_part_pose(session: cell_run.CellSession, T_part_desired: Array) -> 
     return vr.camera_pose(session.robot, vc.joint_positions(session.cell)) @ inverse(T_part_desired)
 
 
+class WeldRun(NamedTuple):
+    """A whole weld: its summary, each seam's weld, where the part really stood and its sag [m]."""
+
+    summary: dict[str, Any]
+    welds: list[SeamWeld]
+    T_world_part: Array
+    sag_m: float
+    settings: WeldSettings
+
+
 def run_weld(scenario: Scenario, settings: WeldSettings, loop: CellLoopConfig,
-             on_step: Callable[[LoopStep], None] | None = None) -> dict[str, Any]:
+             on_step: Callable[[LoopStep], None] | None = None) -> WeldRun:
     """Teach the scenario's view of the part at its nominal pose, move the part by ``settings.part_offset``
     (unknown to the robot), reach the junction from the scenario's initial pose, then weld (or play back) the
-    seams; the summary of the reach phase (as ``vs-lines run``'s) with ``weld`` and ``seams`` added."""
+    seams. Its summary is the reach phase's (as ``vs-lines run``'s) with ``weld``, ``seams`` and ``welded``
+    (every chosen seam welded) added."""
     from vs_lines.servo.run import cell_summary  # the reach phase's summary, as `vs-lines run` writes it
 
     config = weld_cell_config(scenario)
@@ -305,4 +316,4 @@ def run_weld(scenario: Scenario, settings: WeldSettings, loop: CellLoopConfig,
                        "part_position": [round(float(v), 4) for v in T_nominal[:3, 3]]}
     summary["seams"] = [seam_summary(w, settings, T_true, sag) for w in welds] + skipped
     summary["welded"] = all(s["status"] == "welded" for s in summary["seams"])
-    return summary
+    return WeldRun(summary, welds, T_true, sag, settings)

@@ -1,0 +1,48 @@
+"""The weld's recording (rerun): the part, each seam as it really is, the bead (the path the torch's contact
+point traced), the seam as the cell measured it, and the lateral and standoff errors as series. Part frame
+(the recording's world), [m]; errors [mm] over the weld's time [s]."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from vs_lines.geometry.vectors import Array
+from vs_lines.record import paths
+from vs_lines.record.recorder import open_recording
+from vs_lines.record.viewing import Viewing
+
+_BEAD, _MEASURED, _TRUE = [255, 140, 20], [40, 220, 230], [40, 40, 40]
+
+
+def weld_blueprint() -> rrb.Blueprint:
+    """The part with the beads in 3D beside the error series."""
+    return rrb.Blueprint(rrb.Horizontal(
+        rrb.Spatial3DView(name="welded part", origin="world"),
+        rrb.TimeSeriesView(name="torch errors [mm]", origin=paths.WELD_PLOTS),
+        column_shares=[2, 1]))
+
+
+def open_weld_recording(target: Path | Viewing) -> rr.RecordingStream:
+    """A recording stream to ``target`` (a .rrd path or a :class:`Viewing`) with the weld's blueprint."""
+    return open_recording(target, "vs-lines-weld", weld_blueprint())
+
+
+def log_weld_seam(stream: rr.RecordingStream, name: str, true_seam: Array, bead: Array, measured: Array,
+                  times: Array, lateral_mm: Array, standoff_mm: Array) -> None:
+    """One seam: the true seam (m, 3), the bead (n, 3) and the measured seam (k, 3) [m], static; the errors
+    (n,) [mm] at ``times`` (n,) [s]."""
+    seam = f"{paths.WELD}/{name}"
+    stream.log(f"{seam}/true", rr.LineStrips3D([true_seam], colors=[_TRUE], radii=0.001), static=True)
+    if len(bead) > 1:
+        stream.log(f"{seam}/bead", rr.LineStrips3D([bead], colors=[_BEAD], radii=0.004), static=True)
+    if len(measured):
+        stream.log(f"{seam}/measured", rr.Points3D(measured, colors=[_MEASURED], radii=0.0015), static=True)
+    if len(times):
+        index = [rr.TimeColumn(paths.TIMELINE, duration=np.asarray(times, dtype=float))]
+        for series, values in (("lateral", lateral_mm), ("standoff", standoff_mm)):
+            stream.send_columns(f"{paths.WELD_PLOTS}/{name}/{series}", indexes=index,
+                                columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
