@@ -53,7 +53,9 @@ from vs_lines.vision.seam import SeamTracker
 #: [m] the part's position at the welding station (world), where the torch reaches all three seams.
 WELD_STATION = (0.80, 0.45, 0.05)
 #: Cycles the torch is held on the seam, arc off, before it travels (it settles after the drive there).
-HOLD_CYCLES = 40
+HOLD_CYCLES = 75
+#: [s] the travel speed ramps up over this (the speed error is measured after it).
+RAMP_S = 0.5
 #: Seams' errors are counted from the first cycle at speed; the tolerance below which the loop never settles.
 _NEVER = Tolerances(orientation=1e-300, image=1e-300, laser_px=1e-300)
 _MAX_JOINT_SPEED = 0.6  #: [rad/s] of the drives between seams
@@ -204,7 +206,8 @@ def weld_seam(session: cell_run.CellSession, loop: CellLoopConfig, settings: Wel
     status, message, steps = str(result.status[0]), str(result.message[0]), int(result.steps[0])
     if status == "max_steps":
         travel = model.length - settings.start_m - settings.end_margin_m
-        budget = max(1, round(travel / (settings.speed_m_s * dt)))
+        ramp = max(1, round(RAMP_S / dt))
+        budget = max(1, round(travel / (settings.speed_m_s * dt) + ramp / 2))
         welding = dataclasses.replace(hold, max_steps=budget)
 
         def truth(step: LoopStep) -> None:
@@ -214,7 +217,8 @@ def weld_seam(session: cell_run.CellSession, loop: CellLoopConfig, settings: Wel
             if on_step is not None:
                 on_step(step)
 
-        result = run_loop(plant, seam_law(weld, settings.speed_m_s), desired, welding, on_step=truth)
+        result = run_loop(plant, seam_law(weld, settings.speed_m_s, ramp_cycles=ramp), desired, welding,
+                          on_step=truth)
         status, message, steps = str(result.status[0]), str(result.message[0]), int(result.steps[0])
         status = "welded" if status == "max_steps" else status
         message = "" if status == "welded" else message
@@ -236,7 +240,10 @@ def seam_summary(weld: SeamWeld, settings: WeldSettings, T_world_part_true: Arra
                          math.radians(settings.travel_angle_deg))
     size = np.hypot(errors.lateral, errors.standoff)
     length = float(errors.s[-1] - errors.s[0])
-    speed = length / float(weld.time[-1] - weld.time[0])
+    travelling = weld.time >= weld.time[0] + RAMP_S
+    if travelling.sum() < 2:
+        travelling[:] = True
+    speed = float(np.polyfit(weld.time[travelling], errors.s[travelling], 1)[0])  # [m/s] after the ramp
 
     def rms(values: Array) -> float:
         return round(float(np.sqrt(np.mean(values**2))) * 1e3, 4)

@@ -140,15 +140,19 @@ class SeamPlant(CellPlant):
                 f"{self.model.length * 1e3:.0f} mm: the torch stopped (nothing welded blind)")
 
 
-def seam_law(weld: WeldGeometry, speed_m_s: float, gains: SeamGains = SeamGains()) -> LawSpec:
+def seam_law(weld: WeldGeometry, speed_m_s: float, gains: SeamGains = SeamGains(), ramp_cycles: int = 1) -> LawSpec:
     """The seam-following law (:func:`vs_lines.control.seam.seam_screw`) at ``speed_m_s`` as a loop law: it
-    reads the measured seam frame of :class:`SeamPlant`'s measurement. It drives the seam's image line and
-    direction to the taught ones (the loop's image and orientation errors) and never settles: a weld ends when
-    its travel budget is spent."""
+    reads the measured seam frame of :class:`SeamPlant`'s measurement; the speed ramps up linearly over its
+    first ``ramp_cycles`` commands (a step of travel speed shakes the arm's dynamics off the seam). It drives
+    the seam's image line and direction to the taught ones (the loop's image and orientation errors) and never
+    settles: a weld ends when its travel budget is spent."""
+    commands = [0]
 
     def follow_seam(current: Measurement, desired: Measurement, context: object) -> Array:
+        commands[0] += 1
+        speed = speed_m_s * min(1.0, commands[0] / ramp_cycles)
         T = current.T_camera_part[0]
-        return seam_screw(T[:3, 3], T[:3, 0], T[:3, 1], weld, speed_m_s, gains)[None]
+        return seam_screw(T[:3, 3], T[:3, 0], T[:3, 1], weld, speed, gains)[None]
 
     return law_spec(follow_seam, controls=("orientation", "image"),
                     free="", description="follow a seam at a travel speed (weld)")
