@@ -60,8 +60,8 @@ def weld_geometry(tip: Array, axis: Array, ctwd_m: float, travel_angle_rad: floa
 def plate_normals(weld: WeldGeometry) -> Array:
     """(2, 3) unit normals of the two plates meeting at the seam, facing the torch: the plates contain t and
     (b ± l)/√2, so their normals are (b ∓ l)/√2 (camera frame)."""
-    b, l = weld.bisector, weld.lateral
-    return np.stack([(b - l), (b + l)]) / np.sqrt(2.0)
+    b, lateral = weld.bisector, weld.lateral
+    return np.stack([(b - lateral), (b + lateral)]) / np.sqrt(2.0)
 
 
 def beam_plate(weld: WeldGeometry, origin: Array, direction: Array) -> int:
@@ -166,8 +166,12 @@ class SeamGains(NamedTuple):
     angle: float = 2.0
 
 
+#: The default gains.
+SEAM_GAINS = SeamGains()
+
+
 def seam_screw(seam_point: Array, travel: Array, bisector: Array, weld: WeldGeometry, speed_m_s: float,
-               gains: SeamGains = SeamGains()) -> Array:
+               gains: SeamGains = SEAM_GAINS) -> Array:
     """The camera screw (v, ω) (6,) [m/s, rad/s] that moves the torch along the measured seam at ``speed_m_s``
     and onto it. Inputs in the camera frame: the seam point nearest the torch's contact point, the seam's unit
     travel direction and bisector there (measured), and the taught ``weld``.

@@ -33,8 +33,8 @@ from vs_lines import robot as vr
 from vs_lines.cell.seams import SEAM_NAMES, bisectors, seam_errors
 from vs_lines.cell.torch import T_camera_tcp
 from vs_lines.control.laws import LawContext
-from vs_lines.control.seam import WeldGeometry, beam_plate, camera_on_seam, plate_normals, weld_geometry
 from vs_lines.control.measurement import Measurement, unmeasured
+from vs_lines.control.seam import WeldGeometry, beam_plate, camera_on_seam, plate_normals, weld_geometry
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.camera import project
 from vs_lines.geometry.features import LineFeatures
@@ -188,7 +188,8 @@ def weld_seam(session: cell_run.CellSession, loop: CellLoopConfig, settings: Wel
     T_start = camera_on_seam(start, direction, bisector, weld)
     laser = laser_beam(session.cell.config.laser.baseline_m, session.cell.config.laser.tilt_deg)
     plate = beam_plate(weld, *laser)
-    model = SeamModel(T_world_part[:3, 3], direction, bisector, vc.EDGE_LENGTH, T_start[:3, :3] @ plate_normals(weld)[plate])
+    lit = T_start[:3, :3] @ plate_normals(weld)[plate]
+    model = SeamModel(T_world_part[:3, 3], direction, bisector, vc.EDGE_LENGTH, lit)
     dt = loop.dt
     drive_to(session, camera_on_seam(start + settings.lift_m * bisector, direction, bisector, weld), dt)
     drive_to(session, T_start, dt)

@@ -22,10 +22,11 @@ import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
+from vs_lines.cell.laser import SPOT_LIFT
 from vs_lines.control.laws import LawSpec, law_spec
 from vs_lines.control.measurement import Measurement, unmeasured
-from vs_lines.cell.laser import SPOT_LIFT
 from vs_lines.control.seam import (
+    SEAM_GAINS,
     SeamGains,
     WeldGeometry,
     laser_spot_point,
@@ -140,7 +141,7 @@ class SeamPlant(CellPlant):
                 f"{self.model.length * 1e3:.0f} mm: the torch stopped (nothing welded blind)")
 
 
-def seam_law(weld: WeldGeometry, speed_m_s: float, gains: SeamGains = SeamGains(), ramp_cycles: int = 1) -> LawSpec:
+def seam_law(weld: WeldGeometry, speed_m_s: float, gains: SeamGains = SEAM_GAINS, ramp_cycles: int = 1) -> LawSpec:
     """The seam-following law (:func:`vs_lines.control.seam.seam_screw`) at ``speed_m_s`` as a loop law: it
     reads the measured seam frame of :class:`SeamPlant`'s measurement; the speed ramps up linearly over its
     first ``ramp_cycles`` commands (a step of travel speed shakes the arm's dynamics off the seam). It drives
