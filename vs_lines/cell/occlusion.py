@@ -16,7 +16,6 @@ import mujoco
 import numpy as np
 
 from vs_lines.cell.frames import Cell, camera_pose, part_pose
-from vs_lines.cell.truth import EDGE_LENGTH
 from vs_lines.geometry.camera import in_image, project
 from vs_lines.geometry.vectors import Array
 
@@ -62,7 +61,8 @@ class ArmOcclusion(NamedTuple):
 def trihedron_samples(cell: Cell, per_edge: int = SAMPLES_PER_EDGE) -> Array:
     """(1 + 3 per_edge, 3) world points [m]: the junction, then ``per_edge`` points along each seam x, y, z."""
     T = part_pose(cell)
-    s = np.linspace(EDGE_LENGTH / per_edge, EDGE_LENGTH, per_edge)  # [m] along each seam
+    length = cell.config.part.plate_size
+    s = np.linspace(length / per_edge, length, per_edge)  # [m] along each seam
     seams = T[:3, 3] + s[None, :, None] * T[:3, :3].T[:, None, :]  # (3, per_edge, 3)
     return np.vstack([T[:3, 3], seams.reshape(-1, 3)])
 

@@ -102,7 +102,7 @@ def _add_tools(spec: mujoco.MjSpec, config: CellConfig) -> None:
 def _add_part(spec: mujoco.MjSpec, config: CellConfig) -> None:
     T, scene = config.part.T_world_part, config.scene
     part = mujoco.MjSpec.from_file(str(part_model_path()))
-    dress_plates(part, scene)
+    dress_plates(part, scene, config.part.plate_size)
     if config.part.seam_sag_m > 0:
         bend_plates(part, PLATES, config.part.seam_sag_m, plate_length(part))
     add_tack_welds(part, scene)

@@ -41,10 +41,11 @@ def plate_length(part: mujoco.MjSpec) -> float:
     return float(floor.pos[0] + floor.size[0])
 
 
-def dress_plates(part: mujoco.MjSpec, scene: SceneConfig) -> None:
-    """Give the plates of the part's spec (not yet attached) their thickness and, when the scene has texture
-    contrast, a mottled primer / mill-scale texture of their own shade (seeded)."""
-    t, length = scene.plate_thickness, plate_length(part)
+def dress_plates(part: mujoco.MjSpec, scene: SceneConfig, length: float | None = None) -> None:
+    """Give the plates of the part's spec (not yet attached) their thickness, their side ``length`` [m] (default:
+    the model's) and, when the scene has texture contrast, a mottled primer / mill-scale texture of their own
+    shade (seeded)."""
+    t, length = scene.plate_thickness, plate_length(part) if length is None else length
     rng = _rng(scene, 0)
     for name, normal in PLATES.items():
         geom = part.geom(name)

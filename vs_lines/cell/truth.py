@@ -2,7 +2,7 @@
 laser hit.
 
 The trihedron's seams are the part frame's +x, +y, +z axes from the junction (``models/trihedron.xml``), each
-oriented outward from the junction, ``EDGE_LENGTH`` long.
+oriented outward from the junction, ``[part] plate_size`` long (``EDGE_LENGTH`` by default).
 """
 
 from __future__ import annotations
@@ -11,13 +11,14 @@ from typing import NamedTuple
 
 import numpy as np
 
+from vs_lines.cell.config import DEFAULT_PLATE_SIZE
 from vs_lines.cell.frames import Cell, camera_pose, part_pose
 from vs_lines.cell.laser import LaserHit, cast_laser
 from vs_lines.geometry import BinormalizedLine, inverse, transform_points
 from vs_lines.geometry.vectors import Array
 
-#: Length of each seam from the junction to the plate's far edge [m].
-EDGE_LENGTH = 0.4
+#: Length of each seam from the junction to the plate's far edge [m], by default (``PartConfig.plate_size``).
+EDGE_LENGTH = DEFAULT_PLATE_SIZE
 
 
 class GroundTruth(NamedTuple):
@@ -42,10 +43,12 @@ class GroundTruth(NamedTuple):
     laser_hit_camera: Array | None
 
 
-def trihedron_edges(T_camera_part: Array) -> tuple[Array, Array, tuple[BinormalizedLine, ...]]:
-    """Junction (3,), far ends (3, 3) and the three oriented seams, in the frame T_camera_part maps into."""
+def trihedron_edges(T_camera_part: Array, length: float = EDGE_LENGTH
+                    ) -> tuple[Array, Array, tuple[BinormalizedLine, ...]]:
+    """Junction (3,), far ends (3, 3) and the three oriented seams ``length`` [m] long, in the frame T_camera_part
+    maps into."""
     junction = T_camera_part[:3, 3].copy()
-    ends = transform_points(T_camera_part, EDGE_LENGTH * np.eye(3))
+    ends = transform_points(T_camera_part, length * np.eye(3))
     return junction, ends, tuple(BinormalizedLine.from_points(junction, end) for end in ends)
 
 
@@ -54,7 +57,7 @@ def ground_truth(cell: Cell) -> GroundTruth:
     T_world_camera = camera_pose(cell)
     T_camera_world = inverse(T_world_camera)
     T_camera_part = T_camera_world @ part_pose(cell)
-    junction, ends, edges = trihedron_edges(T_camera_part)
+    junction, ends, edges = trihedron_edges(T_camera_part, cell.config.part.plate_size)
     hit = cast_laser(cell)
     hit_camera = None if hit is None else transform_points(T_camera_world, hit.point)
     return GroundTruth(T_world_camera=T_world_camera, T_camera_part=T_camera_part, edges=edges,  # type: ignore[arg-type]

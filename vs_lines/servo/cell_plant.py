@@ -39,7 +39,7 @@ def vision_measurement(cell: vc.Cell, features: LineFeatures, spot_px: Array, ne
         origin, direction = laser_beam(laser.baseline_m, laser.tilt_deg)
         ray = view_line(np.linalg.inv(vc.camera_intrinsics(cell)), spot_px)
         T = estimate_pose(batched.u, batched.junction, ray[None], origin, direction)
-        xy, depth = trihedron_points(T, vc.EDGE_LENGTH)
+        xy, depth = trihedron_points(T, cell.config.part.plate_size)
         extra = {"points_xy": xy, "points_depth": depth, "line_depth": trihedron_line_depths(T), "T_camera_part": T}
     return Measurement(batched, np.asarray(spot_px, dtype=float)[None], **extra)
 

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 
 from vs_lines import cell as vc
-from vs_lines.cell.truth import EDGE_LENGTH
 from vs_lines.geometry.se3 import inverse, transform_points
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.part import orthogonal_trihedron
@@ -44,7 +43,7 @@ class CellRecorder:
         self.session, self.quality = session, jpeg_quality
         self.T_part_world = inverse(session.cell.config.part.T_world_part)
         self.stream = open_recording(path)
-        lines = orthogonal_trihedron(EDGE_LENGTH)
+        lines = orthogonal_trihedron(session.cell.config.part.plate_size)
         K, config = vc.camera_intrinsics(session.cell), session.cell.config.camera
         log_scene(self.stream, lines.starts, lines.ends, lines.faces, K, config.width, config.height)
         log_series_styles(self.stream)

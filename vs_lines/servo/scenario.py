@@ -109,6 +109,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
                         doc="the part frame's origin (the junction) in the world, in the cell; default: the cell's"),
         "rotation_vector": Key("vec3", None, unit="rad", optional=True,
                                doc="the part frame's orientation in the world, in the cell; default: the cell's"),
+        "thickness": Key("float", None, 0.001, 0.05, unit="m", optional=True,
+                         doc="plate thickness in the cell; default: [scene] plate_thickness (its preset's)"),
         "seam_sag_mm": Key("float", 0.0, 0.0, 20.0, unit="mm",
                            doc="the plates' bend drops each seam's far end by this (the seams curve), in the cell"),
     },
@@ -192,6 +194,12 @@ class Scenario:
     def scene(self) -> SceneConfig:
         """The [scene] of this scenario: its preset, with the keys the file sets itself."""
         values = dict(self.values["scene"])
+        thickness = self.values["part"]["thickness"]
+        if thickness is not None:
+            if values["plate_thickness"] is not None:
+                raise ScenarioError(f"{self.source}: [part] thickness and [scene] plate_thickness both set the "
+                                    "plates' thickness: keep one")
+            values["plate_thickness"] = thickness
         return self._build("scene", scene_preset, values.pop("preset"), **values)
 
     def with_scene(self, preset: str | None) -> Scenario:
@@ -220,7 +228,7 @@ class Scenario:
         placed: dict[str, Any] = {k: np.array(v) for k, v in self.values["part"].items()
                                   if k in ("position", "rotation_vector") and v is not None}
         part = self._build("part", PartConfig, **placed, seam_sag_m=self.values["part"]["seam_sag_mm"] / 1e3,
-                           keys={"seam_sag_m": "[part] seam_sag_mm"})
+                           plate_size=self.values["part"]["plate_size"], keys={"seam_sag_m": "[part] seam_sag_mm"})
         return self._build("cell", CellConfig, camera=camera, laser=laser, driving=driving or cell["driving"],
                            part=part, scene=self.scene(),
                            offscreen=(max(640, width + 2 * mx), max(480, height + 2 * my)))

@@ -189,7 +189,7 @@ def weld_seam(session: cell_run.CellSession, loop: CellLoopConfig, settings: Wel
     laser = laser_beam(session.cell.config.laser.baseline_m, session.cell.config.laser.tilt_deg)
     plate = beam_plate(weld, *laser)
     lit = T_start[:3, :3] @ plate_normals(weld)[plate]
-    model = SeamModel(T_world_part[:3, 3], direction, bisector, vc.EDGE_LENGTH, lit)
+    model = SeamModel(T_world_part[:3, 3], direction, bisector, session.cell.config.part.plate_size, lit)
     dt = loop.dt
     drive_to(session, camera_on_seam(start + settings.lift_m * bisector, direction, bisector, weld), dt)
     drive_to(session, T_start, dt)
@@ -231,13 +231,14 @@ def weld_seam(session: cell_run.CellSession, loop: CellLoopConfig, settings: Wel
     return SeamWeld(name, status, message, steps, time, tips, axes, np.array(plant.path))
 
 
-def seam_summary(weld: SeamWeld, settings: WeldSettings, T_world_part_true: Array, sag_m: float) -> dict[str, Any]:
+def seam_summary(weld: SeamWeld, settings: WeldSettings, T_world_part_true: Array, sag_m: float,
+                 length_m: float = vc.EDGE_LENGTH) -> dict[str, Any]:
     """The summary's entry for one seam: errors of the welding cycles against the true seam [mm, %, deg]."""
     entry: dict[str, Any] = {"seam": weld.name, "status": weld.status, "message": weld.message, "steps": weld.steps}
     if len(weld.time) < 2:
         return entry | {"length_m": 0.0}
     k = SEAM_NAMES.index(weld.name)
-    errors = seam_errors(T_world_part_true, k, sag_m, vc.EDGE_LENGTH, weld.tips, weld.axes, settings.ctwd_m,
+    errors = seam_errors(T_world_part_true, k, sag_m, length_m, weld.tips, weld.axes, settings.ctwd_m,
                          math.radians(settings.travel_angle_deg))
     size = np.hypot(errors.lateral, errors.standoff)
     length = float(errors.s[-1] - errors.s[0])
@@ -289,6 +290,7 @@ class WeldRun(NamedTuple):
     T_world_part: Array
     sag_m: float
     settings: WeldSettings
+    plate_size: float  #: [m] the seams' length
 
 
 def run_weld(scenario: Scenario, settings: WeldSettings, loop: CellLoopConfig,
@@ -322,6 +324,6 @@ def run_weld(scenario: Scenario, settings: WeldSettings, loop: CellLoopConfig,
     summary["weld"] = {"playback": settings.playback, "speed_mm_s": settings.speed_m_s * 1e3,
                        "part_offset_m_deg": list(settings.part_offset), "seam_sag_mm": sag * 1e3,
                        "part_position": [round(float(v), 4) for v in T_nominal[:3, 3]]}
-    summary["seams"] = [seam_summary(w, settings, T_true, sag) for w in welds] + skipped
+    summary["seams"] = [seam_summary(w, settings, T_true, sag, config.part.plate_size) for w in welds] + skipped
     summary["welded"] = all(s["status"] == "welded" for s in summary["seams"])
-    return WeldRun(summary, welds, T_true, sag, settings)
+    return WeldRun(summary, welds, T_true, sag, settings, config.part.plate_size)
