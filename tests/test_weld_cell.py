@@ -84,6 +84,7 @@ def test_a_seam_that_is_not_where_the_cell_believes_is_not_welded(session):
     T[:3, 3] += T[:3, :3] @ np.array([0.0, 0.03, -0.03])  # the believed seam 4 cm off the real one
     weld = W.weld_seam(opened, loop, W.WeldSettings(speed_m_s=0.1, seams=("x",)), 0, T)
     assert weld.status == "lost_features"
+    assert "no seam where the cell believes it" in weld.message
     assert len(weld.time) == 0
 
 

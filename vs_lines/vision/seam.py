@@ -42,6 +42,8 @@ SEAM_EDGES = EdgeConfig(spot_skip_px=45.0)
 SEAM_SPOT = SpotConfig(window_px=60, max_pixels=20000)
 #: [px] a stretch cut by the image border keeps this margin; shorter than ``_MIN_SPAN_PX`` it has left the image.
 _BORDER_PX, _MIN_SPAN_PX = 12.0, 40.0
+#: [grey levels] the least step across the seam at the taught place for it to be taken as the seam.
+MIN_STEP = 8.0
 
 
 def clip_segment(ends: Array, width: int, height: int, margin: float) -> Array | None:
@@ -73,6 +75,7 @@ class SeamTracker:
         self._line: Array | None = None
         self._step = 0.0
         self._spot = np.asarray(spot_px, dtype=float)
+        self._lost = "the seam's line was lost"
 
     def start(self, image: np.ndarray) -> None:
         """Take the seam to be along ``span`` now and measure its grey-level step (the edge's polarity)."""
@@ -81,6 +84,9 @@ class SeamTracker:
         span = self.span if span is None else span
         rays = rays_between(image, span[0], span[1:])
         self._line, self._step = rays.lines[0], float(rays.steps[0])
+        if abs(self._step) < MIN_STEP:  # no edge there: the seam is not where the cell believes
+            self._line = np.full(3, np.nan)
+            self._lost = f"no seam where the cell believes it (a grey step of {abs(self._step):.1f} across it)"
 
     def track(self, image: np.ndarray) -> SeamView:
         """One frame: the seam's line and the spot; a lost line is not tracked further (NaN from then on)."""
@@ -88,7 +94,7 @@ class SeamTracker:
         spot = track_spot(image, self._spot, self.spot_config) if np.isfinite(self._spot).all() else NO_SPOT
         self._spot = spot.pixel
         if self._line is None or not np.isfinite(self._line).all():
-            return self._view(np.full(3, np.nan), spot.pixel, "the seam's line was lost")
+            return self._view(np.full(3, np.nan), spot.pixel, self._lost)
         normal, offset = self._line[:2], self._line[2]
         on_line = self.span - (self.span @ normal + offset)[:, None] * normal  # the span's ends on the last line
         ends = clip_segment(on_line, image.shape[1], image.shape[0], _BORDER_PX)
