@@ -98,6 +98,10 @@ class WeldSettings:
                                 "(comma-separated)")
         if self.playback not in ("vision", "cad"):
             raise ScenarioError(f"--playback {self.playback}: choose vision or cad")
+        metres, degrees = self.part_offset
+        if not (abs(metres) <= 0.2 and abs(degrees) <= 30.0):
+            raise ScenarioError(f"--part-offset {metres},{degrees}: the part may stand at most 0.2 m and 30° off "
+                                "its nominal pose (the taught view must still see it)")
 
     def geometry(self) -> WeldGeometry:
         """The taught weld in the camera frame (the shop torch's tip and axis)."""
