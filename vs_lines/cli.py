@@ -246,12 +246,12 @@ def _weld(args: argparse.Namespace) -> int:
     loop = scenario.cell_loop(args.activation, args.max_steps, args.render, args.controller, args.seed)
     run = run_weld(scenario, settings, loop)
     summary = run.summary
+    write_json_atomically(summary_path, summary)  # first: a recording that fails must not lose the weld's figures
     if viewing is not None:
         from vs_lines.servo.weld_recording import record_weld
 
         camera = scenario.cell_config().camera
         record_weld(viewing, run, camera.K, camera.width, camera.height)
-    write_json_atomically(summary_path, summary)
     print(json.dumps(summary))
     _say_what_was_written(summary_path, viewing)
     return EXIT_CONVERGED if summary["welded"] else EXIT_NOT_CONVERGED
