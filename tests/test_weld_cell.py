@@ -102,3 +102,18 @@ def test_the_sag_key_is_validated():
                             "initial": {"translation": [0, 0, 0], "rotation_vector": [0, 0, 0]},
                             "part": {"seam_sag_mm": 50.0}})
     assert vc.CellConfig().part.seam_sag_m == 0.0
+
+
+def test_a_weld_is_recorded_with_its_beads_and_errors(tmp_path):
+    from vs_lines.cell.seams import seam_points
+    from vs_lines.servo.weld_recording import record_weld
+
+    s = np.linspace(0.02, 0.38, 30)
+    T_world_part = np.eye(4)
+    tips = seam_points(0, s, 0.0, 0.4)[0] + 0.015 * np.array([0.0, 1.0, 1.0]) / np.sqrt(2)
+    axes = np.tile(-np.array([0.0, 1.0, 1.0]) / np.sqrt(2), (30, 1))
+    weld = W.SeamWeld("x", "welded", "", 30, s / 0.01, tips, axes, seam_points(0, s, 0.0, 0.4)[0])
+    run = W.WeldRun({}, [weld], T_world_part, 0.0, W.WeldSettings(), 0.4)
+    path = tmp_path / "weld.rrd"
+    record_weld(path, run, np.array([[415.7, 0, 319.5], [0, 415.7, 239.5], [0, 0, 1]]), 640, 480)
+    assert path.stat().st_size > 1000
