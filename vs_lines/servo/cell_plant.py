@@ -41,7 +41,7 @@ def vision_measurement(cell: vc.Cell, K: Array, features: LineFeatures, spot_px:
         origin, direction = laser_beam(laser.baseline_m, laser.tilt_deg)
         ray = view_line(np.linalg.inv(K), spot_px)
         T = estimate_pose(batched.u, batched.junction, ray[None], origin, direction)
-        xy, depth = trihedron_points(T, vc.EDGE_LENGTH)
+        xy, depth = trihedron_points(T, cell.config.part.plate_size)
         extra = {"points_xy": xy, "points_depth": depth, "line_depth": trihedron_line_depths(T), "T_camera_part": T}
     return Measurement(batched, np.asarray(spot_px, dtype=float)[None], **extra)
 
