@@ -115,7 +115,7 @@ def test_unknown_camera_and_profile_are_rejected(scene) -> None:
     cell, _ = scene
     with pytest.raises(vc.CellError, match=r"camera must be one of \('eye', 'overview'\), got 'side'"):
         vc.make_renderer(cell, camera="side")
-    with pytest.raises(vc.CellError, match=r"render profile must be one of \('quality', 'fast'\), got 'hd'"):
+    with pytest.raises(vc.CellError, match=r"render profile must be one of \('quality', 'fast', 'progressive'\), got 'hd'"):
         vc.make_renderer(cell, profile="hd")  # type: ignore[arg-type]
 
 

@@ -20,6 +20,7 @@ from vs_lines.servo.imaging import PRESET
 from vs_lines.servo.run import CONTROLLERS, SIMULATORS, run_in_cell, run_scenario
 from vs_lines.servo.scenario import Scenario, builtin_scenarios, load_scenario
 from vs_lines.servo.summary import write_json_atomically
+from vs_lines.settings import RENDER
 
 EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_CLOSED_PIPE = 128 + 13  #: 128 + SIGPIPE, what a shell reports for a writer whose reader went away
@@ -62,7 +63,7 @@ def _parser() -> argparse.ArgumentParser:
     run = commands.add_parser("run", help="servo one scenario and print its JSON summary")
     run.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
     run.add_argument("--sim", choices=SIMULATORS, default="mujoco", help="simulator (default: %(default)s)")
-    run.add_argument("--render", choices=("quality", "fast"), help="render profile in the cell (default: the "
+    run.add_argument("--render", choices=RENDER.choices, help="render profile in the cell (default: the "
                      "scenario's [cell] render)")
     run.add_argument("--controller", choices=CONTROLLERS, default="plucker",
                      help="control law (default: %(default)s): " + _laws_help())

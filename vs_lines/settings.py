@@ -7,6 +7,8 @@ Units: degrees for user-facing angles, metres, pixels. Imports numpy only (throu
 
 from __future__ import annotations
 
+from typing import Literal
+
 from vs_lines.validation import Spec
 
 #: Vertical field of view of the eye-in-hand camera [deg]; f = (H / 2) / tan(fovy / 2) needs fovy < 180°.
@@ -22,6 +24,12 @@ CAMERA = {"fovy_deg": FOVY_DEG, "width": WIDTH_PX, "height": HEIGHT_PX}
 
 #: How the cell's arm follows joint velocities: through actuators and physics, or integrated directly.
 DRIVING = Spec("choice", "physics", choices=("physics", "kinematic"))
+#: How the cell renders the eye-in-hand camera (:mod:`vs_lines.cell.render`): multisampled, one sample per
+#: pixel, or one per frame averaged over the frames of a view held still; and whether each frame is rendered
+#: while the last one is measured (one cycle more latency).
+Profile = Literal["quality", "fast", "progressive"]
+RENDER = Spec("choice", "progressive", choices=("quality", "fast", "progressive"))
+RENDER_AHEAD = Spec("bool", True)
 #: Physics time step of the cell [s].
 TIMESTEP_S = Spec("float", 0.002, 0.0, 0.05, open_low=True, open_high=True, unit="s")
 

@@ -5,12 +5,18 @@ Latency: a frame taken at cycle t reaches the vision at cycle t + ``latency_cycl
 frames in flight in a FIFO. When the arm has been put somewhere and stands still (teaching's poses, the start
 of a servo), a real system waits for a frame taken there before it measures: :meth:`Camera.flush` empties the
 FIFO, and the frames then still in flight are all of the pose the arm now holds. The render of a still pose
-is the same every time, so those are copies of one render; each gets its own noise as it comes out.
+is the same every time, so those are copies of one render (:meth:`CellRenderer.render_still`, which gives the
+progressive profile its 8 samples); each gets its own noise as it comes out.
+
+Rendering ahead (``render_ahead``): the frame of cycle t is drawn in the renderer's GL thread while the vision
+and the law work on the frame of cycle t − 1, so each frame reaches the vision one cycle after it was taken:
+exactly the FIFO with ``latency_cycles`` + 1, its last frame still being drawn.
 """
 
 from __future__ import annotations
 
 from collections import deque
+from concurrent.futures import Future
 
 import numpy as np
 
@@ -21,9 +27,10 @@ from vs_lines.servo.imaging import Imaging
 
 
 class Camera:
-    """The eye-in-hand camera of ``cell`` with the ``imaging`` of its frames, rendered with ``profile``."""
+    """The eye-in-hand camera of ``cell`` with the ``imaging`` of its frames, rendered with ``profile`` (ahead
+    of the vision by one cycle with ``render_ahead``)."""
 
-    def __init__(self, cell: vc.Cell, profile: Profile, imaging: Imaging) -> None:
+    def __init__(self, cell: vc.Cell, profile: Profile, imaging: Imaging, render_ahead: bool = False) -> None:
         camera = cell.config.camera
         self.lens: LensMap | None = None
         if imaging.distorted:
@@ -31,20 +38,31 @@ class Camera:
         self.renderer = vc.make_renderer(cell, profile=profile, size=self.lens.size if self.lens else None,
                                          fovy_deg=self.lens.fovy_deg if self.lens else None)
         self.imaging = imaging
+        self.render_ahead = render_ahead
         self.rng = np.random.default_rng(imaging.seed)
-        self._in_flight: deque[np.ndarray] = deque()  # ideal renders taken, not yet delivered
+        self._in_flight: deque[np.ndarray | Future[np.ndarray]] = deque()  # renders taken, not yet delivered
+        self._flushed = True
+
+    @property
+    def delay(self) -> int:
+        """Cycles from taking a frame to its reaching the vision: ``latency_cycles``, + 1 rendering ahead."""
+        return self.imaging.latency_cycles + int(self.render_ahead)
 
     def frame(self) -> np.ndarray:
-        """The frame (H, W, 3) uint8 that arrives now: taken ``latency_cycles`` frames ago."""
-        render = self.renderer.render()
-        if not self._in_flight:  # just flushed: the pose has been held for as long as a frame is in flight
-            self._in_flight.extend([render] * self.imaging.latency_cycles)
-        self._in_flight.append(render)
-        return form_image(self._in_flight.popleft(), self.imaging, self.lens, self.rng)
+        """The frame (H, W, 3) uint8 that arrives now: taken :attr:`delay` frames ago."""
+        if self._flushed:  # the pose has been held for as long as a frame is in flight
+            self._in_flight.extend([self.renderer.render_still()] * (self.delay + 1))
+            self._flushed = False
+        else:
+            self._in_flight.append(self.renderer.render_async() if self.render_ahead else self.renderer.render())
+        taken = self._in_flight.popleft()
+        render = taken.result() if isinstance(taken, Future) else taken
+        return form_image(render, self.imaging, self.lens, self.rng)
 
     def flush(self) -> None:
         """Drop the frames in flight: the next frame is of the cell as it is now (the arm put there, at rest)."""
         self._in_flight.clear()
+        self._flushed = True
 
     def close(self) -> None:
         """Release the renderer's GL context."""

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
 
+from vs_lines import settings
 from vs_lines.control.activation import ScheduleConfig
 from vs_lines.control.gains import Gains
 from vs_lines.control.laws import BaselineConfig, LawSpec
@@ -26,7 +26,8 @@ class CellLoopConfig:
     max_steps: int = 1500
     overrides: StopOverrides = field(default_factory=StopOverrides)
     settle_steps: int = 10
-    profile: Literal["quality", "fast"] = "quality"
+    profile: settings.Profile = settings.RENDER.default
+    render_ahead: bool = settings.RENDER_AHEAD.default  #: render each frame while the last is measured
     imaging: Imaging = field(default_factory=Imaging)
     min_scale: float = 0.05
     unreachable_steps: int = 25

@@ -64,7 +64,9 @@ class CellPlant:
     def __init__(self, cell: vc.Cell, robot: vr.RobotModel, camera: Camera, tracker: Tracker,
                  config: CellLoopConfig) -> None:
         self.cell, self.robot, self.camera, self.tracker, self.config = cell, robot, camera, tracker, config
-        self.timing: dict[str, list[float]] = {"render": [], "vision": [], "robot": [], "physics": []}
+        #: render: the draw in the GL thread (ahead of the vision when the camera renders ahead); frame: the
+        #: loop's own time for the frame (waiting for the draw, imaging)
+        self.timing: dict[str, list[float]] = {"render": [], "frame": [], "vision": [], "robot": [], "physics": []}
         self.image: np.ndarray | None = None
         self.vision: VisionResult | None = None
         self.held = self.held_total = self.laser_missing = 0
@@ -83,7 +85,8 @@ class CellPlant:
             features = self.vision.features
         measurement = vision_measurement(self.cell, features, self.vision.spot_px, needs if complete else frozenset())
         t2 = time.perf_counter()
-        self.timing["render"].append((t1 - t0) * 1e3)
+        self.timing["render"].append(self.camera.renderer.last_draw_ms)
+        self.timing["frame"].append((t1 - t0) * 1e3)
         self.timing["vision"].append((t2 - t1) * 1e3)
         if complete:
             self._previous = (features.u, np.zeros(6))

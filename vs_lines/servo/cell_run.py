@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable
-from typing import Literal, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
@@ -47,6 +47,7 @@ from vs_lines.servo.floor import (
 )
 from vs_lines.servo.imaging import Imaging
 from vs_lines.servo.loop import LoopSettings, LoopStep, run_loop
+from vs_lines.settings import Profile
 from vs_lines.vision import LaserLineLearner, Tracker, VisionResult
 
 #: The cell resolves what its vision measures: its floor is measured, never assumed (this only keeps a
@@ -120,13 +121,13 @@ class CellRun(NamedTuple):
     config: vc.CellConfig
 
 
-def open_session(config: vc.CellConfig, profile: Literal["quality", "fast"],
-                 imaging: Imaging | None = None) -> CellSession:
-    """Build the cell, the robot model, the eye camera with its imaging, and a tracker with the cell's K and the
-    lens's distortion."""
+def open_session(config: vc.CellConfig, profile: Profile, imaging: Imaging | None = None,
+                 render_ahead: bool = False) -> CellSession:
+    """Build the cell, the robot model, the eye camera with its imaging (rendering each frame while the last one
+    is measured with ``render_ahead``), and a tracker with the cell's K and the lens's distortion."""
     cell = vc.make_cell(config)
     imaging = imaging or Imaging()
-    camera = Camera(cell, profile, imaging)
+    camera = Camera(cell, profile, imaging, render_ahead)
     tracker = Tracker(vc.camera_intrinsics(cell), distortion=imaging.distortion)
     return CellSession(cell, vr.load_robot(config.rig), camera.renderer, tracker, camera)
 

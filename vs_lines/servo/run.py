@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Literal, NamedTuple
+from typing import Any, NamedTuple
 
 from vs_lines.control.laws import LAWS, LawSpec, law_spec
 from vs_lines.errors import ScenarioError
@@ -16,6 +16,7 @@ from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.scenario import Scenario
 from vs_lines.servo.simulate import KinematicSetup, SimulationResult, simulate
 from vs_lines.servo.summary import build_summary, final_errors, stop_rule_summary
+from vs_lines.settings import Profile
 
 SIMULATORS = ("kinematic", "mujoco")
 #: The laws ``--controller`` offers (registered by :mod:`vs_lines.control.laws`).
@@ -66,7 +67,7 @@ def run_in_cell(
     scenario: Scenario,
     activation: str | None = None,
     max_steps: int | None = None,
-    render: Literal["quality", "fast"] | None = None,
+    render: Profile | None = None,
     seed: int = 0,
     record: Path | Viewing | None = None,
     progress: Callable[[int, int], None] | None = None,
@@ -86,6 +87,7 @@ def run_in_cell(
                                    depth_threshold=result.thresholds[1])
     return build_summary(scenario.name, "mujoco", law.name, loop.schedule.mode.value, seed, result.status,
                          result.steps, loop.dt, final, result.timing_ms, result.lines_lost, render=loop.profile,
+                         render_ahead=loop.render_ahead,
                          max_abs_omega_rad_s=result.max_abs_omega,
                          orientation_predicted_cycles=result.orientation_held, lost_cycles=result.lost_cycles,
                          laser_missing_cycles=result.laser_missing_cycles, message=result.message,
@@ -112,7 +114,7 @@ def teach_and_servo(
     phase = on_phase or _ignore
     config = scenario.cell_config()
     phase(BUILDING)
-    session = cell_run.open_session(config, loop.profile, loop.imaging)
+    session = cell_run.open_session(config, loop.profile, loop.imaging, loop.render_ahead)
     recorder = None
     try:
         T_world_part = config.part.T_world_part

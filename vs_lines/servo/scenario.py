@@ -97,8 +97,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                  "desired or mean features", default=_BASELINE.interaction_at),
     },
     "cell": {
-        "render": Key("choice", "quality", choices=("quality", "fast"),
-                      doc="render profile: anti-aliased, or no multisampling and no shadows"),
+        "render": Key.of(settings.RENDER, "render profile: progressive (one sample per pixel and frame, 8 averaged "
+                         "while the view holds still), quality (8× multisampling, shadows) or fast (one sample)"),
+        "render_ahead": Key.of(settings.RENDER_AHEAD, "render each frame while the vision and the law work on the "
+                               "last one: frames reach the vision one cycle later ([imaging] latency_cycles + 1)"),
         "driving": Key.of(settings.DRIVING, "joint velocities through actuators and physics, or integrated directly"),
         "max_steps": Key("int", 1500, 1, 1_000_000, doc="step budget in the cell"),
         "lost_cycles": Key("int", 0, 0, 100_000, doc="cycles a lost edge is waited for (arm still) before stopping"),
@@ -223,8 +225,8 @@ class Scenario:
                            offscreen=(max(640, width + 2 * mx), max(480, height + 2 * my)))
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
-                  render: Literal["quality", "fast"] | None = None, controller: str | LawSpec = "plucker",
-                  seed: int = 0) -> CellLoopConfig:
+                  render: settings.Profile | None = None, controller: str | LawSpec = "plucker",
+                  seed: int = 0, render_ahead: bool | None = None) -> CellLoopConfig:
         """The closed loop's settings in the cell, with optional overrides from the command line."""
         cell, run, base = (self.values[k] for k in ("cell", "run", "baseline"))
         return CellLoopConfig(
@@ -232,6 +234,7 @@ class Scenario:
             baseline=self._build("baseline", BaselineConfig, base["gain"], base["interaction_at"]),
             dt=run["dt"], max_steps=max_steps if max_steps is not None else cell["max_steps"],
             overrides=self.stop_overrides(), settle_steps=run["settle_steps"], profile=render or cell["render"],
+            render_ahead=cell["render_ahead"] if render_ahead is None else render_ahead,
             imaging=self.imaging(seed), lost_cycles=cell["lost_cycles"],
         )
 

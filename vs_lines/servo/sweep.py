@@ -171,7 +171,7 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
 
     scenario = spec.cell_scenario()
     config, loop = scenario.cell_config(), scenario.cell_loop(controller=controller, seed=spec.seed)
-    session = cell_run.open_session(config, loop.profile, loop.imaging)
+    session = cell_run.open_session(config, loop.profile, loop.imaging, loop.render_ahead)
     try:
         T_world_part = config.part.T_world_part
         desired = spec.scenario.desired_pose()
