@@ -1,12 +1,15 @@
 """Tests of rendering: ground-truth edges and laser hit, projected with K, land where the image shows them."""
 
+import mujoco
 import numpy as np
 import pytest
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
+from vs_lines.cell.render import JITTER, shift_samples
 from vs_lines.cell.views import view_of_part
-from vs_lines.geometry import project
+from vs_lines.geometry import project, so3_exp
+from vs_lines.vision import Tracker
 
 READY = np.array([0.0, -1.57, 1.57, -1.57, -1.57, 0.0])
 
@@ -115,7 +118,8 @@ def test_unknown_camera_and_profile_are_rejected(scene) -> None:
     cell, _ = scene
     with pytest.raises(vc.CellError, match=r"camera must be one of \('eye', 'overview'\), got 'side'"):
         vc.make_renderer(cell, camera="side")
-    with pytest.raises(vc.CellError, match=r"render profile must be one of \('quality', 'fast', 'progressive'\), got 'hd'"):
+    profiles = r"\('quality', 'fast', 'progressive'\)"
+    with pytest.raises(vc.CellError, match=rf"render profile must be one of {profiles}, got 'hd'"):
         vc.make_renderer(cell, profile="hd")  # type: ignore[arg-type]
 
 
@@ -134,3 +138,100 @@ def test_missing_gl_backend_gives_an_error_naming_the_variable() -> None:
                             text=True, timeout=120, cwd=root)
     assert "RenderBackendError:" in result.stdout and "MUJOCO_GL=glx" in result.stdout
     assert "Use MUJOCO_GL=egl" in result.stdout
+
+
+def scene_order_render(renderer: vc.CellRenderer, offset: np.ndarray | None = None) -> np.ndarray:
+    """The renderer's camera drawn in MuJoCo's own scene order (floor first), its samples shifted by
+    ``offset`` (dx, dy) [px] if given."""
+    assert renderer.gl is not None
+    renderer.renderer.update_scene(renderer.cell.data, camera=renderer.camera)
+    if offset is not None:
+        shift_samples(renderer.renderer.scene, offset, renderer.renderer.width, renderer.renderer.height)
+    return renderer.gl.submit(renderer.renderer.render).result()
+
+
+@pytest.mark.parametrize("profile", ["fast", "quality"])
+def test_planes_drawn_last_give_the_same_image(scene, profile) -> None:
+    """Drawing the floor after the part changes no pixel (the depth test decides), in both profiles."""
+    cell, robot = scene
+    vc.set_joint_positions(cell, vr.solve_ik(robot, vc.default_desired_pose(cell.config), READY))
+    renderer = vc.make_renderer(cell, profile=profile)
+    image = renderer.render()
+    scene_geoms = renderer.renderer.scene.geoms
+    types = [scene_geoms[i].type for i in range(renderer.renderer.scene.ngeom)]
+    renderer.renderer.update_scene(cell.data, camera=renderer.camera)
+    renderer.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = profile == "quality"
+    assert renderer.gl is not None
+    original = renderer.gl.submit(renderer.renderer.render).result()
+    renderer.close()
+    assert types[-1] == mujoco.mjtGeom.mjGEOM_PLANE and types[0] != mujoco.mjtGeom.mjGEOM_PLANE
+    np.testing.assert_array_equal(image, original)
+
+
+@pytest.mark.parametrize("offset", [(1.0, 0.0), (0.0, 1.0), (-1.0, 1.0)])
+def test_shifting_the_samples_by_a_pixel_shifts_the_image_by_one(scene, offset) -> None:
+    """Samples shifted by (dx, dy) = one pixel show, at pixel (x, y), what pixel (x + dx, y + dy) showed (but
+    for a few pixels of the shading's interpolation): the sign and scale of the progressive profile's offsets."""
+    cell, robot = scene
+    vc.set_joint_positions(cell, vr.solve_ik(robot, vc.default_desired_pose(cell.config), READY))
+    renderer = vc.make_renderer(cell, profile="fast")
+    centred, shifted = scene_order_render(renderer), scene_order_render(renderer, np.array(offset))
+    renderer.close()
+    dx, dy = int(offset[0]), int(offset[1])
+    height, width = centred.shape[:2]
+    expected = centred[max(dy, 0):height + min(dy, 0), max(dx, 0):width + min(dx, 0)]
+    got = shifted[max(-dy, 0):height + min(-dy, 0), max(-dx, 0):width + min(-dx, 0)]
+    differing = np.count_nonzero(np.abs(got.astype(int) - expected).max(axis=2) > 2)
+    assert differing < 0.001 * got.shape[0] * got.shape[1], differing
+
+
+def test_progressive_averages_a_held_view_and_starts_again_when_the_camera_moves(scene) -> None:
+    """Frames of a view held still average the samples taken so far (from the 8th on: the still image); a
+    camera moved by more than STILL_PX gets its newest render alone."""
+    cell, robot = scene
+    q = vr.solve_ik(robot, vc.default_desired_pose(cell.config), READY)
+    vc.set_joint_positions(cell, q)
+    renderer = vc.make_renderer(cell, profile="progressive")
+    frames = [renderer.render() for _ in range(len(JITTER) + 2)]
+    still = renderer.render_still()
+    assert not np.array_equal(frames[0], still)  # one sample: the first offset's render, different on the edges
+    for frame in frames[len(JITTER) - 1:]:
+        np.testing.assert_array_equal(frame, still)
+    vc.set_joint_positions(cell, q + np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.01]))  # a turn of many pixels
+    moved = renderer.render()
+    renderer.close()
+    fast = vc.make_renderer(cell, profile="fast")
+    np.testing.assert_array_equal(moved, scene_order_render(fast, JITTER[(len(frames) + len(JITTER)) % len(JITTER)]))
+    fast.close()
+
+
+def test_progressive_still_frames_resolve_a_seam_along_a_pixel_column(scene) -> None:
+    """The default view's z seam runs along a pixel boundary: one sample per pixel leaves it unknown to ±½ px
+    (its offset in the tracked line spreads ≥ 0.1 px over sub-pixel camera turns); the progressive profile's
+    held frames give the quality profile's precision (spread ≤ 0.05 px) for the line and the spot."""
+    cell, robot = scene
+    q0 = vr.solve_ik(robot, vc.default_desired_pose(cell.config), READY)
+    T0 = vc.default_desired_pose(cell.config)
+    K = vc.camera_intrinsics(cell)
+    rng = np.random.default_rng(3)
+    poses = []
+    for _ in range(10):
+        T = T0.copy()
+        T[:3, :3] = T0[:3, :3] @ so3_exp(rng.normal(scale=np.radians(0.04), size=3))
+        poses.append(vr.solve_ik(robot, T, q0))
+    spread = {}
+    for profile in ("fast", "progressive"):
+        renderer, tracker = vc.make_renderer(cell, profile=profile), Tracker(K)
+        offsets, spots = [], []
+        for q in poses:
+            vc.set_joint_positions(cell, q)
+            truth = vc.ground_truth(cell)
+            result = tracker.detect(renderer.render_still())
+            junction, end = project(K, truth.junction), project(K, truth.edge_ends[2])
+            line = result.lines_px[2]
+            offsets.append(line[:2] @ (0.5 * (junction + end)) + line[2])
+            spots.append(result.spot_px - project(K, truth.laser_hit_camera))
+        renderer.close()
+        spread[profile] = (np.std(offsets), np.std(spots, axis=0).max())
+    assert spread["fast"][0] >= 0.1, spread
+    assert spread["progressive"][0] <= 0.05 and spread["progressive"][1] <= 0.05, spread

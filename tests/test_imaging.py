@@ -165,6 +165,28 @@ def test_frames_arrive_latency_cycles_late_and_fresh_after_a_flush():
     session.renderer.close()
 
 
+@pytest.mark.parametrize("latency", [0, 1])
+def test_a_camera_rendering_ahead_delivers_each_frame_one_cycle_later(latency):
+    """Rendering ahead (the next frame drawn while this one is measured) is the FIFO with latency + 1: the
+    junction in frame k is the one a camera without latency saw at k − latency − 1; fresh after a flush."""
+    config = vc.CellConfig()
+    session = cell_run.open_session(config, "fast")
+    q0 = cell_run.go_to(session, vc.default_desired_pose(config))
+    ahead = Camera(session.cell, "fast", Imaging(latency_cycles=latency), render_ahead=True)
+    assert ahead.delay == latency + 1
+    now, delayed = [], []
+    for k in range(5):
+        vc.set_joint_positions(session.cell, q0 + k * np.array([0.0, 0.0, 0.0, 0.01, 0.01, 0.0]))
+        now.append(Tracker(K).track(session.camera.frame()).junction_px)
+        delayed.append(Tracker(K).track(ahead.frame()).junction_px)
+    for k in range(5):
+        np.testing.assert_allclose(delayed[k], now[max(k - latency - 1, 0)], atol=1e-9)
+    ahead.flush()
+    np.testing.assert_allclose(Tracker(K).track(ahead.frame()).junction_px, now[-1], atol=1e-9)
+    ahead.close()
+    session.renderer.close()
+
+
 def write_scenario(tmp_path: Path, imaging: str) -> Path:
     """The translation scenario with an [imaging] section."""
     path = tmp_path / "imaging.toml"

@@ -1,10 +1,14 @@
 """The MuJoCo welding cell: the UR5 with its eye-in-hand camera and laser, the trihedron ship part, rendering,
-the laser ray, ground truth and self-occlusion. Importing this package sets ``MUJOCO_GL=egl`` unless it is
-already set."""
+the laser ray, ground truth and self-occlusion. Importing this package sets ``MUJOCO_GL=egl`` and
+``LP_NUM_THREADS=1`` unless they are already set: Mesa's CPU rasterizer (llvmpipe) then draws in one thread,
+and the other core is free for the vision and the law while the next frame is drawn (rendering ahead) or for
+the second sweep worker; its threads, each frame waiting for the slowest, lost up to 3× when the cores were
+shared (18 against 6 ms per cycle, measured on this project's 2-core machine)."""
 
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("LP_NUM_THREADS", "1")
 
 from vs_lines.cell.config import (
     CameraConfig,
