@@ -61,7 +61,8 @@ def run(repeats: int, render_repeats: int) -> dict[str, float]:
     q = vr.solve_ik(robot, vc.default_desired_pose(config), READY)
     vc.set_joint_positions(cell, q)
     figures = {}
-    for key, profile in (("render_ms", "quality"), ("render_fast_ms", "fast")):
+    profiles = (("render_ms", "quality"), ("render_fast_ms", "fast"), ("render_progressive_ms", "progressive"))
+    for key, profile in profiles:
         renderer = vc.make_renderer(cell, profile=profile)  # type: ignore[arg-type]
         figures[key] = median_ms(renderer.render, render_repeats)
         renderer.close()
@@ -91,7 +92,7 @@ def servo_figures(profile: str, max_steps: int) -> dict[str, float]:
     scenario = load_scenario("translation")
     loop = scenario.cell_loop(max_steps=max_steps, render=profile)  # type: ignore[arg-type]
     config = scenario.cell_config()
-    session = cell_run.open_session(config, loop.profile, loop.imaging)
+    session = cell_run.open_session(config, loop.profile, loop.imaging, loop.render_ahead)
     try:
         T_world_part = config.part.T_world_part
         teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())
@@ -113,7 +114,7 @@ def main() -> None:
     parser.add_argument("--servo-steps", type=int, default=300, help="closed-loop cycles per render profile (0: none)")
     args = parser.parse_args()
     figures = run(args.repeats, args.render_repeats)
-    for profile in ("quality", "fast") if args.servo_steps > 0 else ():
+    for profile in ("quality", "fast", "progressive") if args.servo_steps > 0 else ():
         figures.update(servo_figures(profile, args.servo_steps))
     if args.json:
         print(json.dumps(figures))

@@ -182,3 +182,14 @@ def test_the_servo_finds_a_part_that_is_not_where_the_cell_says():
         session.renderer.close()
     assert result.status == "converged", result.message
     assert result.translation_error_m < 5e-4 and np.degrees(result.rotation_error_rad) < 0.05
+
+
+@pytest.mark.parametrize(("runs", "workers"), [(50, 2), (4, 2), (10, 2), (100, 2), (1, 2), (50, 1), (7, 4), (33, 3)])
+def test_cell_chunks_keep_every_worker_busy(runs, workers):
+    """The cell's chunks are at most CELL_CHUNK runs, a multiple of the workers in number (when there are runs
+    enough) and within one run of each other but the last, so no worker ends with a chunk alone."""
+    size = sweep_module.balanced_chunk(runs, workers)
+    chunks = -(-runs // size)
+    assert 1 <= size <= sweep_module.CELL_CHUNK
+    assert chunks % workers == 0 or runs < workers
+    assert chunks <= workers * -(-runs // (workers * sweep_module.CELL_CHUNK))  # no more rounds than needed

@@ -218,15 +218,17 @@ def _scenarios(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from vs_lines.servo.sweep import SweepSpec, sweep
+    from vs_lines.servo.sweep import SweepSpec, balanced_chunk, sweep
 
     _check_writable(args.results, "--results")
     if args.scene is not None and args.sim != "mujoco":
         raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; add --sim mujoco")
     scenario = load_scenario(args.scenario).with_scene(args.scene)
+    workers = args.workers or os.cpu_count() or 1
     spec = SweepSpec(scenario, tuple(args.controller or ("plucker",)), args.runs, args.seed,
                      args.max_translation, args.max_rotation_deg, args.unbounded,
-                     chunk=50 if args.sim == "kinematic" else 10, sim=args.sim, condition=args.condition,
+                     chunk=50 if args.sim == "kinematic" else balanced_chunk(args.runs, workers),
+                     sim=args.sim, condition=args.condition,
                      imaging=args.imaging, min_rotation_deg=args.min_rotation_deg,
                      part_placement_error=args.part_placement_error)
     bar = ProgressBar(f"sweep {spec.scenario.name} ({spec.sim})")

@@ -139,6 +139,17 @@ def placement_offset(spec: SweepSpec, run: int, up: Array) -> tuple[Array, float
     return (make_pose(so3_exp(up * angle), translation), float(np.linalg.norm(translation)), abs(math.degrees(angle)))
 
 
+#: Most runs one worker servoes in the cell in turn, taught once (its records are written when it ends).
+CELL_CHUNK = 10
+
+
+def balanced_chunk(runs: int, workers: int, most: int = CELL_CHUNK) -> int:
+    """A chunk size ≤ ``most`` that cuts ``runs`` into a multiple of ``workers`` chunks of nearly one size, so
+    that no worker is left with the last chunk alone (50 runs on 2 workers: 6 chunks of ≤ 9, not 5 of 10)."""
+    rounds = math.ceil(runs / (max(workers, 1) * most))
+    return max(1, math.ceil(runs / (max(workers, 1) * rounds)))
+
+
 def run_chunk(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[str, Any]]:
     """Simulate ``runs`` of ``controller`` as one batch; one result record per run."""
     if spec.sim == "mujoco":
