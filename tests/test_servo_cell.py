@@ -18,8 +18,9 @@ from vs_lines.servo.scenario import load_scenario
 POSITION_TOL_M, ANGLE_TOL_DEG, LASER_TOL_PX = 0.5e-3, 0.05, 0.2
 
 
-def servo_in_cell(name: str, render: str = "quality"):
-    """Run scenario ``name`` in the cell; return the result and the camera positions of every cycle."""
+def servo_in_cell(name: str, render: str | None = None):
+    """Run scenario ``name`` in the cell (the render profile: the scenario's, progressive and rendering ahead,
+    unless given); return the result and the camera positions of every cycle."""
     scenario = load_scenario(name)
     positions, omegas = [], []
 
