@@ -11,6 +11,8 @@ favours none. No recording. Per run:
   cycle; ``rest_ms`` = cycle − render, the part of a cycle the render does not cover (rendering ahead, the
   vision, the law, damped least squares and physics run while the next frame is drawn, so only what exceeds
   the draw counts); ``nonrender_share`` = rest / render;
+- ``cpu_ms_per_cycle``: the process's CPU time (all its threads) over the servo, per cycle: what a cycle costs
+  whatever else loads the machine (on idle cores the serial loop's wall time per cycle, at most);
 - ``translation_error_mm``, ``rotation_error_deg``: the final camera pose against the taught one (ground truth).
 
 Per variant: the median cycles per second and non-render share, the worst final errors, how many converged;
@@ -49,13 +51,14 @@ def run_once(name: str, variant: str, max_steps: int | None) -> dict[str, Any]:
 
     def phase(current: Phase) -> None:
         if current == SERVOING:
-            started.append(time.perf_counter())
+            started.extend((time.perf_counter(), time.process_time()))
 
     result = teach_and_servo(scenario, loop, on_phase=phase).result
-    wall = time.perf_counter() - started[0]
+    wall, cpu = time.perf_counter() - started[0], time.process_time() - started[1]
     timing = result.timing_ms
     rest = timing["cycle"] - timing["render"]
     return {"status": result.status, "steps": result.steps, "cycles_per_s": result.steps / wall,
+            "cpu_ms_per_cycle": cpu / result.steps * 1e3,
             "render_ms": timing["render"], "cycle_ms": timing["cycle"], "rest_ms": rest,
             "nonrender_share": rest / timing["render"], "vision_ms": timing["vision"],
             "translation_error_mm": result.translation_error_m * 1e3,
@@ -68,6 +71,7 @@ def summarise(runs: dict[str, dict[str, Any]]) -> dict[str, Any]:
     return {"cycles_per_s_median": float(np.median([r["cycles_per_s"] for r in values])),
             "render_ms_median": float(np.median([r["render_ms"] for r in values])),
             "rest_ms_median": float(np.median([r["rest_ms"] for r in values])),
+            "cpu_ms_per_cycle_median": float(np.median([r["cpu_ms_per_cycle"] for r in values])),
             "nonrender_share_median": float(np.median([r["nonrender_share"] for r in values])),
             "max_translation_error_mm": max(r["translation_error_mm"] for r in values),
             "max_rotation_error_deg": max(r["rotation_error_deg"] for r in values),
@@ -93,7 +97,8 @@ def main() -> None:
             if not args.json:
                 print(f"{name:20s} {variant:18s} {figures['status']:10s} {figures['cycles_per_s']:6.1f} cycles/s  "
                       f"render {figures['render_ms']:5.2f} ms  rest {figures['rest_ms']:5.2f} ms "
-                      f"({100 * figures['nonrender_share']:3.0f} %)  {figures['translation_error_mm']:.3f} mm  "
+                      f"({100 * figures['nonrender_share']:3.0f} %)  cpu {figures['cpu_ms_per_cycle']:5.2f} ms  "
+                      f"{figures['translation_error_mm']:.3f} mm  "
                       f"{figures['rotation_error_deg']:.4f}°", flush=True)
     report: dict[str, Any] = {"variants": {v: summarise(runs[v]) for v in variants}}
     first = report["variants"][variants[0]]["cycles_per_s_median"]

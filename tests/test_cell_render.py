@@ -6,7 +6,7 @@ import pytest
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.cell.render import JITTER, shift_samples
+from vs_lines.cell.render import JITTER, _Accumulator, shift_samples
 from vs_lines.cell.views import view_of_part
 from vs_lines.geometry import project, so3_exp
 from vs_lines.vision import Tracker
@@ -235,3 +235,15 @@ def test_progressive_still_frames_resolve_a_seam_along_a_pixel_column(scene) -> 
         spread[profile] = (np.std(offsets), np.std(spots, axis=0).max())
     assert spread["fast"][0] >= 0.1, spread
     assert spread["progressive"][0] <= 0.05 and spread["progressive"][1] <= 0.05, spread
+
+
+def test_the_progressive_average_is_the_rounded_mean_of_the_last_eight_frames() -> None:
+    """Frame k of a held view is the mean of frames 1 … k rounded to the nearest grey level (halves up), then
+    the mean of the last 8; a restart forgets them."""
+    rng = np.random.default_rng(0)
+    images = [rng.integers(0, 256, (4, 5, 3), dtype=np.uint8) for _ in range(11)]
+    accumulator = _Accumulator()
+    for k, image in enumerate(images):
+        window = np.array(images[max(0, k + 1 - len(JITTER)):k + 1], dtype=float)
+        np.testing.assert_array_equal(accumulator.add(image), np.floor(window.mean(axis=0) + 0.5))
+    np.testing.assert_array_equal(accumulator.add(images[0], restart=True), images[0])
