@@ -11,8 +11,8 @@ progressive   8 samples over frames: each render samples its pixels at the next 
 ============  ===================================================================  ==========
 
 ``progressive`` costs one render without multisampling per frame (on this project's CPU renderer, Mesa
-llvmpipe, about a quarter of the quality profile's) and gives a held view the quality profile's 8-sample
-anti-aliasing, box-filtered over the pixel like a sensor's area: the vision's sub-pixel edges and spot come
+llvmpipe, about a third of the quality profile's: 5.4 against 16.2 ms in the loop) and gives a held view
+8-sample anti-aliasing, box-filtered over the pixel like a sensor's area: the vision's sub-pixel edges and spot come
 from that (without it the edge of a seam along a pixel column is only known to ±½ px). A moving camera gets
 each render alone, one sample per pixel, as the fast profile; :meth:`CellRenderer.render_still` takes all 8
 samples at once for a view the arm holds (teaching's poses).
