@@ -17,7 +17,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 from collections.abc import Callable
-from typing import Literal, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
@@ -48,6 +48,7 @@ from vs_lines.servo.floor import (
 )
 from vs_lines.servo.imaging import Imaging
 from vs_lines.servo.loop import LoopSettings, LoopStep, run_loop
+from vs_lines.settings import Profile
 from vs_lines.vision import LaserLineLearner, Tracker, VisionResult
 
 #: The cell resolves what its vision measures: its floor is measured, never assumed (this only keeps a
@@ -121,14 +122,15 @@ class CellRun(NamedTuple):
     config: vc.CellConfig
 
 
-def open_session(config: vc.CellConfig, profile: Literal["quality", "fast"],
-                 imaging: Imaging | None = None, calibration: CameraCalibration | None = None) -> CellSession:
-    """Build the cell, the eye camera with its imaging, and what knows the camera only by its ``calibration``
-    (None: by the cell's truth, its K, the lens's distortion and the mount): the tracker (K, distortion) and
-    the robot model (the mount, where the calibration has one)."""
+def open_session(config: vc.CellConfig, profile: Profile, imaging: Imaging | None = None,
+                 calibration: CameraCalibration | None = None, render_ahead: bool = False) -> CellSession:
+    """Build the cell, the eye camera with its imaging (rendering each frame while the last one is measured with
+    ``render_ahead``), and what knows the camera only by its ``calibration`` (None: by the cell's truth, its K,
+    the lens's distortion and the mount): the tracker (K, distortion) and the robot model (the mount, where the
+    calibration has one)."""
     cell = vc.make_cell(config)
     imaging = imaging or Imaging()
-    camera = Camera(cell, profile, imaging)
+    camera = Camera(cell, profile, imaging, render_ahead)
     K, distortion = (calibration.K, calibration.distortion) if calibration else (vc.camera_intrinsics(cell),
                                                                                  imaging.distortion)
     rig = config.rig

@@ -306,7 +306,7 @@ def run_weld(scenario: Scenario, settings: WeldSettings, loop: CellLoopConfig,
     from vs_lines.servo.run import cell_summary  # the reach phase's summary, as `vs-lines run` writes it
 
     config = weld_cell_config(scenario)
-    session = cell_run.open_session(config, loop.profile, loop.imaging)
+    session = cell_run.open_session(config, loop.profile, loop.imaging, loop.calibration, loop.render_ahead)
     try:
         T_nominal = config.part.T_world_part
         teaching = cell_run.teach(session, T_nominal @ scenario.desired_pose())
