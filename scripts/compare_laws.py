@@ -38,7 +38,7 @@ def conditions_section(scenario: Scenario, seed: int, out: Path, runs: int) -> l
     return [f"## Robustness conditions (nominal set, {runs} runs each; cell: converged fraction, median final "
             "error mm / °)", "", *conditions_table(records, CONTROLLERS), "",
             "Noise on the pixels (σ) limits the paper's law's depth most: the laser spot's coordinate moves by "
-            "k ≈ 115 px per metre of depth here (b = 0.1 m at 0.6 m), so one frame gives the depth to σ/k, and "
+            "k ≈ 80 px per metre of depth here (b = 0.06 m at 0.6 m), so one frame gives the depth to σ/k, and "
             "a run stops when its errors have settled within the floor, a few frames' worth. Point IBVS "
             "averages four points with their true depths. Calibration, hand-eye, "
             "laser-line, drop and latency errors leave the taught pose exact: the desired features are "

@@ -33,18 +33,18 @@ RENDER_AHEAD = Spec("bool", True)
 #: Physics time step of the cell [s].
 TIMESTEP_S = Spec("float", 0.002, 0.0, 0.05, open_low=True, open_high=True, unit="s")
 
-#: The laser mount, as in the MuJoCo cell: origin 10 cm along the camera's +x axis [m] ... Chosen from the
+#: The laser mount, as in the MuJoCo cell: origin 6 cm along the camera's +x axis [m] ... Chosen from the
 #: triangulation's physics (``scripts/laser_mount.py``, docs/figures/laser-mount.png): the spot moves
-#: k = f·b/z² (× the plate's obliquity) pixels per metre of depth, so the depth floor is σ_s·z²/(f·b). With
-#: f ≈ 416 px, z ≈ 0.55 m and σ_s ≈ 0.03 px, b = 0.10 m gives k ≈ 140 px/m and 0.2 mm, as small as the lateral
-#: floor the edges leave (the orientation's 0.02° at 0.55 m); a longer baseline moves the spot farther across
-#: the image with the depth, onto the seams and off the part from more starts. A pointer clamped beside the
-#: lens like the paper's Figure 7, which gives no dimensions (b = 0.06 m, 3°: the former default,
-#: ``scenes/pointer_mount.toml``), gives k ≈ 80 px/m and 0.4 mm.
-LASER_BASELINE_M = Spec("float", 0.10, 0.0, 0.5, open_low=True, unit="m")
-#: ... and the beam tilted 5° about the camera's y axis, towards the optical axis [deg]: it crosses the axis at
-#: b / tan(5°) = 1.14 m, beyond the working range, so the spot stays on one side of the junction: 33–47 px
+#: k = f·b/z² (× the plate's obliquity) pixels per metre of depth, so the depth floor is σ_s·z²/(f·b). At the
+#: taught 0.5 m, b = 0.06 m gives k ≈ 130 px/m and a floor of 0.14 mm, already below the lateral floor the edges
+#: leave (≈ 0.15 mm, their orientation's 0.02° at that distance): a longer baseline no longer shortens the pose
+#: error there, while it sweeps the spot farther across the image with the depth, off the part from more starts,
+#: and, welding at a few centimetres, out of the image (the weld needs the spot beside the torch's seam). A
+#: longer mount for a farther or noisier camera is ``scenes/long_baseline.toml`` (b = 0.10 m, 5°).
+LASER_BASELINE_M = Spec("float", 0.06, 0.0, 0.5, open_low=True, unit="m")
+#: ... and the beam tilted 3° about the camera's y axis, towards the optical axis [deg]: it crosses the axis at
+#: b / tan(3°) = 1.14 m, beyond the working range, so the spot stays on one side of the junction, ≈ 25-30 px
 #: beside it at the taught 0.5–0.6 m, on a plate, away from the seams.
-LASER_TILT_DEG = Spec("float", 5.0, -60.0, 60.0, unit="deg")
+LASER_TILT_DEG = Spec("float", 3.0, -60.0, 60.0, unit="deg")
 #: Radius of the rendered laser spot [m].
 LASER_SPOT_RADIUS_M = Spec("float", 0.004, 0.0, 0.05, open_low=True, unit="m")
