@@ -71,7 +71,9 @@ def plot(rows: list[dict[str, float]], out: Path) -> None:
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     for ax, key, series, label in ((axes[0], "baseline_m", "baselines", "laser baseline b [m] (z = 0.5 m)"),
-                                   (axes[1], "distance_m", "distances", "taught distance z [m] (default mount)")):
+                                   (axes[1], "distance_m", "distances",
+                                    f"taught distance z [m] (default mount: b = {settings.LASER_BASELINE_M.default} m, "
+                                    f"{settings.LASER_TILT_DEG.default:g}°)")):
         chosen = sorted((r for r in rows if r["series"] == series), key=lambda r: r[key])
         x = [r[key] for r in chosen]
         ax.plot(x, [r["predicted_mm"] for r in chosen], "k--", label="laser floor / k (predicted)")
