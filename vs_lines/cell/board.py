@@ -104,8 +104,7 @@ def add_board(spec: mujoco.MjSpec, frame: mujoco.MjsFrame, board: Board, name: s
     carries the board's texture, lit by itself (emission) so that its grey levels do not depend on the cell's
     lights."""
     image = board_image(board)
-    material = add_textured_material(spec, name, image)
-    spec.material(material).emission = 0.8
+    material = add_textured_material(spec, name, image, emission=0.8)
     margin = board.margin_squares * board.square_m
     width, height = board.size_m
     x0, y0 = -margin, -margin

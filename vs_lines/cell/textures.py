@@ -61,13 +61,14 @@ def platen_texture(size: int = 128, hole_fraction: float = 0.28) -> np.ndarray:
 
 
 def add_textured_material(spec: mujoco.MjSpec, name: str, image: np.ndarray, texrepeat: tuple[float, float] = (1, 1),
-                          texuniform: bool = False, specular: float = 0.0) -> str:
-    """Register ``image`` (N, M, 3) uint8 as the 2D texture and material ``name`` of ``spec``; returns ``name``."""
+                          texuniform: bool = False, specular: float = 0.0, emission: float = 0.0) -> str:
+    """Register ``image`` (N, M, 3) uint8 as the 2D texture and material ``name`` of ``spec`` (lit by itself by
+    ``emission``); returns ``name``."""
     height, width = image.shape[:2]
     texture = spec.add_texture(name=name, type=mujoco.mjtTexture.mjTEXTURE_2D, width=width, height=height,
                                nchannel=3)
     texture.data = np.ascontiguousarray(image, dtype=np.uint8).tobytes()
     material = spec.add_material(name=name, texrepeat=list(texrepeat), texuniform=texuniform, specular=specular,
-                                 shininess=0.0, reflectance=0.0)
+                                 shininess=0.0, reflectance=0.0, emission=emission)
     material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = name
     return name

@@ -21,7 +21,7 @@ _BEAD, _MEASURED, _TRUE = [255, 140, 20], [40, 220, 230], [40, 40, 40]
 def weld_blueprint() -> rrb.Blueprint:
     """The part with the beads in 3D beside the error series."""
     return rrb.Blueprint(rrb.Horizontal(
-        rrb.Spatial3DView(name="welded part", origin="world", tooltips=False,
+        rrb.Spatial3DView(name="welded part", origin="world",
                           contents=["+ world/**", f"- {paths.EDGES}", f"- {paths.CAMERA}/**"],  # the beads lie on them
                           overrides={paths.PLATES: rr.Mesh3D.from_fields(albedo_factor=[0.8, 0.8, 0.82, 0.3])},
                           eye_controls=rrb.EyeControls3D(position=[0.85, 0.75, 0.62], look_target=[0.12, 0.12, 0.08],

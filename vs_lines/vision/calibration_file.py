@@ -38,7 +38,15 @@ def read_calibration(path: str | Path) -> CameraCalibration:
     if not path.is_file():
         raise CalibrationError(f"{path}: no such calibration file")
     try:
-        storage = cv2.FileStorage(str(path), cv2.FILE_STORAGE_READ | cv2.FILE_STORAGE_FORMAT_YAML)
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CalibrationError(f"{path}: not a readable YAML file ({exc})") from None
+    if not text.strip():
+        raise CalibrationError(f"{path}: not a readable YAML file (it is empty)")
+    if not text.lstrip().startswith("%YAML"):  # a ROS CameraInfo file has no directive; OpenCV < 5 needs one
+        text = "%YAML:1.0\n" + text
+    try:
+        storage = cv2.FileStorage(text, cv2.FILE_STORAGE_READ | cv2.FILE_STORAGE_MEMORY | cv2.FILE_STORAGE_FORMAT_YAML)
     except Exception as exc:  # OpenCV's parser raises cv2.error, or a SystemError around it
         raise CalibrationError(f"{path}: not a readable YAML file ({_reason(exc)})") from None
     try:
