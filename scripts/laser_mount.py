@@ -24,6 +24,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: it picks
 import numpy as np
 
 from vs_lines import settings
+from vs_lines.geometry.camera import intrinsics
 from vs_lines.servo.run import teach_and_servo
 from vs_lines.servo.scenario import scenario_from_dict
 
@@ -98,7 +99,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("docs/figures/laser-mount.png"))
     parser.add_argument("--json", action="store_true", help="print every run as one JSON line")
     args = parser.parse_args()
-    focal = 0.5 * settings.HEIGHT_PX.default / math.tan(math.radians(settings.FOVY_DEG.default) / 2)
+    focal = float(intrinsics(settings.FOVY_DEG.default, settings.WIDTH_PX.default, settings.HEIGHT_PX.default)[1, 1])
     jobs = [("baselines", b, tilt_for(b, 0.5, focal), 0.5) for b in BASELINES_M]
     jobs += [("distances", settings.LASER_BASELINE_M.default, settings.LASER_TILT_DEG.default, z)
              for z in DISTANCES_M]

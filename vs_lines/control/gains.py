@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,6 +12,8 @@ from vs_lines.validation import Spec, check_fields
 
 #: A gain of the paper's laws: a finite number > 0 [1/s].
 GAIN = Spec("float", low=0.0, open_low=True, unit="1/s")
+#: Every law's nominal time constant, instead of the gains (:func:`time_constant_gains`): > 0 [s].
+TIME_CONSTANT = Spec("float", low=0.0, open_low=True, unit="s")
 
 
 def broadcast_gain(mu: float | Array) -> Array:
@@ -52,9 +53,7 @@ def time_constant_gains(time_constant_s: float, line_depths_m: Array) -> Gains:
         time_constant_s: τ > 0 [s].
         line_depths_m: (3,) depths h_i* of the three edge lines at the taught pose [m].
     """
-    tau = float(time_constant_s)
-    if not (math.isfinite(tau) and tau > 0):
-        raise ScenarioError(f"time_constant = {time_constant_s!r}: must be a finite number > 0 [s]")
+    tau = TIME_CONSTANT.check(time_constant_s, "time_constant", ScenarioError)
     depths = np.asarray(line_depths_m, dtype=float)
     if depths.shape != (3,) or not np.all(np.isfinite(depths) & (depths > 0)):
         raise ScenarioError(f"line depths must be 3 finite numbers > 0 [m], got {line_depths_m!r}")

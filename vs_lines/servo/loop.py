@@ -23,7 +23,7 @@ from vs_lines.control.laws import LawContext, LawSpec
 from vs_lines.control.measurement import Measurement
 from vs_lines.geometry.features import FeatureErrors, feature_errors
 from vs_lines.geometry.vectors import Array
-from vs_lines.servo.floor import Settling, Tolerances
+from vs_lines.servo.floor import LATCH_FACTOR, Settling, Tolerances
 
 
 class Status(StrEnum):
@@ -41,9 +41,10 @@ class Status(StrEnum):
 #: The loop keeps each run's status as a small integer (an index into ``_BY_CODE``): comparing enum members in
 #: object arrays costs more than the rest of a kinematic cycle's bookkeeping. Hooks and results get Status.
 _BY_CODE = np.array(list(Status), dtype=object)
-#: The message of a run that converged by coming to rest above the taught floor (:class:`Settling`).
-AT_REST = "came to rest within 5 noise floors, above the taught floor (the view differs from the taught one)"
 _RUNNING, _CONVERGED, _MAX_STEPS, _LOST_FEATURES, _DIVERGED, _UNREACHABLE, _INTERRUPTED = range(len(_BY_CODE))
+#: The message of a run that converged by coming to rest above the taught floor (:class:`Settling`).
+AT_REST = (f"came to rest within {LATCH_FACTOR:g} noise floors, above the taught floor (the view differs from the "
+           "taught one)")
 
 #: Every status a finished run can have, in the summary's wording.
 STATUSES = tuple(s.value for s in Status if s is not Status.RUNNING)

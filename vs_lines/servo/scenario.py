@@ -18,7 +18,7 @@ from vs_lines import settings
 from vs_lines.arm import ARMS, DEFAULT_ARM, ArmRig, model_file, pose
 from vs_lines.control.activation import SCHEDULE_FIELDS, ScheduleConfig
 from vs_lines.control.estimates import trihedron_line_depths
-from vs_lines.control.gains import GAIN, Gains, time_constant_gains
+from vs_lines.control.gains import GAIN, TIME_CONSTANT, Gains, time_constant_gains
 from vs_lines.control.laws import BASELINE_FIELDS, BaselineConfig, LawSpec
 from vs_lines.errors import CalibrationError, GeometryError, ScenarioError, VsLinesError
 from vs_lines.geometry.calibration import CameraCalibration
@@ -67,9 +67,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "mu_u": Key.of(GAIN, "rotation gain, eq (43)", default=_GAINS.mu_u),
         "mu_h": Key.of(GAIN, "translation gain, eq (49)", default=_GAINS.mu_h),
         "mu_l": Key.of(GAIN, "depth gain, eq (53)", default=_GAINS.mu_l),
-        "time_constant": Key("float", None, 0.0, None, True, optional=True, unit="s",
-                             doc="instead of the gains: every law's nominal time constant τ (μ_u, μ_h, μ_l and "
-                                 "[baseline] gain derived from the taught pose; for fair comparisons)"),
+        "time_constant": Key.of(TIME_CONSTANT, "instead of the gains: every law's nominal time constant τ (μ_u, "
+                                "μ_h, μ_l and [baseline] gain derived from the taught pose; for fair comparisons)",
+                                default=None, optional=True),
         "activation": Key.of(SCHEDULE_FIELDS["mode"], "when translation acts (§3.2, §4.5)",
                              default=_SCHEDULE.mode.value),
         "translation_law": Key("choice", "trihedron", choices=("trihedron", "depth_weighted"),
