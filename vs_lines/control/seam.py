@@ -67,6 +67,11 @@ def plate_normals(weld: WeldGeometry) -> Array:
 def beam_plate(weld: WeldGeometry, origin: Array, direction: Array) -> int:
     """Which plate (index into :func:`plate_normals`) the laser beam (origin, unit direction, camera frame) meets
     first on the torch's side of the seam; ValueError when it meets neither."""
+    return beam_hit(weld, origin, direction)[0]
+
+
+def beam_hit(weld: WeldGeometry, origin: Array, direction: Array) -> tuple[int, Array]:
+    """:func:`beam_plate`'s plate and where the beam meets it (3,) [m, camera frame]."""
     best, hit = np.inf, -1
     for k, normal in enumerate(plate_normals(weld)):
         along = normal @ direction
@@ -80,7 +85,7 @@ def beam_plate(weld: WeldGeometry, origin: Array, direction: Array) -> int:
             best, hit = depth, k
     if hit < 0:
         raise ValueError("the laser beam meets neither plate of the seam at the taught weld")
-    return hit
+    return hit, origin + best * direction
 
 
 def seam_point_from_laser(h: Array, plate_normal: Array, spot: Array) -> tuple[Array, Array]:

@@ -34,7 +34,7 @@ from vs_lines.cell.seams import SEAM_NAMES, bisectors, seam_errors
 from vs_lines.cell.torch import T_camera_tcp
 from vs_lines.control.laws import LawContext
 from vs_lines.control.measurement import Measurement, unmeasured
-from vs_lines.control.seam import WeldGeometry, beam_plate, camera_on_seam, plate_normals, weld_geometry
+from vs_lines.control.seam import WeldGeometry, beam_hit, camera_on_seam, plate_normals, weld_geometry
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.camera import project
 from vs_lines.geometry.features import LineFeatures
@@ -168,13 +168,9 @@ def _desired(weld: WeldGeometry) -> Measurement:
     return Measurement(features, np.full((1, 2), np.nan), **unmeasured(1, 1))
 
 
-def _tracker(session: cell_run.CellSession, weld: WeldGeometry, laser: tuple[Array, Array], plate: int
-             ) -> SeamTracker:
-    """The seam tracker's stretch: the taught seam 35 mm either side of where the laser lights it, and the spot
-    there, in pixels."""
-    origin, direction = laser
-    normal = plate_normals(weld)[plate]
-    spot = origin + (normal @ (weld.contact - origin)) / (normal @ direction) * direction
+def _tracker(session: cell_run.CellSession, weld: WeldGeometry, spot: Array) -> SeamTracker:
+    """The seam tracker's stretch: the taught seam 35 mm either side of ``spot`` (3,), where the laser lights it
+    (camera frame [m]), and the spot there, in pixels."""
     along = (spot - weld.contact) @ weld.travel
     ends = weld.contact + np.outer([along - 0.035, along + 0.035], weld.travel)
     K = vc.camera_intrinsics(session.cell)
@@ -191,7 +187,7 @@ def weld_seam(session: cell_run.CellSession, loop: CellLoopConfig, settings: Wel
     start = T_world_part[:3, 3] + settings.start_m * direction
     T_start = camera_on_seam(start, direction, bisector, weld)
     laser = laser_beam(session.cell.config.laser.baseline_m, session.cell.config.laser.tilt_deg)
-    plate = beam_plate(weld, *laser)
+    plate, spot = beam_hit(weld, *laser)
     lit = T_start[:3, :3] @ plate_normals(weld)[plate]
     model = SeamModel(T_world_part[:3, 3], direction, bisector, session.cell.config.part.plate_size, lit)
     dt = loop.dt
@@ -199,7 +195,7 @@ def weld_seam(session: cell_run.CellSession, loop: CellLoopConfig, settings: Wel
     drive_to(session, T_start, dt)
     tracker = None
     if settings.playback == "vision":
-        tracker = _tracker(session, weld, laser, plate)
+        tracker = _tracker(session, weld, spot)
         tracker.start(session.camera.frame())
     plant = SeamPlant(session.cell, session.robot, session.camera, loop, weld, model, tracker, name)
     context = LawContext(loop.gains, loop.baseline, 1.0)
