@@ -3,7 +3,7 @@
 The laser spot moves k = f·b/z² · g pixels per metre of depth (eq 51; f the focal length [px], b the
 baseline [m], z the spot's depth [m], g the plate's obliquity: 0.8–1.3 here), so a spot measured to σ_s px
 gives the depth along the junction's view line u_l to σ_z = σ_s / k. Each point of the figure is a servo run
-in the MuJoCo cell from rendered images (quality profile, ideal camera, clean cell) from 4 cm off the taught
+in the MuJoCo cell from rendered images (the default render, ideal camera, clean cell) from 4 cm off the taught
 pose: its final error along u_l (depth), across u_l (lateral) and the prediction floor_s / k from what that
 run's teaching measured (the laser's noise floor and k). Left: the baseline at 0.5 m, the tilt chosen so
 that the spot sits 40 px beside the junction; right: the distance at the default mount.
@@ -24,13 +24,14 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: it picks
 import numpy as np
 
 from vs_lines import settings
+from vs_lines.errors import VsLinesError
 from vs_lines.geometry.camera import intrinsics
 from vs_lines.servo.run import teach_and_servo
 from vs_lines.servo.scenario import scenario_from_dict
 
 SPOT_OFFSET_PX = 40.0  #: where the spot sits beside the junction at the taught distance [px]
 BASELINES_M = (0.03, 0.06, 0.10, 0.15)
-DISTANCES_M = (0.4, 0.5, 0.7, 0.9)
+DISTANCES_M = (0.4, 0.5, 0.6, 0.7, 0.9)
 START_M = (0.03, -0.02, 0.02)  #: the initial offset in the taught camera frame [m]
 
 
@@ -49,7 +50,7 @@ def run(baseline_m: float, tilt_deg: float, distance_m: float) -> dict[str, floa
         "laser": {"baseline": baseline_m, "tilt_deg": tilt_deg},
     })
     poses: list[np.ndarray] = []
-    outcome = teach_and_servo(scenario, scenario.cell_loop(render="quality"),
+    outcome = teach_and_servo(scenario, scenario.cell_loop(),
                               on_step=lambda step: poses.append(step.T_world_camera))
     taught, final = outcome.teaching.T_world_camera, poses[-1]
     offset = taught[:3, :3].T @ (final[:3, 3] - taught[:3, 3])  # in the taught camera frame [m]
@@ -64,8 +65,9 @@ def run(baseline_m: float, tilt_deg: float, distance_m: float) -> dict[str, floa
             "rotation_error_deg": math.degrees(outcome.result.rotation_error_rad)}
 
 
-def plot(rows: list[dict[str, float]], out: Path) -> None:
-    """Two panels: the errors against the baseline and against the distance."""
+def plot(rows: list[dict[str, float]], out: Path, untaught: list[tuple[str, float]]) -> None:
+    """Two panels: the errors against the baseline and against the distance; ``untaught`` (series, x) are
+    noted where teaching could not learn the laser."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -83,6 +85,10 @@ def plot(rows: list[dict[str, float]], out: Path) -> None:
         for r in chosen:
             ax.annotate(f"k={r['k_px_per_m']:.0f}", (r[key], r["predicted_mm"]), textcoords="offset points",
                         xytext=(4, 6), fontsize=8)
+        for _, x_untaught in (u for u in untaught if u[0] == series):
+            ax.axvline(x_untaught, color="tab:red", lw=0.8, ls=":")
+            ax.annotate(f"{x_untaught:g}: not taught\n(spot spread < 1 px)", (x_untaught, 0.5),
+                        xycoords=("data", "axes fraction"), ha="right", fontsize=8, color="tab:red")
         ax.set_xlabel(label)
         ax.set_ylabel("error [mm]")
         ax.set_yscale("log")
@@ -103,16 +109,21 @@ def main() -> None:
     jobs = [("baselines", b, tilt_for(b, 0.5, focal), 0.5) for b in BASELINES_M]
     jobs += [("distances", settings.LASER_BASELINE_M.default, settings.LASER_TILT_DEG.default, z)
              for z in DISTANCES_M]
-    rows = []
+    rows, untaught = [], []
     for index, (series, b, tilt, z) in enumerate(jobs, 1):
-        row = {"series": series, **run(b, tilt, z)}
+        try:
+            row = {"series": series, **run(b, tilt, z)}
+        except VsLinesError as exc:  # teaching cannot learn the laser from there: say so, plot the others
+            print(f"[{index}/{len(jobs)}] b={b:.2f} m tilt={tilt:.1f}° z={z:.2f} m: not taught: {exc}", flush=True)
+            untaught.append((series, b if series == "baselines" else z))
+            continue
         rows.append(row)
         print(f"[{index}/{len(jobs)}] b={b:.2f} m tilt={tilt:.1f}° z={z:.2f} m: {row['status']}, "
               f"k={row['k_px_per_m']:.0f} px/m, depth {row['depth_error_mm']:.3f} mm "
               f"(predicted {row['predicted_mm']:.3f}), lateral {row['lateral_error_mm']:.3f} mm", flush=True)
         if args.json:
             print(json.dumps(row))
-    plot(rows, args.out)
+    plot(rows, args.out, untaught)
     print(f"wrote {args.out}")
 
 

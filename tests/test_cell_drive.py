@@ -96,4 +96,4 @@ def test_laser_missing_everything_hides_the_spot() -> None:
     vc.set_joint_positions(cell, vr.solve_ik(robot, look_at([0.3, 0.1, 0.7], [0, 0, 1], [1, 0, 0]), READY))
     assert vc.camera_pose(cell)[2, 2] > 0.99  # optical axis up
     assert vc.cast_laser(cell) is None and vc.ground_truth(cell).laser_hit is None
-    assert cell.data.geom_xpos[cell.spot_geom][2] < -1.0
+    assert np.all(cell.data.geom_xpos[cell.spot_geoms][:, 2] < -1.0)

@@ -13,6 +13,7 @@ from vs_lines import robot as vr
 from vs_lines.arm import READY_Q
 from vs_lines.cell.occlusion import hidden_points
 from vs_lines.cell.shop import MARKER_PREFIX, TACK_PREFIX, marker_segments
+from vs_lines.cell.spot_marker import SPOT_RINGS
 from vs_lines.cell.torch import TCP_SITE, TORCH_BODY, T_camera_tcp, view_margin_deg
 from vs_lines.errors import ScenarioError
 from vs_lines.scenery import scene_preset
@@ -45,9 +46,10 @@ def test_presets_and_overrides() -> None:
 
 
 def test_clean_is_the_former_cell() -> None:
-    """The clean preset adds nothing: the same geoms, lights and textures as the cell always had."""
+    """The clean preset adds nothing: the same geoms (the laser spot's rings counted as one), lights and textures
+    as the cell always had."""
     model = vc.make_cell().model
-    assert (model.ngeom, model.nlight, model.ntex) == (16, 2, 1)
+    assert (model.ngeom - (SPOT_RINGS - 1), model.nlight, model.ntex) == (16, 2, 1)
     assert not any(name.startswith(("torch", "table", "clutter", "lamp", "hall")) for name in geom_names(model))
 
 

@@ -7,9 +7,11 @@ import numpy as np
 import pytest
 
 from vs_lines.cell.seams import bisectors, seam_errors, seam_points
+from vs_lines.cell.spot_marker import spot_discs
 from vs_lines.control.seam import (
     beam_plate,
     camera_on_seam,
+    disc_stack_image_offset,
     laser_spot_point,
     local_seam,
     plate_normals,
@@ -66,14 +68,35 @@ def test_the_image_of_a_sphere_is_off_the_image_of_its_centre_as_its_tangent_con
     assert abs(brute) > 1e-3  # the effect is real here: ~2 px at f = 415 px
 
 
+def test_a_disc_facing_the_camera_is_centred_as_its_tangent_cone_says():
+    """A disc whose normal is its view line images inside the cone of half-angle atan(r / d): brute force
+    (points of its rim projected) against disc_stack_image_offset for one disc."""
+    centre, radius = np.array([0.05, -0.03, 0.07]), 0.006
+    axis = centre / np.linalg.norm(centre)
+    x = np.cross(axis, [1.0, 0.0, 0.0])
+    x /= np.linalg.norm(x)
+    angle = np.linspace(0.0, 2 * np.pi, 100_000)
+    rim = centre + radius * (np.cos(angle)[:, None] * x + np.sin(angle)[:, None] * np.cross(axis, x))
+    image = rim[:, :2] / rim[:, 2:]
+    radial = centre[:2] / np.linalg.norm(centre[:2])
+    extent = image @ radial
+    brute = 0.5 * (extent.max() + extent.min()) - (centre[:2] / centre[2]) @ radial
+    offset = disc_stack_image_offset(centre, np.array([radius]), np.zeros(1), np.ones(1))
+    np.testing.assert_allclose(offset @ radial, brute, rtol=2e-3)
+    assert abs(brute) > 1e-3
+
+
 def test_the_laser_hit_is_recovered_from_the_spot_markers_image():
+    """The hit triangulated from where the stack of discs the cell draws (its rings) is centred."""
     origin, direction = laser_beam(0.06, 3.0)
     hit = origin + 0.05 * direction
-    centre = hit - 1.5 * 0.004 * hit / np.linalg.norm(hit)
+    radii, lifts, steps = spot_discs(0.008)
     K = np.array([[415.7, 0.0, 319.5], [0.0, 415.7, 239.5], [0.0, 0.0, 1.0]])
-    image = centre[:2] / centre[2] + sphere_image_offset(centre, 0.004)
+    image = hit[:2] / hit[2] + disc_stack_image_offset(hit, radii, lifts, steps)
     spot_px = K[:2, :2] @ image + K[:2, 2]
-    np.testing.assert_allclose(laser_spot_point(spot_px, K, origin, direction, 0.004, 1.5), hit, atol=1e-6)
+    assert np.linalg.norm(image - hit[:2] / hit[2]) * K[0, 0] > 0.5  # the correction matters here
+    np.testing.assert_allclose(laser_spot_point(spot_px, K, origin, direction, radii, lifts, steps), hit,
+                               atol=1e-6)
 
 
 def test_local_seam_fits_the_measured_points_near_the_torch():

@@ -4,12 +4,17 @@ laser coordinate s the pipeline then reports."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from test_vision_scenes import make_scene, random_configurations, render
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
 from vs_lines.arm import READY_Q
+from vs_lines.cell.spot_marker import spot_rings
+from vs_lines.servo import cell_run
+from vs_lines.servo.scenario import load_scenario
 from vs_lines.vision import LaserLineLearner, Tracker
+from vs_lines.vision.spot import Spot, skip_radius
 
 
 def test_spots_seen_while_moving_give_a_line_that_every_later_spot_lies_on() -> None:
@@ -37,3 +42,51 @@ def test_spots_seen_while_moving_give_a_line_that_every_later_spot_lies_on() -> 
         s_errors.append(result.features.laser - line.coordinate(truth.spot_px))
     scene.renderer.close()
     assert np.max(np.abs(residuals)) < 0.3 and np.max(np.abs(s_errors)) < 0.15, (residuals, s_errors)
+
+
+def test_the_spot_rings_draw_a_gaussian_beam_out_to_the_spot_radius() -> None:
+    """Ring j of n is at level j/n out to where exp(−2 r²/w²) = (j − ½)/n: radii fall, levels rise to 1, the
+    outer ring is the configured radius."""
+    radii, levels = spot_rings(0.008, 16)
+    assert radii[0] == 0.008 and np.all(np.diff(radii) < 0) and np.all(np.diff(levels) > 0) and levels[-1] == 1
+    w = radii[0] / np.sqrt(-np.log(0.5 / 16) / 2)  # the 1/e² radius
+    np.testing.assert_allclose(np.exp(-2 * radii**2 / w**2), (np.arange(1, 17) - 0.5) / 16)
+
+
+def test_the_spot_is_measured_as_the_camera_moves_along_the_junctions_view_line() -> None:
+    """At `complex`'s taught pose (default render), 21 camera positions 50 µm apart along u_l move the true
+    spot by 0.004 px each: the measured laser coordinate follows the true one to within 0.005 px RMS about a
+    line (a hard-edged marker stood still over 0.3 mm here and then jumped, 0.009 px RMS), and it is never the
+    same at two positions 0.2 mm apart."""
+    scenario = load_scenario("complex")
+    loop = scenario.cell_loop()
+    config = scenario.cell_config()
+    session = cell_run.open_session(config, loop.profile, loop.imaging)
+    try:
+        T_desired = config.part.T_world_part @ scenario.desired_pose()
+        taught = cell_run.teach(session, T_desired)
+        truth = vc.ground_truth(session.cell)
+        u_l = truth.junction / np.linalg.norm(truth.junction)
+        K, line, rows = session.tracker.K, taught.laser_line, []
+        for step in np.linspace(-0.5e-3, 0.5e-3, 21):
+            T = T_desired.copy()
+            T[:3, 3] += T_desired[:3, :3] @ (step * u_l)
+            cell_run.go_to(session, T, taught.q)
+            _, seen = cell_run.measure(session)
+            hit = K @ vc.ground_truth(session.cell).laser_hit_camera
+            rows.append((line.coordinate(seen.spot_px[None])[0], line.coordinate((hit[:2] / hit[2])[None])[0]))
+    finally:
+        session.camera.close()
+    measured, true = np.array(rows).T
+    residual = measured - np.polyval(np.polyfit(true, measured, 1), true)
+    assert np.sqrt(np.mean(residual**2)) < 0.005, residual
+    assert np.all(np.abs(measured[4:] - measured[:-4]) > 0), measured
+
+
+def test_the_edge_search_keeps_off_a_large_spot_by_its_size() -> None:
+    """A spot whose core covers π·10² px is kept off by its radius, its 3 px rim and the search profile's reach
+    (20 px); one that fits inside the configured least distance by that (9 px for a 5 px core, the seam
+    tracker's 45 px for the 10 px one)."""
+    assert skip_radius(Spot(np.zeros(2), int(round(np.pi * 100))), 9.0, 7) == pytest.approx(20.0, abs=0.01)
+    assert skip_radius(Spot(np.zeros(2), int(round(np.pi * 25))), 9.0, 7) == 9.0
+    assert skip_radius(Spot(np.zeros(2), int(round(np.pi * 100))), 45.0, 7) == 45.0

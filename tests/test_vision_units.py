@@ -15,7 +15,7 @@ from vs_lines.vision import DEFAULT_SHADES, DetectConfig, EdgeConfig, LaserLineL
 from vs_lines.vision.config import SpotConfig
 from vs_lines.vision.detect import detect_forks
 from vs_lines.vision.edges import edge_offsets, robust_fit_offsets
-from vs_lines.vision.identity import identify
+from vs_lines.vision.identity import identify, sector_shades
 from vs_lines.vision.image import check_image
 from vs_lines.vision.lines2d import junction_point, line_through
 from vs_lines.vision.spot import detect_spot, track_spot
@@ -178,3 +178,20 @@ def test_robust_fit_ignores_bunched_one_sided_outliers(rng) -> None:
     fitted = intercept[:, None] + slope[:, None] * u
     assert np.max(np.abs(fitted - (alpha[:, None] + beta[:, None] * u))) < 0.05
     assert not np.any(inliers & bad)
+
+
+def test_plate_shades_leave_out_the_laser_spot_on_a_sector_bisector():
+    """A spot 5 px wide sitting 20 px out on a sector's bisector covers 3 of its 5 samples: their median is the
+    spot's red unless the samples near the spot are left out, as the tracker does."""
+    image = np.zeros((200, 200, 3), np.uint8)
+    junction = np.array([100.0, 100.0])
+    directions = np.array([[1.0, 0.0], [0.0, -1.0], [-1.0, 1.0]]) / np.array([[1.0], [1.0], [math.sqrt(2)]])
+    image[...] = (90, 100, 110)
+    theta = np.arctan2(directions[:, 1], directions[:, 0])
+    middle = theta - 0.5 * np.mod(theta - theta[[1, 2, 0]], 2 * np.pi)
+    spot = junction + 20.0 * np.array([np.cos(middle[0]), np.sin(middle[0])])
+    cv2.circle(image, tuple(int(v) for v in np.rint(spot)), 6, (255, 20, 20), -1)
+    spotted = sector_shades(image, junction, directions)
+    clean = sector_shades(image, junction, directions, spot, 9.0)
+    assert spotted[0, 0] == 255  # the spot taken for the plate
+    np.testing.assert_allclose(clean, [[90, 100, 110]] * 3)

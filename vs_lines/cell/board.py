@@ -5,8 +5,8 @@ Board frame: origin at the outer corner of the checkered area, x along its ``col
 ((i + 1) s, (j + 1) s, 0) for i < columns − 1, j < rows − 1 (s = ``square_m``), listed row by row
 (:meth:`Board.corners`). The squares are surrounded by a white margin of ``margin_squares`` squares, which
 the detector needs. The texture is mapped onto the slab's face by explicit texture coordinates, so the corners
-are exactly where this module says; the slab is ``THICKNESS`` thick, thicker than the laser spot marker is
-wide, and in the laser spot's geom group (2), rendered but seen by neither the laser ray nor the self-occlusion
+are exactly where this module says; the slab is ``THICKNESS`` thick, more than the laser spot marker floats off
+the floor, and in the laser spot's geom group (2), rendered but seen by neither the laser ray nor the self-occlusion
 rays: the spot stays on the floor below it.
 """
 
@@ -23,8 +23,8 @@ from vs_lines.geometry import make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.validation import Spec, check_fields
 
-#: Thickness of the board's slab [m] (more than the laser spot marker's diameter).
-THICKNESS = 0.012
+#: Thickness of the board's slab [m] (more than the laser spot marker's lift off a surface, 1.5 outer radii).
+THICKNESS = 0.025
 #: Geom group of the board: rendered, and not 0, so the laser ray passes it.
 BOARD_GROUP = 2
 #: Texels per square of the board's texture (finer than the image's pixels at calibration distances).

@@ -21,7 +21,7 @@ class Cell:
         model, data: MuJoCo's model and state (``data`` is mutated by the driving functions).
         qpos_adr, dof_adr: (6,) indices of the arm's joints in qpos and qvel, base to wrist.
         eye_camera: id of the eye-in-hand camera; part_body: id of the part body.
-        spot_body, spot_mocap, spot_geom: body id, mocap index and geom id of the laser spot marker.
+        spot_body, spot_mocap, spot_geoms: body id, mocap index and geom ids (its rings) of the laser spot marker.
     """
 
     config: CellConfig
@@ -33,7 +33,7 @@ class Cell:
     part_body: int
     spot_body: int
     spot_mocap: int
-    spot_geom: int
+    spot_geoms: Array
 
 
 def camera_pose(cell: Cell) -> Array:

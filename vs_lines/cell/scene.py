@@ -30,6 +30,7 @@ from vs_lines.cell.shop import (
     dress_plates,
     plate_length,
 )
+from vs_lines.cell.spot_marker import RING_HALF_THICKNESS_M, RING_STEP_M, SPOT_RGB, spot_rings
 from vs_lines.cell.torch import add_torch
 from vs_lines.geometry import look_at
 from vs_lines.geometry.laser import laser_beam
@@ -114,8 +115,10 @@ def _add_tools(spec: mujoco.MjSpec, config: CellConfig) -> None:
     if config.scene.torch:
         add_torch(spec, flange, config)
     spot = spec.worldbody.add_body(name=SPOT_BODY, mocap=True, pos=[0, 0, -1])
-    spot.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[config.laser.spot_radius_m, 0, 0],
-                  material="laser_spot", group=2, contype=0, conaffinity=0)
+    for j, (radius, level) in enumerate(zip(*spot_rings(config.laser.spot_radius_m), strict=True)):
+        spot.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[radius, RING_HALF_THICKNESS_M, 0],
+                      pos=[0, 0, j * RING_STEP_M], rgba=[level * c for c in SPOT_RGB] + [1.0],
+                      material="laser_spot", group=2, contype=0, conaffinity=0)
 
 
 def _add_part(spec: mujoco.MjSpec, config: CellConfig) -> None:
@@ -145,7 +148,7 @@ def _add_environment(spec: mujoco.MjSpec, config: CellConfig) -> None:
     floor = spec.add_material(name="floor", texrepeat=[8, 8], specular=0.0, shininess=0.0)
     floor.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
     spec.add_material(name="fixture", rgba=[0.35, 0.30, 0.22, 1], specular=0.0)
-    spec.add_material(name="laser_spot", rgba=[1.0, 0.05, 0.05, 1], emission=1.0, specular=0.0, shininess=0.0)
+    spec.add_material(name="laser_spot", rgba=[*SPOT_RGB, 1.0], emission=1.0, specular=0.0, shininess=0.0)
     spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2.5, 2.5, 0.05], material="floor",
                             group=0)
     _add_lights(spec, config)

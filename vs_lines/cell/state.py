@@ -34,9 +34,15 @@ def make_cell(config: CellConfig | None = None) -> Cell:
                 eye_camera=model.camera(EYE_CAMERA).id, part_body=model.body(PART_BODY).id,
                 spot_body=model.body(SPOT_BODY).id,
                 spot_mocap=int(model.body(SPOT_BODY).mocapid[0]),
-                spot_geom=int(model.body(SPOT_BODY).geomadr[0]))
+                spot_geoms=_body_geoms(model, SPOT_BODY))
     set_joint_positions(cell, np.clip(np.zeros(len(joints)), *joint_ranges(cell)))
     return cell
+
+
+def _body_geoms(model: mujoco.MjModel, name: str) -> Array:
+    """The ids of a body's geoms."""
+    body = model.body(name)
+    return np.arange(body.geomadr[0], body.geomadr[0] + body.geomnum[0])
 
 
 def _check(cell: Cell, values: object, name: str, unit: str) -> Array:

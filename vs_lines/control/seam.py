@@ -116,19 +116,40 @@ def sphere_image_offset(centre: Array, radius: float) -> Array:
     return shift * centre[:2] / radial
 
 
-def laser_spot_point(spot_px: Array, K: Array, origin: Array, direction: Array, radius: float, lift: float
-                     ) -> Array:
+def disc_stack_image_offset(centre: Array, radii: Array, lifts: Array, steps: Array) -> Array:
+    """(2,) where the brightness-weighted centroid of a stack of discs facing the camera falls, less the image of
+    ``centre`` (3,) [m, camera frame], in normalized image coordinates. Disc j has radius ``radii[j]`` [m], floats
+    ``lifts[j]`` [m] from ``centre`` toward the optical centre and adds ``steps[j]`` to the brightness inside it
+    (the laser spot's rings). A disc facing the camera is seen through the same tangent cone as a sphere of
+    radius r d / √(d² + r²) (half-angle atan(r / d)), so each is centred as :func:`sphere_image_offset` says;
+    the stack's centroid weights each disc's centre by its step times its image area, ∝ (r / d)²."""
+    centre = np.asarray(centre, dtype=float)
+    distance = np.linalg.norm(centre)
+    offsets, weights = [], []
+    for radius, lift, step in zip(radii, lifts, steps, strict=True):
+        disc = centre * (1.0 - lift / distance)
+        d = distance - lift
+        offsets.append(sphere_image_offset(disc, radius * d / np.hypot(d, radius)))
+        weights.append(step * (radius / d) ** 2)
+    return np.average(np.array(offsets), axis=0, weights=np.array(weights))
+
+
+def laser_spot_point(spot_px: Array, K: Array, origin: Array, direction: Array, radii: Array, lifts: Array,
+                     steps: Array) -> Array:
     """The laser's hit (3,) [m, camera frame] from the spot's image centroid ``spot_px`` (2,): the view line
     triangulated with the beam (origin, unit direction), the centroid first corrected for the perspective of
-    the spot marker (a sphere of ``radius`` floating ``lift`` radii off the hit toward the camera,
-    :func:`sphere_image_offset`), twice."""
+    the spot marker (discs facing the camera floating off the hit, :func:`disc_stack_image_offset`) at the last
+    estimate, until the hit moves by less than 1 nm (a contraction: the offset is second order in r / d)."""
     K = np.asarray(K, dtype=float)
     measured = (np.linalg.inv(K) @ np.array([spot_px[0], spot_px[1], 1.0]))[:2]
-    offset = np.zeros(2)
-    for _ in range(3):
+    offset, point = np.zeros(2), np.full(3, np.inf)
+    for _ in range(20):
         ray = np.array([*(measured - offset), 1.0])
-        point = _closest_on_beam(ray / np.linalg.norm(ray), np.asarray(origin, float), np.asarray(direction, float))
-        offset = sphere_image_offset(point - lift * radius * point / np.linalg.norm(point), radius)
+        last, point = point, _closest_on_beam(ray / np.linalg.norm(ray), np.asarray(origin, float),
+                                              np.asarray(direction, float))
+        if np.linalg.norm(point - last) < 1e-9:
+            break
+        offset = disc_stack_image_offset(point, radii, lifts, steps)
     return point
 
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.cell.laser import SPOT_LIFT
+from vs_lines.cell.spot_marker import spot_discs
 from vs_lines.control.laws import LawSpec, law_spec
 from vs_lines.control.measurement import Measurement, unmeasured
 from vs_lines.control.seam import (
@@ -84,6 +84,7 @@ class SeamPlant(CellPlant):
         self.weld, self.model, self.seam_tracker, self.name = weld, model, tracker, name
         self.K = vc.camera_intrinsics(cell)
         self.laser = laser_beam(cell.config.laser.baseline_m, cell.config.laser.tilt_deg)
+        self.marker = spot_discs(cell.config.laser.spot_radius_m)  #: the spot marker's discs
         ends = np.array([0.0, model.length]) if tracker is None else np.array([0.0])
         self.path = [model.start + s * model.direction for s in ends]
         self.view: SeamView | None = None
@@ -117,7 +118,7 @@ class SeamPlant(CellPlant):
 
     def _add(self, view: SeamView, T_world_camera: Array) -> bool:
         """Add the seam point the laser measured to the path; False when it is refused (beside the seam)."""
-        spot = laser_spot_point(view.spot_px, self.K, *self.laser, self.cell.config.laser.spot_radius_m, SPOT_LIFT)
+        spot = laser_spot_point(view.spot_px, self.K, *self.laser, *self.marker)
         normal = T_world_camera[:3, :3].T @ self.model.lit_normal
         point, direction = seam_point_from_laser(view.h, normal, spot)
         world = transform_points(T_world_camera, point)

@@ -51,17 +51,24 @@ class Identity(NamedTuple):
     mismatch: float
 
 
-def sector_shades(image: np.ndarray, junction: Array, directions: Array) -> Array:
+def sector_shades(image: np.ndarray, junction: Array, directions: Array, spot: Array | None = None,
+                  spot_radius_px: float = 0.0) -> Array:
     """Median RGB (3, 3) along the bisector of each sector between consecutive rays (3, 2) given in decreasing
     image angle: sector j turns from ray j to ray j+1 by decreasing angle, so its bisector is defined even when
-    the two rays are nearly opposite (a plate seen almost edge-on)."""
+    the two rays are nearly opposite (a plate seen almost edge-on). Samples within ``spot_radius_px`` of the
+    laser ``spot`` (2,) [px] are left out (a sector with none left keeps them all): the spot is not the plate."""
     height, width = image.shape[:2]
     theta = np.arctan2(directions[:, 1], directions[:, 0])  # (3,)
     middle = theta - 0.5 * np.mod(theta - theta[[1, 2, 0]], 2.0 * np.pi)
     bisectors = np.column_stack([np.cos(middle), np.sin(middle)])  # (3, 2)
     points = np.rint(junction + _DISTANCES[None, :, None] * bisectors[:, None, :]).astype(np.intp)  # (3, k, 2)
     x, y = np.clip(points[..., 0], 0, width - 1), np.clip(points[..., 1], 0, height - 1)
-    return np.median(image[y, x].astype(float), axis=1)
+    samples = image[y, x].astype(float)  # (3, k, 3)
+    if spot is not None and np.all(np.isfinite(spot)) and spot_radius_px > 0.0:
+        off = np.hypot(x - spot[0], y - spot[1]) <= spot_radius_px  # (3, k)
+        off &= ~off.all(axis=1, keepdims=True)
+        samples[off] = np.nan
+    return np.nanmedian(samples, axis=1)
 
 
 def identify(shades: Array, reference: PlateShades) -> Identity:
@@ -79,8 +86,9 @@ def identify(shades: Array, reference: PlateShades) -> Identity:
     return Identity(best, costs[best] if np.isfinite(costs[best]) else np.inf)
 
 
-def taught_shades(image: np.ndarray, junction: Array, directions_xyz: Array,
-                  max_mismatch: float = 0.3) -> PlateShades:
-    """The plate shades of a taught image whose edge directions (3, 2) are given in x, y, z order."""
-    sectors = sector_shades(image, junction, directions_xyz)  # sector j between edges j and j+1: plate j+2
+def taught_shades(image: np.ndarray, junction: Array, directions_xyz: Array, max_mismatch: float = 0.3,
+                  spot: Array | None = None, spot_radius_px: float = 0.0) -> PlateShades:
+    """The plate shades of a taught image whose edge directions (3, 2) are given in x, y, z order (samples on
+    the laser ``spot`` left out, :func:`sector_shades`)."""
+    sectors = sector_shades(image, junction, directions_xyz, spot, spot_radius_px)  # sector j: plate j+2
     return PlateShades(sectors[[1, 2, 0]], max_mismatch)

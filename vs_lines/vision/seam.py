@@ -17,7 +17,7 @@ from vs_lines.vision.config import EdgeConfig, SpotConfig
 from vs_lines.vision.edges import Rays, rays_between, track_rays
 from vs_lines.vision.features import oriented_normals
 from vs_lines.vision.image import check_image
-from vs_lines.vision.spot import NO_SPOT, track_spot
+from vs_lines.vision.spot import NO_SPOT, edges_off_spot, track_spot
 
 
 class SeamView(NamedTuple):
@@ -35,11 +35,12 @@ class SeamView(NamedTuple):
         return not self.message
 
 
-#: The seam tracker's edge search: the laser spot is large up close (its radius ≈ f r / Z ≈ 30 px at 5 cm), so
-#: the edge samples keep well away from it.
+#: The seam tracker's edge search: the laser spot is large up close (its radius f r / Z ≈ 28 px at the weld's
+#: 12 cm, 66 px at 5 cm), so the edge samples keep at least this far from it, farther from a larger spot
+#: (:func:`~vs_lines.vision.spot.skip_radius`).
 SEAM_EDGES = EdgeConfig(spot_skip_px=45.0)
-#: The spot up close covers thousands of pixels: a window that holds it whole.
-SEAM_SPOT = SpotConfig(window_px=60, max_pixels=20000)
+#: The spot up close covers thousands of pixels: a window that holds it whole from 5 cm.
+SEAM_SPOT = SpotConfig(window_px=80, max_pixels=25000)
 #: [px] a stretch cut by the image border keeps this margin; shorter than ``_MIN_SPAN_PX`` it has left the image.
 _BORDER_PX, _MIN_SPAN_PX = 12.0, 40.0
 #: [grey levels] the least step across the seam at the taught place for it to be taken as the seam.
@@ -102,7 +103,7 @@ class SeamTracker:
             self._line = np.full(3, np.nan)
             return self._view(self._line, spot.pixel, "the seam left the image")
         rays = Rays(self._line[None], ends[0], np.array([np.linalg.norm(ends[1] - ends[0])]), np.array([self._step]))
-        fit = track_rays(image, rays, self.edges, spot.pixel)
+        fit = track_rays(image, rays, edges_off_spot(self.edges, spot), spot.pixel)
         self._line = fit.rays.lines[0]
         message = "" if fit.found[0] else f"the seam's line was not found ({int(fit.inliers[0])} edge points)"
         if not message and not np.isfinite(spot.pixel).all():

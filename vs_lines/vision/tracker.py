@@ -32,7 +32,7 @@ from vs_lines.vision.image import check_image, image_problem
 from vs_lines.vision.lens import Lens
 from vs_lines.vision.lines2d import complex_directions, directions_of, junction_point
 from vs_lines.vision.result import EDGE_NAMES, Status, VisionResult, failure
-from vs_lines.vision.spot import NO_SPOT, detect_spot, track_spot
+from vs_lines.vision.spot import NO_SPOT, detect_spot, edges_off_spot, track_spot
 
 _MAX_REFINED = 3  # most forks refined per detection, best matching first
 _GROW_PX = 24.0  # how much farther than last frame each edge is searched [px]
@@ -66,6 +66,7 @@ class Tracker:
         self._rays: Rays | None = None
         self._previous: Rays | None = None  # the rays one frame earlier, for a constant-velocity prediction
         self._spot: Array = NO_SPOT.pixel
+        self._edges = self.config.edges  # the edge search, kept off this frame's spot (larger up close)
 
     def reset(self) -> None:
         """Forget the tracked lines and spot: the next frame runs a detection."""
@@ -75,7 +76,7 @@ class Tracker:
         """Take the plate shades of ``image`` at ``result`` (its x, y, z identities) as the reference."""
         directions = directions_of(result.lines_px)
         self.shades = taught_shades(self._ideal(check_image(image)), result.junction_px, directions,
-                                    self.shades.max_mismatch)
+                                    self.shades.max_mismatch, result.spot_px, self._edges.spot_skip_px)
         return self.shades
 
     def track(self, image: np.ndarray) -> VisionResult:
@@ -96,7 +97,7 @@ class Tracker:
         spot = self._find_spot(image)
         lost: tuple[str, ...] = ()
         if self._rays is not None:
-            fit = track_rays(image, self._predicted(image.shape[:2]), self.config.edges, spot, self.lens)
+            fit = track_rays(image, self._predicted(image.shape[:2]), self._edges, spot, self.lens)
             lost = () if fit.found.all() else tuple(name for name, found in zip(EDGE_NAMES, fit.found, strict=True)
                                                     if not found)
             if not lost:
@@ -120,14 +121,16 @@ class Tracker:
         # forks whose faces match the plates, best first: checked before the costly refinement
         candidates: list[tuple[float, int, Junction]] = []
         for fork in forks:
-            identity = identify(sector_shades(view, fork.point, fork.directions), self.shades)
+            identity = identify(sector_shades(view, fork.point, fork.directions, spot, self._edges.spot_skip_px),
+                                self.shades)
             if identity.mismatch <= self.shades.max_mismatch:
                 candidates.append((identity.mismatch, len(candidates), fork))
         for _, _, fork in sorted(candidates)[:_MAX_REFINED]:
             rays = self._refine(image, fork, spot)
             if rays is None:
                 continue
-            identity = identify(sector_shades(view, rays.start, directions_of(rays.lines)), self.shades)
+            identity = identify(sector_shades(view, rays.start, directions_of(rays.lines), spot,
+                                              self._edges.spot_skip_px), self.shades)
             if identity.mismatch <= self.shades.max_mismatch:
                 order = [(edge - identity.shift) % 3 for edge in range(3)]
                 return self._result(rays.take(order), spot, Status.DETECTED)
@@ -154,7 +157,7 @@ class Tracker:
         ends = fork.point + np.maximum(fork.reach, 20.0)[:, None] * fork.directions
         rays = rays_between(image, fork.point, ends, lens=self.lens)
         for _ in range(_REFINE_PASSES):
-            fit = track_rays(image, rays, self.config.edges, spot, self.lens)
+            fit = track_rays(image, rays, self._edges, spot, self.lens)
             if not fit.found.all():
                 return None
             rays = _at_junction(fit.rays)
@@ -193,6 +196,7 @@ class Tracker:
         spot = (track_spot(image, self._spot, self.config.spot) if np.all(np.isfinite(self._spot))
                 else detect_spot(image, self.config.spot))
         self._spot = spot.pixel
+        self._edges = edges_off_spot(self.config.edges, spot)
         return self.lens.to_ideal(spot.pixel) if self.lens is not None else spot.pixel
 
     def _result(self, rays: Rays, spot: Array, status: Status) -> VisionResult:
