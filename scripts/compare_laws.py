@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -24,25 +25,45 @@ from vs_lines.servo.sweep import SweepSpec, read_results, sweep
 
 CASE_SETS = {"nominal": (0.3, 60.0), "hard": (0.3, 170.0)}
 CONDITION_RUNS = 50  #: runs per controller and robustness condition
+FEATURE_FILTER_S = 0.4  #: the filtered rows' [control] feature_filter [s]
+NOISE = ("noise-0.3px", "noise-0.5px", "noise-1px")
 
 
 def conditions_section(scenario: Scenario, seed: int, out: Path, runs: int) -> list[str]:
-    """Converged fraction and median final pose error per controller under each robustness condition."""
-    records: list[dict[str, Any]] = []
-    for name in CONDITIONS:
-        spec = SweepSpec(scenario, CONTROLLERS, runs, seed, *CASE_SETS["nominal"], condition=name)
-        path = out / f"condition-{name}.jsonl"
-        sweep(spec, path)
-        records += [r for r in read_results(path) if r.get("condition") == name]
-        print(conditions_table(records, CONTROLLERS)[-1], flush=True)
+    """Converged fraction and median final pose error per controller under each robustness condition, then
+    under the noise conditions again with every law's features filtered."""
+    records = _condition_records(scenario, seed, out, runs, CONDITIONS, "")
+    control = {**scenario.values["control"], "feature_filter": FEATURE_FILTER_S}
+    filtered = dataclasses.replace(scenario, values={**scenario.values, "control": control})
+    smoothed = _condition_records(filtered, seed, out, runs, NOISE, "-filtered")
     return [f"## Robustness conditions (nominal set, {runs} runs each; cell: converged fraction, median final "
             "error mm / °)", "", *conditions_table(records, CONTROLLERS), "",
             "Noise on the pixels (σ) limits the paper's law's depth most: the laser spot's coordinate moves by "
-            "k ≈ 80 px per metre of depth here (b = 0.06 m at 0.6 m), so one frame gives the depth to σ/k, and "
-            "a run stops when its errors have settled within the floor, a few frames' worth. Point IBVS "
-            "averages four points with their true depths. Calibration, hand-eye, "
+            "k ≈ 84 px per metre of depth here (b = 0.06 m at 0.6 m), so one frame gives the depth to σ/k "
+            "(12 mm at σ = 1 px), and a run stops when its errors have settled within the floor, a few "
+            "frames' worth: under `noise-1px` 6.7 of its 7.5 mm median are along the junction's view line. "
+            "Point IBVS takes its depth from four points with their true depths. Calibration, hand-eye, "
             "laser-line, drop and latency errors leave the taught pose exact: the desired features are "
-            "measured by the same camera.", ""]
+            "measured by the same camera.", "",
+            f"### Noise with the features filtered (`[control] feature_filter = {FEATURE_FILTER_S:g}` s, every law)",
+            "", *conditions_table(smoothed, CONTROLLERS), "",
+            "The filter (`vs_lines/servo/smoothing.py`) low-passes every measured feature with a time constant "
+            f"of {FEATURE_FILTER_S:g} s and scales the stop rule's floor to its output. The paper's law filtered "
+            "ends nearer than every baseline unfiltered (the table above); with the same filter for every law, "
+            "point IBVS, with its true depths, stays ahead of it.", ""]
+
+
+def _condition_records(scenario: Scenario, seed: int, out: Path, runs: int, conditions: Iterable[str],
+                       suffix: str) -> list[dict[str, Any]]:
+    """The records of every law under each condition (``condition-<name><suffix>.jsonl``, resumed)."""
+    records: list[dict[str, Any]] = []
+    for name in conditions:
+        spec = SweepSpec(scenario, CONTROLLERS, runs, seed, *CASE_SETS["nominal"], condition=name)
+        path = out / f"condition-{name}{suffix}.jsonl"
+        sweep(spec, path)
+        records += [r for r in read_results(path) if r.get("condition") == name]
+        print(conditions_table(records, CONTROLLERS)[-1], flush=True)
+    return records
 
 
 def main() -> None:

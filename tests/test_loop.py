@@ -51,12 +51,15 @@ def test_noise_floor_is_the_95th_percentile_of_the_frame_errors(rng):
 
 
 def test_tolerances_and_latches_follow_the_floor_unless_set():
-    """Unset: the floor (never below the plant's resolution) and latches of at least 5 floors; set: as set."""
+    """Unset: the floor (never below the plant's resolution; of the filter's output with the features smoothed)
+    and latches of at least 5 floors; set: as set."""
     floor = NoiseFloor(0.01, 0.02, 0.3, 20)
     resolution = Tolerances(1e-9, 0.05, 1e-6)
     tol = tolerances_from_floor(floor, resolution, StopOverrides(), 7)
     assert (tol.orientation, tol.image, tol.laser_px, tol.settle_steps) == (0.01, 0.05, 0.3, 7)
     assert tolerances_from_floor(floor, resolution, StopOverrides(laser_px=2.0), 7).laser_px == 2.0
+    smoothed = tolerances_from_floor(floor, resolution, StopOverrides(), 7, smoothing=0.1)  # the filter's output
+    assert smoothed.laser_px == pytest.approx(0.3 * np.sqrt(0.1 / 1.9)) and smoothed.image == 0.05
     schedule = schedule_from_floor(ScheduleConfig(), floor, StopOverrides())
     assert schedule.translation_threshold == pytest.approx(0.05)
     assert schedule.depth_threshold == pytest.approx(0.15)

@@ -34,5 +34,6 @@ class CellLoopConfig:
     unreachable_steps: int = 25
     max_orientation_hold: int = 25  #: cycles the edge directions may be predicted (§4.4 singular view)
     lost_cycles: int = 0  #: cycles a lost edge is waited for (arm still, tracker re-detecting) before stopping
+    feature_filter: float = 0.0  #: time constant of the features' exponential filter [s] (0: none)
     #: what the vision and the robot are told about the camera (K, distortion, mount); None: the cell's truth
     calibration: CameraCalibration | None = None

@@ -48,6 +48,7 @@ from vs_lines.servo.floor import (
 )
 from vs_lines.servo.imaging import Imaging
 from vs_lines.servo.loop import LoopSettings, LoopStep, run_loop
+from vs_lines.servo.smoothing import smoothing_factor
 from vs_lines.settings import Profile
 from vs_lines.vision import LaserLineLearner, Tracker, VisionResult
 
@@ -229,11 +230,12 @@ def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, 
     session.tracker.reset()
     plant = plant or CellPlant(session.cell, session.robot, session.camera, session.tracker, config)
     law = law_spec(config.controller)
-    tolerances = tolerances_from_floor(teaching.floor, RESOLUTION, config.overrides, config.settle_steps)
+    smoothing = smoothing_factor(config.feature_filter, config.dt)
+    tolerances = tolerances_from_floor(teaching.floor, RESOLUTION, config.overrides, config.settle_steps, smoothing)
     schedule = schedule_from_floor(config.schedule, teaching.floor, config.overrides)
     settings = LoopSettings(LawContext(config.gains, config.baseline, teaching.k), schedule, tolerances,
                             config.dt, config.max_steps, True, config.lost_cycles, config.min_scale,
-                            config.unreachable_steps)
+                            config.unreachable_steps, smoothing)
 
     def log(step: LoopStep) -> None:
         if plant.image is None or plant.vision is None:

@@ -52,6 +52,7 @@ from vs_lines.control.activation import ScheduleConfig
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.features import FeatureErrors, LineFeatures, feature_errors, turned_features
 from vs_lines.geometry.vectors import Array, normalize
+from vs_lines.servo.smoothing import noise_factor
 from vs_lines.validation import Spec, check_fields
 
 #: No cycle of a settled window may exceed this many floors (the floor is a 95th percentile: a camera at the
@@ -177,12 +178,15 @@ def teaching_floor(still: LineFeatures, motion: LineFeatures, turned: LineFeatur
 
 
 def tolerances_from_floor(floor: NoiseFloor, resolution: Tolerances, given: StopOverrides,
-                          settle_steps: int) -> Tolerances:
+                          settle_steps: int, smoothing: float = 0.0) -> Tolerances:
     """The stop rule's tolerances: those ``given`` (a scenario's, None where not set), else the floor, never
-    below the plant's ``resolution``."""
+    below the plant's ``resolution``; with the features smoothed by factor ``smoothing`` (α, 0: none) the floor
+    is that of the filter's output, :func:`~vs_lines.servo.smoothing.noise_factor` of the frames'."""
+    factor = noise_factor(smoothing)
+
     def pick(name: str, floor_value: float) -> float:
         value = getattr(given, name)
-        return float(value) if value is not None else max(floor_value, getattr(resolution, name))
+        return float(value) if value is not None else max(factor * floor_value, getattr(resolution, name))
 
     return Tolerances(pick("orientation", floor.orientation), pick("image", floor.image),
                       pick("laser_px", floor.laser_px), settle_steps)

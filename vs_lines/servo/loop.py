@@ -24,6 +24,7 @@ from vs_lines.control.measurement import Measurement
 from vs_lines.geometry.features import FeatureErrors, feature_errors
 from vs_lines.geometry.vectors import Array
 from vs_lines.servo.floor import LATCH_FACTOR, Settling, Tolerances
+from vs_lines.servo.smoothing import FeatureSmoother
 
 
 class Status(StrEnum):
@@ -84,6 +85,8 @@ class LoopSettings:
         lost_cycles: cycles a lost feature is waited for (screw zero) before the run stops.
         min_scale, unreachable_steps: a plant that follows less than ``min_scale`` of the screw for that many
             cycles is unreachable.
+        smoothing: α of the exponential filter on every measured feature (:mod:`vs_lines.servo.smoothing`;
+            0: the law gets each frame's measurement as it is).
     """
 
     context: LawContext
@@ -95,6 +98,7 @@ class LoopSettings:
     lost_cycles: int = 0
     min_scale: float = 0.05
     unreachable_steps: int = 25
+    smoothing: float = 0.0
 
 
 class LoopStep(NamedTuple):
@@ -138,12 +142,15 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
     watch_spot = "laser_px" in controls  # why a law that controls depth never settles: a spot not seen
     errors = feature_errors(desired.features, desired.features)
     last = errors
+    smoother = FeatureSmoother(settings.smoothing) if settings.smoothing > 0.0 else None
     i = 0
     try:
         for i in range(settings.max_steps + 1):
             t0 = time.perf_counter()
             t = i * settings.dt
             m, complete = plant.measure(law.needs)
+            if smoother is not None:
+                m = smoother(m, complete)
             t1 = time.perf_counter()
             errors = feature_errors(m.features, desired.features)
             running = status == _RUNNING

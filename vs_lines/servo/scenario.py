@@ -37,6 +37,7 @@ from vs_lines.servo.imaging import FIELDS as IMAGING
 from vs_lines.servo.imaging import PRESET, Imaging
 from vs_lines.servo.schema import Key, validate
 from vs_lines.servo.simulate import KinematicSetup
+from vs_lines.servo.smoothing import FEATURE_FILTER
 
 if TYPE_CHECKING:  # the cell imports MuJoCo: only cell_config() loads it
     from vs_lines.cell.config import CellConfig
@@ -70,6 +71,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "time_constant": Key.of(TIME_CONSTANT, "instead of the gains: every law's nominal time constant τ (μ_u, "
                                 "μ_h, μ_l and [baseline] gain derived from the taught pose; for fair comparisons)",
                                 default=None, optional=True),
+        "feature_filter": Key.of(FEATURE_FILTER, "time constant τ_f of an exponential filter on every measured "
+                                 "feature, for any law (0: none; the stop rule's floor is scaled to the filter's "
+                                 "output, σ √(α/(2−α)), α = 1 − e^(−dt/τ_f)); for noisy cameras", default=0.0),
         "activation": Key.of(SCHEDULE_FIELDS["mode"], "when translation acts (§3.2, §4.5)",
                              default=_SCHEDULE.mode.value),
         "translation_law": Key("choice", "trihedron", choices=("trihedron", "depth_weighted"),
@@ -224,7 +228,7 @@ class Scenario:
             gains=self._gains(), schedule=self.schedule(activation),
             translation_law=c["translation_law"], controller=controller, baseline=baseline, dt=run["dt"],
             max_steps=max_steps if max_steps is not None else run["max_steps"],
-            overrides=self.stop_overrides(), settle_steps=run["settle_steps"],
+            overrides=self.stop_overrides(), settle_steps=run["settle_steps"], feature_filter=c["feature_filter"],
         )
 
     def scene(self) -> SceneConfig:
@@ -302,6 +306,7 @@ class Scenario:
             overrides=self.stop_overrides(), settle_steps=run["settle_steps"], profile=render or cell["render"],
             render_ahead=cell["render_ahead"] if render_ahead is None else render_ahead,
             imaging=self.imaging(seed), lost_cycles=cell["lost_cycles"], calibration=self.calibration(),
+            feature_filter=self.values["control"]["feature_filter"],
         )
 
     def imaging(self, seed: int = 0) -> Imaging:

@@ -42,6 +42,7 @@ from vs_lines.servo.floor import (
     tolerances_from_floor,
 )
 from vs_lines.servo.loop import STATUSES, LoopSettings, LoopStep, Status, run_loop
+from vs_lines.servo.smoothing import smoothing_factor
 
 #: What the ideal simulator resolves: its errors are exact to rounding, so an ideal run stops here.
 RESOLUTION = Tolerances(orientation=1e-9, image=1e-9, laser_px=1e-6)
@@ -67,6 +68,7 @@ class KinematicSetup:
     max_steps: int = 5000
     overrides: StopOverrides = field(default_factory=StopOverrides)  #: tolerances and latches a scenario sets
     settle_steps: int = 10  #: cycles the errors must stay within the tolerances
+    feature_filter: float = 0.0  #: time constant of the features' exponential filter [s] (0: none)
 
     def __post_init__(self) -> None:
         if self.translation_law not in ("trihedron", "depth_weighted"):
@@ -181,13 +183,14 @@ def simulate(
     teaching, law = taught.teaching, setup.law
     plant = KinematicPlant(T_part_initial, setup.lines, setup.camera, setup.laser, teaching.laser_line,
                            setup.perturbation, setup.seed)
-    tolerances = tolerances_from_floor(taught.floor, RESOLUTION, setup.overrides, setup.settle_steps)
+    smoothing = smoothing_factor(setup.feature_filter, setup.dt)
+    tolerances = tolerances_from_floor(taught.floor, RESOLUTION, setup.overrides, setup.settle_steps, smoothing)
     schedule = schedule_from_floor(setup.schedule, taught.floor, setup.overrides)
     settings = LoopSettings(
         context=LawContext(setup.gains, setup.baseline, teaching.k,
                            depth_weighted=setup.translation_law == "depth_weighted"),
         schedule=schedule, tolerances=tolerances, dt=setup.dt, max_steps=setup.max_steps,
-        use_laser=teaching.laser_line is not None)
+        use_laser=teaching.laser_line is not None, smoothing=smoothing)
     rows: list[tuple] = []
     hooks = [h for h in (on_step, _recorder(plant, rows) if keep_history else None) if h is not None]
     result = run_loop(plant, law, taught.desired, settings, on_step=_fan_out(hooks), progress=progress)
