@@ -33,6 +33,9 @@ def test_run_converges_and_writes_the_summary(tmp_path, capsys):
     assert summary["activation"] == "sequential" and summary["scenario"] == "translation"
     assert summary["final"]["translation_error_m"] < 1e-6
     assert summary["sim_time_s"] == pytest.approx(summary["steps"] * 0.02)
+    laser = summary["laser"]  # k of eq (51) and the spot's spread over the 2 cm teaching motion
+    assert laser["teaching_motion_m"] == pytest.approx(0.02) and laser["teaching_spread_px"] >= 1.0
+    assert laser["teaching_spread_px"] == pytest.approx(laser["k_px_per_m"] * 0.02) and summary["feature_filter_s"] == 0
     assert json.loads(capsys.readouterr().out.strip().splitlines()[-1]) == summary
 
 

@@ -3,22 +3,28 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NamedTuple
 
+import numpy as np
+
 from vs_lines.control.laws import LAWS, LawSpec, law_spec
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.vectors import Array
+from vs_lines.kinematic.teach import TEACH_STEPS_M
 from vs_lines.progress import BUILDING, SERVOING, TEACHING, Phase
 from vs_lines.record.viewing import Viewing
 from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.scenario import Scenario
 from vs_lines.servo.simulate import KinematicSetup, SimulationResult, simulate
-from vs_lines.servo.summary import build_summary, final_errors, stop_rule_summary
+from vs_lines.servo.summary import build_summary, final_errors, laser_summary, stop_rule_summary
 from vs_lines.settings import Profile
 
 SIMULATORS = ("kinematic", "mujoco")
+#: The teaching motion along u̲_l the summary reports the spot's spread over [m].
+TEACHING_MOTION_M = float(np.ptp(TEACH_STEPS_M))
 #: The laws ``--controller`` offers (registered by :mod:`vs_lines.control.laws`).
 CONTROLLERS = tuple(LAWS)
 
@@ -59,7 +65,9 @@ def run_scenario(
     summary = build_summary(scenario.name, sim, law.name, setup.schedule.mode.value, seed, str(result.status[0]),
                             int(result.steps[0]), setup.dt, final, result.timing_ms, int(result.lines_lost[0]),
                             message=str(result.message[0]),
-                            **stop_rule_summary(law, result.floor, result.tolerances, result.schedule))
+                            **stop_rule_summary(law, result.floor, result.tolerances, result.schedule),
+                            **laser_summary(result.teaching.k if result.teaching.laser_line is not None else math.nan,
+                                            TEACHING_MOTION_M, setup.feature_filter))
     return RunOutcome(summary, result, setup, desired)
 
 
@@ -98,7 +106,8 @@ def cell_summary(scenario: Scenario, loop: CellLoopConfig, run: Any) -> dict[str
                          laser_missing_cycles=result.laser_missing_cycles, message=result.message,
                          imaging=loop.imaging.as_dict(),
                          scene=run.config.scene.preset, robot=run.config.rig.name,
-                         **stop_rule_summary(law, run.teaching.floor, result.tolerances, schedule))
+                         **stop_rule_summary(law, run.teaching.floor, result.tolerances, schedule),
+                         **laser_summary(run.teaching.k, TEACHING_MOTION_M, loop.feature_filter))
 
 
 def teach_and_servo(

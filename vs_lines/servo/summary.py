@@ -56,6 +56,16 @@ def stop_rule_summary(law: LawSpec, floor: NoiseFloor, tolerances: Tolerances, s
     }
 
 
+def laser_summary(k_px_per_m: float, teaching_motion_m: float, feature_filter_s: float) -> dict[str, Any]:
+    """The summary's account of the depth sensor as teaching found it: k of eq (51) [px/m], the teaching motion
+    along u̲_l [m] and the spot's spread over it (|k| × motion [px]: below 1 px teaching refuses), and the
+    features' filter [s] (0: none)."""
+    k = abs(float(k_px_per_m)) if math.isfinite(k_px_per_m) else None
+    return {"laser": {"k_px_per_m": k, "teaching_motion_m": teaching_motion_m,
+                      "teaching_spread_px": None if k is None else k * teaching_motion_m},
+            "feature_filter_s": feature_filter_s}
+
+
 def write_json_atomically(path: Path, data: dict[str, Any]) -> None:
     """Write ``data`` to ``path`` so that a reader never sees half a file (temp file + rename)."""
     path = Path(path)
