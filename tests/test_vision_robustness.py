@@ -106,3 +106,25 @@ def test_a_missing_laser_spot_keeps_the_lines_and_names_the_spot(scene) -> None:
     result = Tracker(scene.K).track(image)
     assert result.ok and result.missing == ("laser spot",) and np.isnan(result.features.laser)
     assert np.all(np.isnan(result.spot_px)) and np.all(np.isfinite(result.features.u))
+
+
+def test_motion_beyond_the_search_range_is_tracked_from_the_second_frame(scene) -> None:
+    """A junction moving 16-18 px a frame, more than twice the edges' ±7 px search: the first two frames are
+    detections, and from the third the constant-velocity prediction from those two (a detection's rays count as
+    the last frame's) keeps it tracked, as accurately. (With a detection's rays not counted, every frame was a
+    detection: the first frames of a servo that starts fast, where re-detection can fail on the plates' shades.)"""
+    q0, = random_configurations(scene, np.random.default_rng(31), 1)
+    step = np.zeros(6)
+    step[4] = 0.03  # [rad] a frame, on the wrist: the image moves almost rigidly
+    tracker, statuses, junctions, errors = Tracker(scene.K), [], [], []
+    for k in range(8):
+        image, truth = render(scene, q0 + k * step)
+        result = tracker.track(image)
+        assert result.ok, result.message
+        statuses.append(result.status)
+        junctions.append(truth.junction_px)
+        errors.append(line_distance_px(result.lines_px, truth).max())
+    motion = np.linalg.norm(np.diff(junctions, axis=0), axis=1)
+    assert motion.min() > 2 * tracker.config.edges.search_px, motion
+    assert statuses[:2] == [Status.DETECTED] * 2 and statuses[2:] == [Status.TRACKED] * 6, statuses
+    assert max(errors) < 0.1, errors

@@ -200,7 +200,7 @@ class Tracker:
         return self.lens.to_ideal(spot.pixel) if self.lens is not None else spot.pixel
 
     def _result(self, rays: Rays, spot: Array, status: Status) -> VisionResult:
-        self._previous = self._rays if status is Status.TRACKED else None
+        self._previous = self._rays  # the last frame's rays, tracked or detected (None after a loss)
         self._rays = rays
         lines, junction = rays.lines, rays.start
         features = line_features(lines, junction, spot, self.K, self.laser_line, self.epsilon, self._K_inv)
