@@ -128,3 +128,14 @@ def test_motion_beyond_the_search_range_is_tracked_from_the_second_frame(scene) 
     assert motion.min() > 2 * tracker.config.edges.search_px, motion
     assert statuses[:2] == [Status.DETECTED] * 2 and statuses[2:] == [Status.TRACKED] * 6, statuses
     assert max(errors) < 0.1, errors
+
+
+def test_a_stop_after_fast_motion_is_tracked_where_last_seen(scene) -> None:
+    """The arm stops after moving 16-18 px a frame: the constant-velocity prediction overshoots by a frame's
+    motion, beyond the search, and the tracker looks where the edges were last seen instead of detecting."""
+    q0, = random_configurations(scene, np.random.default_rng(31), 1)
+    step = np.zeros(6)
+    step[4] = 0.03  # [rad] a frame
+    tracker = Tracker(scene.K)
+    statuses = [tracker.track(render(scene, q0 + min(k, 4) * step)[0]).status for k in range(8)]  # still from 4
+    assert statuses[2:] == [Status.TRACKED] * 6, statuses

@@ -2,7 +2,8 @@
 its :class:`~vs_lines.geometry.LineFeatures`.
 
 Per frame: find the laser spot near its last position, search each edge along the normals of its predicted
-line (constant velocity from the last two frames; :mod:`vs_lines.vision.edges`), intersect the three lines at
+line (constant velocity from the last two frames, and where that fails where it was last seen: the arm
+stopped or put somewhere; :mod:`vs_lines.vision.edges`), intersect the three lines at
 the junction, check the image is still a fork in the x → y → z order, and compute h̲_i (eq 16), u̲_i (§4.4),
 u̲_l and s (§4.2). A line that is not found, or a picture that is no longer a consistent fork, triggers a
 detection in the same frame (after a check for black, saturated or featureless images); detected edges get
@@ -97,15 +98,21 @@ class Tracker:
         spot = self._find_spot(image)
         lost: tuple[str, ...] = ()
         if self._rays is not None:
-            fit = track_rays(image, self._predicted(image.shape[:2]), self._edges, spot, self.lens)
-            lost = () if fit.found.all() else tuple(name for name, found in zip(EDGE_NAMES, fit.found, strict=True)
-                                                    if not found)
-            if not lost:
-                rays = _at_junction(fit.rays)
-                if self._consistent(rays, image.shape[:2]):
-                    return self._result(rays, spot, Status.TRACKED)
-                lost = ("junction",)
+            rays, lost = self._follow(image, self._predicted(image.shape[:2], self._previous), spot)
+            if rays is None and self._previous is not None:  # the motion stopped or jumped: where last seen
+                rays, _ = self._follow(image, self._predicted(image.shape[:2], None), spot)
+            if rays is not None:
+                return self._result(rays, spot, Status.TRACKED)
         return self._detect(image, spot, lost)
+
+    def _follow(self, image: np.ndarray, predicted: Rays, spot: Array) -> tuple[Rays | None, tuple[str, ...]]:
+        """The ``predicted`` rays tracked in ``image``, restarted at their junction; None and what was lost
+        where an edge is not found or the fork is not consistent."""
+        fit = track_rays(image, predicted, self._edges, spot, self.lens)
+        if not fit.found.all():
+            return None, tuple(name for name, found in zip(EDGE_NAMES, fit.found, strict=True) if not found)
+        rays = _at_junction(fit.rays)
+        return (rays, ()) if self._consistent(rays, image.shape[:2]) else (None, ("junction",))
 
     def _ideal(self, image: np.ndarray) -> np.ndarray:
         """The image as the pinhole camera K sees it (itself without a lens)."""
@@ -163,11 +170,11 @@ class Tracker:
             rays = _at_junction(fit.rays)
         return rays if self._consistent(rays, image.shape[:2], cyclic=False) else None
 
-    def _predicted(self, shape: tuple[int, int]) -> Rays:
-        """The rays extrapolated at constant velocity (junction position and edge angles) from the last two
-        frames, searched ``_GROW_PX`` farther than last seen."""
+    def _predicted(self, shape: tuple[int, int], previous: Rays | None) -> Rays:
+        """The rays extrapolated at constant velocity (junction position and edge angles) from the ``previous``
+        frame's to the last (None: where last seen), searched ``_GROW_PX`` farther than last seen."""
         assert self._rays is not None
-        previous = self._previous or self._rays
+        previous = previous or self._rays
         start = 2.0 * self._rays.start - previous.start  # (2,), shared by the three rays
         now = complex_directions(self._rays.lines)
         turned = now * now * complex_directions(previous.lines).conjugate()  # now, turned as much again
