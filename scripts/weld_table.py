@@ -29,7 +29,7 @@ def rows(label: str, summary: dict) -> list[str]:
     conditions = f"{metres * 100:g} cm, {degrees:g}°, sag {weld.get('seam_sag_mm', 0):g} mm"
     out = []
     for seam in summary["seams"]:
-        values = " | ".join(f"{seam[c]:.3g}" if c in seam else "–" for c in COLUMNS)
+        values = " | ".join(f"{seam[c] + 0.0:.3g}" if c in seam else "–" for c in COLUMNS)  # + 0.0: no "-0"
         out.append(f"| {label} | {conditions} | {seam['seam']} | {seam['status']} | {values} | "
                    f"{'yes' if within(seam) else 'no'} |")
     return out
