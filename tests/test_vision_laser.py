@@ -57,7 +57,9 @@ def test_the_spot_is_measured_as_the_camera_moves_along_the_junctions_view_line(
     """At `complex`'s taught pose (default render), 21 camera positions 50 µm apart along u_l move the true
     spot by 0.004 px each: the measured laser coordinate follows the true one to within 0.005 px RMS about a
     line (a hard-edged marker stood still over 0.3 mm here and then jumped, 0.009 px RMS), and it is never the
-    same at two positions 0.2 mm apart."""
+    same at two positions 0.2 mm apart. 21 positions 0.6 mm apart take the spot across a whole pixel, every
+    sub-pixel phase of the render's 8 samples a pixel: there the error the phase leaves (measured: 0.0051 px
+    RMS, 0.011 px at most) is held under 0.007 px RMS."""
     scenario = load_scenario("complex")
     loop = scenario.cell_loop()
     config = scenario.cell_config()
@@ -67,20 +69,26 @@ def test_the_spot_is_measured_as_the_camera_moves_along_the_junctions_view_line(
         taught = cell_run.teach(session, T_desired)
         truth = vc.ground_truth(session.cell)
         u_l = truth.junction / np.linalg.norm(truth.junction)
-        K, line, rows = session.tracker.K, taught.laser_line, []
-        for step in np.linspace(-0.5e-3, 0.5e-3, 21):
-            T = T_desired.copy()
-            T[:3, 3] += T_desired[:3, :3] @ (step * u_l)
-            cell_run.go_to(session, T, taught.q)
-            _, seen = cell_run.measure(session)
-            hit = K @ vc.ground_truth(session.cell).laser_hit_camera
-            rows.append((line.coordinate(seen.spot_px[None])[0], line.coordinate((hit[:2] / hit[2])[None])[0]))
+        K, line = session.tracker.K, taught.laser_line
+        scans = []
+        for half_range in (0.5e-3, 6e-3):
+            rows = []
+            for step in np.linspace(-half_range, half_range, 21):
+                T = T_desired.copy()
+                T[:3, 3] += T_desired[:3, :3] @ (step * u_l)
+                cell_run.go_to(session, T, taught.q)
+                _, seen = cell_run.measure(session)
+                hit = K @ vc.ground_truth(session.cell).laser_hit_camera
+                rows.append((line.coordinate(seen.spot_px[None])[0], line.coordinate((hit[:2] / hit[2])[None])[0]))
+            scans.append(np.array(rows).T)
     finally:
         session.camera.close()
-    measured, true = np.array(rows).T
-    residual = measured - np.polyval(np.polyfit(true, measured, 1), true)
-    assert np.sqrt(np.mean(residual**2)) < 0.005, residual
-    assert np.all(np.abs(measured[4:] - measured[:-4]) > 0), measured
+    for (measured, true), bound in zip(scans, (0.005, 0.007), strict=True):
+        residual = measured - np.polyval(np.polyfit(true, measured, 1), true)
+        assert np.sqrt(np.mean(residual**2)) < bound, residual
+    fine, wide = scans
+    assert np.all(np.abs(fine[0][4:] - fine[0][:-4]) > 0), fine[0]
+    assert np.ptp(wide[1]) > 1.0, wide[1]  # the wide scan crosses a whole pixel
 
 
 def test_the_edge_search_keeps_off_a_large_spot_by_its_size() -> None:
