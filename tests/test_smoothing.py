@@ -79,24 +79,21 @@ def test_a_bad_time_constant_names_the_key():
         smoothing_factor(float("nan"), 0.02)
 
 
-def test_under_one_pixel_of_noise_the_filtered_paper_law_ends_nearer_than_the_unfiltered_baselines():
-    """noise-1px, 30 seeded nominal starts, every law with τ = 1 s: the paper's law with a 0.4 s feature filter
-    ends at a median below a third of its unfiltered one, and below point IBVS's and PBVS's unfiltered
-    medians (which get the true depths, resp. the calibrated laser); every filtered run converges."""
+def test_under_one_pixel_of_noise_the_paper_law_ends_within_two_millimetres_filtered_or_not():
+    """noise-1px, 30 seeded nominal starts, τ = 1 s: with the stop rule's stated accuracy (teaching averages
+    the still frames the noise calls for; the loop ends with the window's terminal correction) the paper's law
+    ends at a median within 2 mm, with or without a 0.4 s feature filter (whose floor the stop rule knows), and
+    every run within 5 mm unfiltered (6 mm filtered: these 30 runs share one teaching, whose reference error
+    they all carry); every run converges. (Before the stated accuracy: 7.5 mm median unfiltered.)"""
     scenario = load_scenario("complex")
     scenario = dataclasses.replace(scenario, values={**scenario.values,
                                                      "control": {**scenario.values["control"], "time_constant": 1.0}})
     spec = SweepSpec(scenario, ("plucker",), 30, 0, 0.3, 60.0, condition="noise-1px")
     desired = scenario.desired_pose()
-
-    def median_error(controller: str, feature_filter: float) -> float:
-        setup = dataclasses.replace(spec.setup(controller), feature_filter=feature_filter)
+    for feature_filter in (0.0, 0.4):
+        setup = dataclasses.replace(spec.setup("plucker"), feature_filter=feature_filter)
         starts = np.stack([desired @ initial_offset(spec, setup, desired, run)[0] for run in range(30)])
         result = simulate(setup, desired, starts, keep_history=False)
-        if feature_filter:
-            assert np.all(result.status == "converged"), result.message
-        return float(np.median(result.translation_error_m))
-
-    filtered, plain = median_error("plucker", 0.4), median_error("plucker", 0.0)
-    assert filtered < plain / 3
-    assert filtered < min(median_error("point-ibvs", 0.0), median_error("pbvs", 0.0))
+        assert np.all(result.status == "converged"), result.message
+        assert np.median(result.translation_error_m) <= 2e-3, feature_filter
+        assert result.translation_error_m.max() <= (5e-3 if feature_filter == 0 else 6e-3), feature_filter

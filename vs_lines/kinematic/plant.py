@@ -54,6 +54,9 @@ class KinematicPlant:
         self.laser_line = laser_line
         self.measurer = Measurer(perturbation, camera.K, laser_line, self.batch, seed)
         self._command_to_camera = adjoint(perturbation.T_camera_command()).T  # hand-eye: the camera moves as Ad ξ
+        #: the cameras' poses as the commands put them (the robot's own knowledge, blind to hand-eye errors)
+        self._commanded = self.T.copy()
+        self.latency = perturbation.latency_steps  #: cycles from a pose to the measurement of it
         self.path_length_m = np.zeros(self.batch)
         self.min_plane_distance_m = np.abs(self.T[:, :3, 3]).min(-1)
         self.max_junction_offset_px = np.zeros(self.batch)
@@ -83,11 +86,16 @@ class KinematicPlant:
         """Move every camera by its screw (B, 6) for ``dt`` [s]; an ideal camera follows it all (scale 1)."""
         t0 = time.perf_counter()
         T_next = self.T @ se3_exp(screw @ self._command_to_camera * dt)
+        self._commanded = self._commanded @ se3_exp(screw * dt)
         self.path_length_m += np.linalg.norm(T_next[:, :3, 3] - self.T[:, :3, 3], axis=-1)
         self.T = T_next
         self.min_plane_distance_m = np.minimum(self.min_plane_distance_m, np.abs(self.T[:, :3, 3]).min(-1))
         self.timing["physics"].append((time.perf_counter() - t0) * 1e3)
         return np.ones(self.batch), ()
+
+    def odometry(self) -> Array:
+        """(B, 4, 4) the cameras' poses as the commanded screws put them (:func:`vs_lines.servo.loop.odometry`)."""
+        return self._commanded
 
     def why_lost(self, run: int) -> str:
         """Which features run ``run`` lost, in words."""

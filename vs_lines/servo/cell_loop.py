@@ -9,6 +9,7 @@ from vs_lines.control.activation import ScheduleConfig
 from vs_lines.control.gains import Gains
 from vs_lines.control.laws import BaselineConfig, LawSpec
 from vs_lines.geometry.calibration import CameraCalibration
+from vs_lines.servo.accuracy import Requirement
 from vs_lines.servo.floor import StopOverrides
 from vs_lines.servo.imaging import Imaging
 
@@ -37,3 +38,4 @@ class CellLoopConfig:
     feature_filter: float = 0.0  #: time constant of the features' exponential filter [s] (0: none)
     #: what the vision and the robot are told about the camera (K, distortion, mount); None: the cell's truth
     calibration: CameraCalibration | None = None
+    requirement: Requirement = Requirement()  #: the accuracy a run must state to end converged

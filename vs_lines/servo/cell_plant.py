@@ -74,6 +74,12 @@ class CellPlant:
         self.held = self.held_total = self.laser_missing = 0
         self.self_occlusion = ""
         self._previous: tuple[Array, Array] | None = None  # (u̲ used, screw applied) of the last cycle
+        self.latency = camera.delay  #: cycles from a frame being taken to its measurement
+
+    def odometry(self) -> Array:
+        """(1, 4, 4) the camera's pose as the robot knows it: its joint encoders through its kinematics (with
+        the mount it is told), not the simulator's truth."""
+        return vr.camera_pose(self.robot, vc.joint_positions(self.cell))[None]
 
     def measure(self, needs: frozenset[str]) -> tuple[Measurement, Array]:
         """Render, track, and the features for the law (NaN and incomplete when lost)."""

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import math
 from collections.abc import Callable
 from typing import NamedTuple
 
@@ -33,7 +34,22 @@ from vs_lines.geometry.features import FeatureErrors, LineFeatures
 from vs_lines.geometry.laser import LaserLine
 from vs_lines.geometry.se3 import pose_error
 from vs_lines.geometry.vectors import Array
+from vs_lines.cell.torch import torch_axis
+from vs_lines.control.laws import LawSpec
+from vs_lines.geometry.laser import laser_beam
+from vs_lines.geometry.se3 import inverse, transform_points
+from vs_lines.kinematic.observe import observe
+from vs_lines.kinematic.part import orthogonal_trihedron
+from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.kinematic.teach import DITHER_FRAMES, STILL_FRAMES, TEACH_STEPS_M, teaching_poses
+from vs_lines.servo.accuracy import (
+    Accuracy,
+    AccuracySetup,
+    Requirement,
+    TeachingFrames,
+    accuracy_setup,
+    still_frames_needed,
+)
 from vs_lines.servo.cell_camera import Camera
 from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.cell_plant import CellPlant, vision_measurement
@@ -82,6 +98,7 @@ class CellTeaching(NamedTuple):
     vision: VisionResult  #: the taught frame's measurement (lines, junction, spot in pixels)
     reference: Measurement  #: the taught measurement every law servoes to (a batch of one)
     floor: NoiseFloor
+    frames: TeachingFrames | None = None  #: teaching's frames, for the stated accuracy
 
 
 class CellStep(NamedTuple):
@@ -113,6 +130,8 @@ class CellResult(NamedTuple):
     self_occlusion: str = ""  #: when the features were lost: what the arm hid of the trihedron (ground truth)
     tolerances: Tolerances | None = None  #: the stop rule used (from the noise floor)
     thresholds: tuple[float, float] | None = None  #: the schedule's latches used (T_Ω, depth)
+    accuracy: Accuracy | None = None  #: the stated accuracy (from what the run measured)
+    tcp_translation_error_m: float = math.nan  #: the torch tip against where the taught pose puts it (truth)
 
 
 class CellRun(NamedTuple):
@@ -162,12 +181,12 @@ def teach(session: CellSession, T_world_desired: Array,
           progress: Callable[[int, int], None] | None = None) -> CellTeaching:
     """Measure the desired features at the taught pose, learn the laser line, identify k (§4.2) and measure
     the noise floor; ``progress`` hears (frames taken, TEACH_FRAMES)."""
-    taken = itertools.count(1)
+    taken, total = itertools.count(1), [TEACH_FRAMES]
 
     def take() -> tuple[np.ndarray, VisionResult]:
         frame = measure(session)
         if progress is not None:
-            progress(next(taken), TEACH_FRAMES)
+            progress(next(taken), total[0])
         return frame
 
     q = go_to(session, T_world_desired)
@@ -197,18 +216,57 @@ def teach(session: CellSession, T_world_desired: Array,
     session.tracker.laser_line = laser_line
     session.tracker.reset()
     take()  # a detection: the servo's frames are tracked, so the taught ones are too
-    still = [take()[1] for _ in range(STILL_FRAMES)]
-    lost = [frame.message for frame in still if not frame.ok]
-    if lost:
-        raise VsLinesError(f"at the taught pose the vision loses the trihedron: {lost[0]}")
-    still_features = _stack([f.features for f in still])
-    desired = mean_features(still_features)
-    floor = teaching_floor(still_features, _stack(motion), _stack(turned), around.rotations, desired,
-                           laser_residuals(-TEACH_STEPS_M, s_motion))
+    still = _still_frames(take, STILL_FRAMES)
+    frames = TeachingFrames(_stack([f.features for f in still]), _stack(motion), _stack(turned), around.rotations,
+                            laser_residuals(-TEACH_STEPS_M, s_motion))
+    more = still_frames_needed(frames, True) - STILL_FRAMES
+    total[0] += more
+    still += _still_frames(take, more)
+    frames = dataclasses.replace(frames, still=_stack([f.features for f in still]))
+    desired = mean_features(frames.still)
+    first = LineFeatures(*(getattr(frames.still, name)[:STILL_FRAMES] for name in ("h", "u", "junction", "laser")))
+    floor = teaching_floor(first, frames.motion, frames.turned, around.rotations, desired, frames.laser_residuals)
     spot = np.nanmean([f.spot_px for f in still], axis=0)
     reference = vision_measurement(session.cell, session.tracker.K, desired, spot, frozenset(NEEDS))
     # the taught pose as the cell has it: the camera where the arm put it (the robot knows it by its calibration)
-    return CellTeaching(desired, laser_line, k, q, vc.camera_pose(session.cell), still[-1], reference, floor)
+    return CellTeaching(desired, laser_line, k, q, vc.camera_pose(session.cell), still[-1], reference, floor,
+                        frames)
+
+
+def cell_accuracy(session: CellSession, teaching: CellTeaching, law: LawSpec, T_part_desired: Array | None,
+                  requirement: Requirement) -> AccuracySetup | None:
+    """The stated accuracy's setup of a cell run: the features' sensitivity from the trihedron's model seen by
+    the camera as the vision knows it (its K) and the cell's laser mount, around the pose of the part that the
+    taught image gives (§4.4 and the laser; the scenario's nominal taught pose where that fails), and the
+    torch's tip. None when teaching kept no frames."""
+    if teaching.frames is None:
+        return None
+    config = session.cell.config
+    lines = orthogonal_trihedron(config.part.plate_size)
+    K = session.tracker.K
+    camera = IdealCamera(width=config.camera.width, height=config.camera.height, unbounded=True,
+                         pinhole=(float(K[0, 0]), float(K[1, 1]), float(K[0, 2]), float(K[1, 2])))
+    pointer = LaserPointer(*laser_beam(config.laser.baseline_m, config.laser.tilt_deg))
+    estimated = teaching.reference.T_camera_part[0]
+    T_goal = inverse(estimated) if np.all(np.isfinite(estimated)) else T_part_desired
+    if T_goal is None:
+        return None
+
+    def features_at(poses: Array) -> LineFeatures:
+        return observe(poses, lines, camera, pointer, teaching.laser_line).features
+
+    return accuracy_setup(features_at, T_goal, teaching.reference.features, teaching.frames,
+                          "laser_px" in law.controls, law.free, torch_axis()[0], requirement,
+                          (RESOLUTION.image, RESOLUTION.laser_px))
+
+
+def _still_frames(take: Callable[[], tuple[np.ndarray, VisionResult]], count: int) -> list[VisionResult]:
+    """``count`` frames at the taught pose, held still (VsLinesError if the vision loses the trihedron)."""
+    still = [take()[1] for _ in range(count)]
+    lost = [frame.message for frame in still if not frame.ok]
+    if lost:
+        raise VsLinesError(f"at the taught pose the vision loses the trihedron: {lost[0]}")
+    return still
 
 
 def _stack(features: list[LineFeatures]) -> LineFeatures:
@@ -218,13 +276,16 @@ def _stack(features: list[LineFeatures]) -> LineFeatures:
 
 def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, T_world_initial: Array,
           on_step: Callable[[CellStep], None] | None = None,
-          progress: Callable[[int, int], None] | None = None, plant: CellPlant | None = None) -> CellResult:
+          progress: Callable[[int, int], None] | None = None, plant: CellPlant | None = None,
+          T_part_desired: Array | None = None) -> CellResult:
     """Servo from ``T_world_initial`` back to the taught pose from rendered images, with ``config``'s law.
 
     Stops as the loop does (:class:`vs_lines.servo.loop.Status`): converged (the controlled errors settled
     within the noise floor), the step budget, lost features (after ``config.lost_cycles`` cycles held still
     while the tracker re-detects; the message says when the arm itself hides the trihedron), a non-finite
     value, an arm that cannot follow, or Ctrl-C. ``plant`` replaces the cell plant (for tests that inject one).
+    ``T_part_desired`` is the scenario's taught pose in the part frame: the accuracy model's fallback where the
+    taught image gives no pose of the part.
     """
     go_to(session, T_world_initial, teaching.q)
     session.tracker.reset()
@@ -235,7 +296,8 @@ def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, 
     schedule = schedule_from_floor(config.schedule, teaching.floor, config.overrides)
     settings = LoopSettings(LawContext(config.gains, config.baseline, teaching.k), schedule, tolerances,
                             config.dt, config.max_steps, True, config.lost_cycles, config.min_scale,
-                            config.unreachable_steps, smoothing)
+                            config.unreachable_steps, smoothing,
+                            cell_accuracy(session, teaching, law, T_part_desired, config.requirement))
 
     def log(step: LoopStep) -> None:
         if plant.image is None or plant.vision is None:
@@ -246,11 +308,15 @@ def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, 
             on_step(CellStep(step.time, vc.camera_pose(session.cell), plant.image, plant.vision, errors, command))
 
     result = run_loop(plant, law, teaching.reference, settings, on_step=log if on_step else None, progress=progress)
-    translation, rotation = pose_error(vc.camera_pose(session.cell), teaching.T_world_camera)
+    T_world_camera = vc.camera_pose(session.cell)
+    translation, rotation = pose_error(T_world_camera, teaching.T_world_camera)
+    tip = torch_axis()[0]
+    tcp_error = float(np.linalg.norm(transform_points(T_world_camera, tip)
+                                     - transform_points(teaching.T_world_camera, tip)))
     vision = plant.vision or teaching.vision
     lost = sum(1 for name in vision.missing if name.startswith("edge"))
     errors = FeatureErrors(*(np.asarray(e, dtype=float)[0] for e in result.errors))
     return CellResult(str(result.status[0]), int(result.steps[0]), errors, float(translation), float(rotation), lost,
                       result.timing_ms, float(result.max_abs_omega[0]), str(result.message[0]), plant.held_total,
                       int(result.lost_cycles[0]), plant.laser_missing, plant.self_occlusion, tolerances,
-                      (schedule.translation_threshold, schedule.depth_threshold))
+                      (schedule.translation_threshold, schedule.depth_threshold), result.accuracy, tcp_error)

@@ -23,6 +23,7 @@ from vs_lines.control.laws import LawContext, LawSpec
 from vs_lines.control.measurement import Measurement
 from vs_lines.geometry.features import FeatureErrors, feature_errors
 from vs_lines.geometry.vectors import Array
+from vs_lines.servo.accuracy import Accuracy, AccuracyGate, AccuracyMeter, AccuracySetup
 from vs_lines.servo.floor import LATCH_FACTOR, Settling, Tolerances
 from vs_lines.servo.smoothing import FeatureSmoother
 
@@ -37,12 +38,14 @@ class Status(StrEnum):
     DIVERGED = "diverged"  #: a non-finite value
     UNREACHABLE = "unreachable"  #: the arm could not follow the screw
     INTERRUPTED = "interrupted"  #: Ctrl-C
+    ACCURACY_NOT_REACHED = "accuracy_not_reached"  #: settled, but the stated bound stays above the requirement
 
 
 #: The loop keeps each run's status as a small integer (an index into ``_BY_CODE``): comparing enum members in
 #: object arrays costs more than the rest of a kinematic cycle's bookkeeping. Hooks and results get Status.
 _BY_CODE = np.array(list(Status), dtype=object)
-_RUNNING, _CONVERGED, _MAX_STEPS, _LOST_FEATURES, _DIVERGED, _UNREACHABLE, _INTERRUPTED = range(len(_BY_CODE))
+(_RUNNING, _CONVERGED, _MAX_STEPS, _LOST_FEATURES, _DIVERGED, _UNREACHABLE, _INTERRUPTED,
+ _NOT_ACCURATE) = range(len(_BY_CODE))
 #: The message of a run that converged by coming to rest above the taught floor (:class:`Settling`).
 AT_REST = (f"came to rest within {LATCH_FACTOR:g} noise floors, above the taught floor (the view differs from the "
            "taught one)")
@@ -72,6 +75,13 @@ class Plant(Protocol):
         ...
 
 
+def odometry(plant: Plant) -> Array:
+    """(B, 4, 4) the cameras' poses as the robot itself knows them (its encoders and kinematics, or an ideal
+    camera's commands), in a fixed frame: a plant's ``odometry()``, identities for a plant without one."""
+    known = getattr(plant, "odometry", None)
+    return known() if known is not None else np.broadcast_to(np.eye(4), (plant.batch, 4, 4))
+
+
 @dataclass(frozen=True)
 class LoopSettings:
     """What the loop needs besides the plant and the law.
@@ -87,6 +97,8 @@ class LoopSettings:
             cycles is unreachable.
         smoothing: α of the exponential filter on every measured feature (:mod:`vs_lines.servo.smoothing`;
             0: the law gets each frame's measurement as it is).
+        accuracy: what states each run's accuracy (:mod:`vs_lines.servo.accuracy`) and gates its stop on it;
+            None: no bound.
     """
 
     context: LawContext
@@ -99,6 +111,7 @@ class LoopSettings:
     min_scale: float = 0.05
     unreachable_steps: int = 25
     smoothing: float = 0.0
+    accuracy: AccuracySetup | None = None
 
 
 class LoopStep(NamedTuple):
@@ -124,6 +137,7 @@ class LoopResult(NamedTuple):
     max_abs_omega: Array  #: (B,) largest |ω| commanded [rad/s]
     timing_ms: dict[str, float]  #: medians per cycle [ms]: the plant's stages, control, the hook ("record", when
     #: one is given) and the whole cycle (all of them)
+    accuracy: Accuracy | None = None  #: each run's stated accuracy at its stop (None without a setup)
 
 
 def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSettings,
@@ -143,12 +157,14 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
     errors = feature_errors(desired.features, desired.features)
     last = errors
     smoother = FeatureSmoother(settings.smoothing) if settings.smoothing > 0.0 else None
+    gate = _gate(settings.accuracy, plant, settings.dt) if settings.accuracy is not None else None
     i = 0
     try:
         for i in range(settings.max_steps + 1):
             t0 = time.perf_counter()
             t = i * settings.dt
             m, complete = plant.measure(law.needs)
+            raw = m.features
             if smoother is not None:
                 m = smoother(m, complete)
             t1 = time.perf_counter()
@@ -167,9 +183,18 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
                 message[run] = (f"laser spot not seen ({law.name} needs it)" if no_spot[run]
                                 else plant.why_lost(int(run)))
             settled = running & settling.update(errors, complete)
+            if gate is not None:
+                pose = odometry(plant)
+                gate.meter.add(raw, complete, pose, running)
+                settled, failed, why = gate.judge(settled, settling.at_rest, pose)
+                _stop(status, failed, _NOT_ACCURATE)
+                message[list(why)] = list(why.values())
             _stop(status, settled, _CONVERGED)
             message[settled & settling.at_rest] = AT_REST
             if i == settings.max_steps:
+                short = gate.at_budget(status == _RUNNING, odometry(plant)) if gate is not None else {}
+                for run, why_not in short.items():
+                    status[run], message[run] = _NOT_ACCURATE, why_not
                 _stop(status, status == _RUNNING, _MAX_STEPS)
                 message[status == _MAX_STEPS] = f"not converged within {settings.max_steps} steps"
                 if watch_spot:
@@ -189,7 +214,9 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
                 _stop(status, bad, _DIVERGED)
                 message[bad] = f"non-finite screw at step {i}"
                 screw = np.where((status == _RUNNING)[:, None], screw, 0.0)
-                max_omega = np.fmax(max_omega, np.abs(screw[:, 3:]).max(-1))
+            if gate is not None:
+                screw = gate.steer(screw, status == _RUNNING)
+            max_omega = np.fmax(max_omega, np.abs(screw[:, 3:]).max(-1))
             t2 = time.perf_counter()
             if on_step is not None:
                 on_step(LoopStep(i, t, m, errors, command, screw, _BY_CODE[status]))
@@ -214,7 +241,15 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
         message[running] = f"interrupted (Ctrl-C) at step {i}"
     medians = {key: float(np.median(values)) if values else 0.0
                for key, values in {**plant.timing, **timing}.items()}
-    return LoopResult(_BY_CODE[status], steps, last, message, lost_total, max_omega, medians)
+    accuracy = gate.meter.state(odometry(plant)) if gate is not None else None
+    return LoopResult(_BY_CODE[status], steps, last, message, lost_total, max_omega, medians, accuracy)
+
+
+def _gate(setup: AccuracySetup, plant: Plant, dt: float) -> AccuracyGate:
+    """The accuracy part of the stop rule for ``plant``'s runs (frames ``plant.latency`` cycles old)."""
+    meter = AccuracyMeter(setup.model, setup.reference, setup.basis, setup.laser, plant.batch,
+                          int(getattr(plant, "latency", 0)))
+    return AccuracyGate(meter, setup.requirement, dt)
 
 
 def _stop(status: Array, mask: Array, reason: int) -> None:

@@ -16,6 +16,7 @@ from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.teach import TEACH_STEPS_M
 from vs_lines.progress import BUILDING, SERVOING, TEACHING, Phase
 from vs_lines.record.viewing import Viewing
+from vs_lines.servo.accuracy import unknown_accuracy
 from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.scenario import Scenario
 from vs_lines.servo.simulate import KinematicSetup, SimulationResult, simulate
@@ -67,7 +68,8 @@ def run_scenario(
                             message=str(result.message[0]),
                             **stop_rule_summary(law, result.floor, result.tolerances, result.schedule),
                             **laser_summary(result.teaching.k if result.teaching.laser_line is not None else math.nan,
-                                            TEACHING_MOTION_M, setup.feature_filter))
+                                            TEACHING_MOTION_M, setup.feature_filter),
+                            accuracy=result.accuracy.as_dict(0))
     return RunOutcome(summary, result, setup, desired)
 
 
@@ -96,7 +98,10 @@ def cell_summary(scenario: Scenario, loop: CellLoopConfig, run: Any) -> dict[str
     result = run.result
     errors = result.errors
     final = final_errors(float(errors.orientation), float(errors.image), float(errors.laser_px),
-                         result.translation_error_m, result.rotation_error_rad)
+                         result.translation_error_m, result.rotation_error_rad, result.tcp_translation_error_m)
+    accuracy = (result.accuracy.as_dict(0) if result.accuracy is not None
+                else unknown_accuracy(result.message or "teaching kept no frames to bound the pose by", tcp=True,
+                                      free=law.free))
     schedule = dataclasses.replace(loop.schedule, translation_threshold=result.thresholds[0],
                                    depth_threshold=result.thresholds[1])
     return build_summary(scenario.name, "mujoco", law.name, loop.schedule.mode.value, loop.imaging.seed,
@@ -107,7 +112,8 @@ def cell_summary(scenario: Scenario, loop: CellLoopConfig, run: Any) -> dict[str
                          imaging=loop.imaging.as_dict(),
                          scene=run.config.scene.preset, robot=run.config.rig.name,
                          **stop_rule_summary(law, run.teaching.floor, result.tolerances, schedule),
-                         **laser_summary(run.teaching.k, TEACHING_MOTION_M, loop.feature_filter))
+                         **laser_summary(run.teaching.k, TEACHING_MOTION_M, loop.feature_filter),
+                         accuracy=accuracy)
 
 
 def teach_and_servo(
@@ -143,6 +149,7 @@ def teach_and_servo(
 
         phase(SERVOING)
         result = cell_run.servo(session, loop, teaching, T_world_part @ scenario.initial_pose(),
+                                T_part_desired=scenario.desired_pose(),
                                 on_step=observe_step if observers else None, progress=progress)
     finally:
         if recorder is not None:

@@ -29,7 +29,15 @@ from vs_lines.kinematic.part import LineSet, orthogonal_trihedron
 from vs_lines.kinematic.perturb import Measurer, Perturbation
 from vs_lines.kinematic.plant import KinematicPlant, measurement_of
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
-from vs_lines.kinematic.teach import TEACH_STEPS_M, Teaching, teach, teaching_poses
+from vs_lines.kinematic.teach import STILL_FRAMES, TEACH_STEPS_M, Teaching, TeachingPoses, teach, teaching_poses
+from vs_lines.servo.accuracy import (
+    Accuracy,
+    AccuracySetup,
+    Requirement,
+    TeachingFrames,
+    accuracy_setup,
+    still_frames_needed,
+)
 from vs_lines.servo.floor import (
     NoiseFloor,
     StopOverrides,
@@ -69,6 +77,7 @@ class KinematicSetup:
     overrides: StopOverrides = field(default_factory=StopOverrides)  #: tolerances and latches a scenario sets
     settle_steps: int = 10  #: cycles the errors must stay within the tolerances
     feature_filter: float = 0.0  #: time constant of the features' exponential filter [s] (0: none)
+    requirement: Requirement = Requirement()  #: the accuracy a run must state to end converged
 
     def __post_init__(self) -> None:
         if self.translation_law not in ("trihedron", "depth_weighted"):
@@ -120,39 +129,63 @@ class SimulationResult(NamedTuple):
     tolerances: Tolerances  #: the stop rule used
     schedule: ScheduleConfig  #: the schedule used, latches from the floor
     message: Array  #: (B,) why a run stopped, in words ("" when converged)
+    accuracy: Accuracy  #: each run's stated accuracy (from what it measured, never from the truth above)
 
 
 class Taught(NamedTuple):
-    """Teaching's outcome in the kinematic simulator: the reference measurement and the noise floor."""
+    """Teaching's outcome in the kinematic simulator: the reference measurement, the noise floor and the frames
+    the floor and the stated accuracy come from."""
 
     teaching: Teaching
     desired: Measurement
     floor: NoiseFloor
+    frames: TeachingFrames
 
 
 def teach_with_floor(setup: KinematicSetup, T_part_desired: Array) -> Taught:
     """Teach at ``T_part_desired``, measuring the reference and the floor through the run's own measurement
-    (its pixel noise and calibration errors; frames are neither dropped nor late while teaching)."""
+    (its pixel noise and calibration errors; frames are neither dropped nor late while teaching). Frames that
+    differ from one another (noise) make teaching take more still frames than ``STILL_FRAMES``
+    (:func:`~vs_lines.servo.accuracy.still_frames_needed`): they sharpen the reference; the floor stays that of
+    teaching's usual mix, ``STILL_FRAMES`` still frames, the motion and the turns."""
     teaching = teach(T_part_desired, setup.lines, setup.camera, setup.laser)
     laser = setup.laser or LaserPointer()
+    seen, around = _teaching_views(setup, teaching, T_part_desired, STILL_FRAMES)
+    frames = _split(seen.features, around, teaching)
+    needed = still_frames_needed(frames, teaching.laser_line is not None)
+    if needed > STILL_FRAMES:
+        seen, around = _teaching_views(setup, teaching, T_part_desired, needed)
+        frames = _split(seen.features, around, teaching)
+    reference = _mean_observation(seen, len(around.still))
+    one = reference.features
+    floor = teaching_floor(_frames(frames.still, 0, STILL_FRAMES), frames.motion, frames.turned, around.rotations,
+                           LineFeatures(one.h[0], one.u[0], one.junction[0], one.laser[0]), frames.laser_residuals)
+    desired = measurement_of(reference, frozenset(NEEDS), setup.camera, laser)
+    return Taught(teaching._replace(desired=desired.features), desired, floor, frames)
+
+
+def _teaching_views(setup: KinematicSetup, teaching: Teaching, T_part_desired: Array, still_frames: int
+                    ) -> tuple[Observation, TeachingPoses]:
+    """Teaching's frames (still, motion, turned, in that order) as the run's measurement gives them."""
     perturbation = dataclasses.replace(setup.perturbation, drop_rate=0.0, latency_steps=0)
-    around = teaching_poses(T_part_desired, teaching.desired.junction, float(setup.camera.K[1, 1]))
+    around = teaching_poses(T_part_desired, teaching.desired.junction, float(setup.camera.K[1, 1]), still_frames)
     poses = np.concatenate([around.still, around.motion, around.turned])
     measurer = Measurer(perturbation, setup.camera.K, teaching.laser_line, len(poses), setup.seed + 1)
-    seen = measurer(observe(poses, setup.lines, setup.camera, laser, teaching.laser_line))
+    laser = setup.laser or LaserPointer()
+    return measurer(observe(poses, setup.lines, setup.camera, laser, teaching.laser_line)), around
+
+
+def _split(f: LineFeatures, around: TeachingPoses, teaching: Teaching) -> TeachingFrames:
+    """Teaching's frames by kind, with the residuals of s about its fit over the motion (eq 51)."""
     still, moved = len(around.still), len(around.still) + len(around.motion)
-    reference = _mean_observation(seen, still)
-    f = seen.features
     residuals = (laser_residuals(-TEACH_STEPS_M, np.asarray(f.laser[still:moved]))
                  if teaching.laser_line is not None else np.zeros(0))
-    def frames(a: int, b: int) -> LineFeatures:
-        return LineFeatures(f.h[a:b], f.u[a:b], f.junction[a:b], f.laser[a:b])
+    return TeachingFrames(_frames(f, 0, still), _frames(f, still, moved), _frames(f, moved, len(f.h)),
+                          around.rotations, residuals)
 
-    one = reference.features
-    floor = teaching_floor(frames(0, still), frames(still, moved), frames(moved, len(poses)), around.rotations,
-                           LineFeatures(one.h[0], one.u[0], one.junction[0], one.laser[0]), residuals)
-    desired = measurement_of(reference, frozenset(NEEDS), setup.camera, laser)
-    return Taught(teaching._replace(desired=desired.features), desired, floor)
+
+def _frames(f: LineFeatures, a: int, b: int) -> LineFeatures:
+    return LineFeatures(f.h[a:b], f.u[a:b], f.junction[a:b], f.laser[a:b])
 
 
 def _mean_observation(seen: Observation, still: int) -> Observation:
@@ -186,11 +219,13 @@ def simulate(
     smoothing = smoothing_factor(setup.feature_filter, setup.dt)
     tolerances = tolerances_from_floor(taught.floor, RESOLUTION, setup.overrides, setup.settle_steps, smoothing)
     schedule = schedule_from_floor(setup.schedule, taught.floor, setup.overrides)
+    use_laser = teaching.laser_line is not None
     settings = LoopSettings(
         context=LawContext(setup.gains, setup.baseline, teaching.k,
                            depth_weighted=setup.translation_law == "depth_weighted"),
         schedule=schedule, tolerances=tolerances, dt=setup.dt, max_steps=setup.max_steps,
-        use_laser=teaching.laser_line is not None, smoothing=smoothing)
+        use_laser=use_laser, smoothing=smoothing,
+        accuracy=kinematic_accuracy(setup, taught, T_part_desired, use_laser and "laser_px" in law.controls))
     rows: list[tuple] = []
     hooks = [h for h in (on_step, _recorder(plant, rows) if keep_history else None) if h is not None]
     result = run_loop(plant, law, taught.desired, settings, on_step=_fan_out(hooks), progress=progress)
@@ -202,7 +237,22 @@ def simulate(
     lines_lost = (~final_obs.lines_in_view).sum(-1)
     return SimulationResult(result.status, result.steps, final, translation, rotation, lines_lost,
                             plant.path_length_m, plant.min_plane_distance_m, plant.max_junction_offset_px, teaching,
-                            result.timing_ms, history, taught.floor, tolerances, schedule, result.message)
+                            result.timing_ms, history, taught.floor, tolerances, schedule, result.message,
+                            result.accuracy)
+
+
+def kinematic_accuracy(setup: KinematicSetup, taught: Taught, T_part_desired: Array, laser: bool) -> AccuracySetup:
+    """The stated accuracy's setup of a kinematic run: the features' sensitivity from the line set the
+    simulator knows, seen by the camera (with the intrinsics the controller believes) around the taught pose."""
+    camera = setup.camera
+    pointer = setup.laser or LaserPointer()
+
+    def features_at(poses: Array) -> LineFeatures:
+        return observe(poses, setup.lines, camera, pointer, taught.teaching.laser_line).features
+
+    return accuracy_setup(features_at, T_part_desired, taught.desired.features, taught.frames, laser,
+                          setup.law.free, requirement=setup.requirement,
+                          resolution=(RESOLUTION.image, RESOLUTION.laser_px))
 
 
 def _fan_out(hooks: list[Callable[[LoopStep], None]]) -> Callable[[LoopStep], None] | None:

@@ -15,9 +15,10 @@ if TYPE_CHECKING:  # types only: the summary itself needs nothing but the standa
     from vs_lines.servo.floor import NoiseFloor, Tolerances
 
 
-def final_errors(orientation: float, image: float, laser_px: float, translation_m: float, rotation_rad: float
-                 ) -> dict[str, float | None]:
-    """The ``final`` block: measured feature errors and ground-truth pose errors (NaN becomes null)."""
+def final_errors(orientation: float, image: float, laser_px: float, translation_m: float, rotation_rad: float,
+                 tcp_translation_m: float | None = None) -> dict[str, float | None]:
+    """The ``final`` block: measured feature errors and ground-truth pose errors (NaN becomes null); in the
+    cell also the torch tip's position error [m] (``tcp_translation_m``)."""
     values = {
         "orientation_error": orientation,
         "image_error": image,
@@ -25,6 +26,8 @@ def final_errors(orientation: float, image: float, laser_px: float, translation_
         "translation_error_m": translation_m,
         "rotation_error_deg": math.degrees(rotation_rad),
     }
+    if tcp_translation_m is not None:
+        values["tcp_translation_error_m"] = tcp_translation_m
     return {key: (float(v) if math.isfinite(v) else None) for key, v in values.items()}
 
 

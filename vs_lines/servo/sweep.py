@@ -35,6 +35,7 @@ from vs_lines.geometry.se3 import make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.sensors import LaserPointer
+from vs_lines.servo.accuracy import unknown_accuracy
 from vs_lines.servo.conditions import CONDITIONS, apply_condition
 from vs_lines.servo.imaging import Imaging
 from vs_lines.servo.scenario import Scenario
@@ -169,6 +170,7 @@ def run_chunk(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[st
         "min_plane_distance_m": float(result.min_plane_distance_m[i]),
         "max_junction_offset_px": float(result.max_junction_offset_px[i]),
         "lines_lost": int(result.lines_lost[i]), "message": str(result.message[i]),
+        "accuracy": result.accuracy.as_dict(i),
     } for i, run in enumerate(runs)]
 
 
@@ -201,18 +203,22 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
             # ... so the goal, for the errors reported, is the taught view of where it really stands
             goal = teaching._replace(T_world_camera=T_world_part @ placed @ desired)
             try:
-                result = cell_run.servo(session, loop, goal, T_world_part @ desired @ offset)
+                result = cell_run.servo(session, loop, goal, T_world_part @ desired @ offset, T_part_desired=desired)
             except vr.UnreachableError as error:  # one bad run must not cost the sweep the others
                 records.append({**_identity(spec, controller, run), "status": "unreachable", "converged": False,
-                                "steps": 0, **drawn, "message": str(error)})
+                                "steps": 0, **drawn, "message": str(error),
+                                "accuracy": unknown_accuracy(str(error), tcp=True)})
                 continue
             records.append({**_identity(spec, controller, run), "status": result.status,
                             "converged": result.status == "converged", "steps": result.steps,
                             "sim_time_s": round(result.steps * loop.dt, 6),
                             "translation_error_m": result.translation_error_m,
-                            "rotation_error_deg": math.degrees(result.rotation_error_rad), **drawn,
+                            "rotation_error_deg": math.degrees(result.rotation_error_rad),
+                            "tcp_translation_error_m": result.tcp_translation_error_m, **drawn,
                             "lines_lost": result.lines_lost, "message": result.message,
-                            "self_occlusion": result.self_occlusion, "cycle_ms": result.timing_ms["cycle"]})
+                            "self_occlusion": result.self_occlusion, "cycle_ms": result.timing_ms["cycle"],
+                            "accuracy": result.accuracy.as_dict(0) if result.accuracy is not None
+                            else unknown_accuracy(result.message, tcp=True)})
         return records
     finally:
         session.renderer.close()

@@ -308,7 +308,8 @@ def run_weld(scenario: Scenario, settings: WeldSettings, loop: CellLoopConfig,
         teaching = cell_run.teach(session, T_nominal @ scenario.desired_pose())
         T_true = T_nominal @ part_offset(settings.part_offset, T_nominal)
         vc.move_part(session.cell, T_true)
-        result = cell_run.servo(session, loop, teaching, T_nominal @ scenario.initial_pose())
+        result = cell_run.servo(session, loop, teaching, T_nominal @ scenario.initial_pose(),
+                                T_part_desired=scenario.desired_pose())
         welds: list[SeamWeld] = []
         if result.status == "converged":
             believed = measured_part_pose(session, scenario.desired_pose()) if settings.playback == "vision" \
