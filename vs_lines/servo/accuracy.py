@@ -245,6 +245,15 @@ def unknown_accuracy(reason: str, tcp: bool = False, free: str = "") -> dict[str
     return block
 
 
+def accuracy_block(accuracy: Accuracy | None, run: int = 0, reason: str = "", tcp: bool = False,
+                   free: str = "") -> dict[str, Any]:
+    """The summary's ``accuracy`` block of run ``run``, or the block of a run with nothing to bound its pose by
+    (``reason``, in words) where there is no ``accuracy``."""
+    if accuracy is not None:
+        return accuracy.as_dict(run)
+    return unknown_accuracy(reason or "teaching kept no frames to bound the pose by", tcp, free)
+
+
 def norm_percentile(mean: Array, cov: Array, tcp: Array | None = None) -> tuple[Array, Array, Array | None]:
     """Bounds on ‖t‖ [m], ‖r‖ [deg] and ‖t + r × p_tcp‖ [m] for x = (t, r) ~ N(mean, cov) (means (B, 6),
     covariances (B, 6, 6)) that hold together with :data:`CONFIDENCE`: each the percentile 1 − (1 − CONFIDENCE)/k
@@ -438,9 +447,9 @@ class AccuracyGate:
     def _corrected(self, converge: Array, runs: Array, offset: Array, worth: Array) -> Array:
         """Runs that converge by their own estimate first move by −ȳ over :data:`CORRECTION_CYCLES` cycles
         (the terminal correction: the window's average, no longer one frame's noise, says where the camera
-        is) where that is ``worth`` it (the offset is above the window average's own error, and the run did not settle by
-        coming to rest above the taught floor, where ȳ holds the view's own bias). Returns the runs that end
-        now."""
+        is) where that is ``worth`` it (the offset is above the window average's own error, and the run did
+        not settle by coming to rest above the taught floor, where ȳ holds the view's own bias). Returns the
+        runs that end now."""
         ending = converge.copy()
         for i, run in enumerate(runs):
             if not converge[run] or not worth[i] or self.correcting[run] < 0:

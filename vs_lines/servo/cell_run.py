@@ -24,20 +24,17 @@ import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
+from vs_lines.cell.torch import torch_axis
 from vs_lines.control.depth import identify_depth_gain
 from vs_lines.control.law import PluckerCommand
-from vs_lines.control.laws import LawContext, law_spec
+from vs_lines.control.laws import LawContext, LawSpec, law_spec
 from vs_lines.control.measurement import NEEDS, Measurement
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.geometry.features import FeatureErrors, LineFeatures
-from vs_lines.geometry.laser import LaserLine
-from vs_lines.geometry.se3 import pose_error
+from vs_lines.geometry.laser import LaserLine, laser_beam
+from vs_lines.geometry.se3 import inverse, pose_error, transform_points
 from vs_lines.geometry.vectors import Array
-from vs_lines.cell.torch import torch_axis
-from vs_lines.control.laws import LawSpec
-from vs_lines.geometry.laser import laser_beam
-from vs_lines.geometry.se3 import inverse, transform_points
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer

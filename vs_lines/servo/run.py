@@ -16,7 +16,7 @@ from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.teach import TEACH_STEPS_M
 from vs_lines.progress import BUILDING, SERVOING, TEACHING, Phase
 from vs_lines.record.viewing import Viewing
-from vs_lines.servo.accuracy import unknown_accuracy
+from vs_lines.servo.accuracy import accuracy_block
 from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.scenario import Scenario
 from vs_lines.servo.simulate import KinematicSetup, SimulationResult, simulate
@@ -69,7 +69,7 @@ def run_scenario(
                             **stop_rule_summary(law, result.floor, result.tolerances, result.schedule),
                             **laser_summary(result.teaching.k if result.teaching.laser_line is not None else math.nan,
                                             TEACHING_MOTION_M, setup.feature_filter),
-                            accuracy=result.accuracy.as_dict(0))
+                            accuracy=accuracy_block(result.accuracy, 0, str(result.message[0]), free=law.free))
     return RunOutcome(summary, result, setup, desired)
 
 
@@ -99,9 +99,7 @@ def cell_summary(scenario: Scenario, loop: CellLoopConfig, run: Any) -> dict[str
     errors = result.errors
     final = final_errors(float(errors.orientation), float(errors.image), float(errors.laser_px),
                          result.translation_error_m, result.rotation_error_rad, result.tcp_translation_error_m)
-    accuracy = (result.accuracy.as_dict(0) if result.accuracy is not None
-                else unknown_accuracy(result.message or "teaching kept no frames to bound the pose by", tcp=True,
-                                      free=law.free))
+    accuracy = accuracy_block(result.accuracy, 0, result.message, tcp=True, free=law.free)
     schedule = dataclasses.replace(loop.schedule, translation_threshold=result.thresholds[0],
                                    depth_threshold=result.thresholds[1])
     return build_summary(scenario.name, "mujoco", law.name, loop.schedule.mode.value, loop.imaging.seed,

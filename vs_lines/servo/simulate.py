@@ -129,7 +129,7 @@ class SimulationResult(NamedTuple):
     tolerances: Tolerances  #: the stop rule used
     schedule: ScheduleConfig  #: the schedule used, latches from the floor
     message: Array  #: (B,) why a run stopped, in words ("" when converged)
-    accuracy: Accuracy  #: each run's stated accuracy (from what it measured, never from the truth above)
+    accuracy: Accuracy | None  #: each run's stated accuracy (from what it measured, never from the truth above)
 
 
 class Taught(NamedTuple):

@@ -35,7 +35,7 @@ from vs_lines.geometry.se3 import make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.sensors import LaserPointer
-from vs_lines.servo.accuracy import unknown_accuracy
+from vs_lines.servo.accuracy import accuracy_block
 from vs_lines.servo.conditions import CONDITIONS, apply_condition
 from vs_lines.servo.imaging import Imaging
 from vs_lines.servo.scenario import Scenario
@@ -170,7 +170,7 @@ def run_chunk(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[st
         "min_plane_distance_m": float(result.min_plane_distance_m[i]),
         "max_junction_offset_px": float(result.max_junction_offset_px[i]),
         "lines_lost": int(result.lines_lost[i]), "message": str(result.message[i]),
-        "accuracy": result.accuracy.as_dict(i),
+        "accuracy": accuracy_block(result.accuracy, i, str(result.message[i])),
     } for i, run in enumerate(runs)]
 
 
@@ -207,7 +207,7 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
             except vr.UnreachableError as error:  # one bad run must not cost the sweep the others
                 records.append({**_identity(spec, controller, run), "status": "unreachable", "converged": False,
                                 "steps": 0, **drawn, "message": str(error),
-                                "accuracy": unknown_accuracy(str(error), tcp=True)})
+                                "accuracy": accuracy_block(None, 0, str(error), tcp=True)})
                 continue
             records.append({**_identity(spec, controller, run), "status": result.status,
                             "converged": result.status == "converged", "steps": result.steps,
@@ -217,8 +217,7 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
                             "tcp_translation_error_m": result.tcp_translation_error_m, **drawn,
                             "lines_lost": result.lines_lost, "message": result.message,
                             "self_occlusion": result.self_occlusion, "cycle_ms": result.timing_ms["cycle"],
-                            "accuracy": result.accuracy.as_dict(0) if result.accuracy is not None
-                            else unknown_accuracy(result.message, tcp=True)})
+                            "accuracy": accuracy_block(result.accuracy, 0, result.message, tcp=True)})
         return records
     finally:
         session.renderer.close()
