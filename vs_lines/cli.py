@@ -26,7 +26,8 @@ EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_CLOSED_PIPE = 128 + 13  #: 128 + SIGPIPE, what a shell reports for a writer whose reader went away
 EXIT_STATUS_HELP = f"""exit status:
   {EXIT_CONVERGED:<3}  converged (run), or the command completed (scenarios, sweep, report, snapshot)
-  {EXIT_NOT_CONVERGED:<3}  run: ran but did not converge (max_steps, lost_features, diverged, unreachable, interrupted)
+  {EXIT_NOT_CONVERGED:<3}  run: ran but did not converge (max_steps, lost_features, diverged, unreachable, interrupted,
+       accuracy_not_reached: the stated bound stays above --require-mm / --require-deg)
   {EXIT_BAD_INPUT:<3}  bad input: an unknown option, a bad scenario or results file or value, an unwritable path
   {EXIT_CLOSED_PIPE:<3}  the output pipe was closed early (e.g. `vs-lines scenarios | head -1`)"""
 DEFAULT_SCENARIO = "complex"
@@ -76,6 +77,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=0, help="random seed, recorded in the summary (the built-in "
                      "scenarios are deterministic)")
     add_viewing_args(run, f"default in the cell: {CELL_RECORDING}; a kinematic run records only when asked")
+    _add_requirement_args(run)
     run.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (the cell's "
                      "surroundings; default: the scenario's, clean)")
     run.add_argument("--robot", metavar="NAME|PATH", help="override the scenario's [robot] model in the cell: "
@@ -95,6 +97,7 @@ def _parser() -> argparse.ArgumentParser:
     weld.add_argument("--seed", type=int, default=0, help="random seed, recorded in the summary")
     add_viewing_args(weld, f"default: {WELD_RECORDING}: the part, the true seams, the beads and the errors")
     weld.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset")
+    _add_requirement_args(weld)
     weld.add_argument("--speed", type=float, default=10.0, metavar="MM_S", help="travel speed [mm/s] (default: "
                       "%(default)s)")
     weld.add_argument("--seams", default="x,y,z", help="the seams to weld, in order (default: %(default)s)")
@@ -121,6 +124,7 @@ def _parser() -> argparse.ArgumentParser:
                        help="law to sweep; repeat for several (default: plucker)")
     sweep.add_argument("--sim", choices=SIMULATORS, default="kinematic", help="simulator (default: %(default)s)")
     sweep.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (--sim mujoco)")
+    _add_requirement_args(sweep)
     sweep.add_argument("--unbounded", action="store_true", help="no image borders (for very large rotations)")
     sweep.add_argument("--condition", default="nominal", help="robustness condition of the kinematic simulator: "
                        + ", ".join(CONDITIONS).replace("%", "%%"))
@@ -180,6 +184,14 @@ def _check_writable(path: Path | None, option: str) -> None:
         raise VsLinesError(f"{option} {path}: cannot write there (is the folder missing or read-only?)")
 
 
+def _add_requirement_args(parser: argparse.ArgumentParser) -> None:
+    """--require-mm and --require-deg: the scenario's [control] required_accuracy_mm and _deg."""
+    parser.add_argument("--require-mm", type=float, metavar="MM", help="servo until the stated translation "
+                        "bound is within MM [mm], else end accuracy_not_reached (default: the scenario's [control] "
+                        "required_accuracy_mm, none)")
+    parser.add_argument("--require-deg", type=float, metavar="DEG", help="the same for the rotation bound [deg]")
+
+
 def _metres_degrees(text: str) -> tuple[float, float]:
     """``M,DEG`` → (M, DEG); argparse reports a bad value as a usage error (exit 2)."""
     try:
@@ -201,7 +213,7 @@ def _run(args: argparse.Namespace) -> int:
     _check_writable(viewing.path if viewing is not None else None, "--record")
     if viewing is not None:
         viewing.check_reachable()
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario).with_requirement(args.require_mm, args.require_deg)
     scenario = scenario.with_scene(args.scene).with_robot(args.robot) if in_cell else scenario
     bar = ProgressBar(f"{scenario.name} ({args.sim})")
     try:
@@ -259,7 +271,7 @@ def _weld(args: argparse.Namespace) -> int:
     _check_writable(viewing.path if viewing is not None else None, "--record")
     settings = WeldSettings(speed_m_s=args.speed / 1e3, seams=tuple(args.seams.split(",")), playback=args.playback,
                             part_offset=args.part_offset)
-    scenario = load_scenario(args.scenario).with_scene(args.scene)
+    scenario = load_scenario(args.scenario).with_scene(args.scene).with_requirement(args.require_mm, args.require_deg)
     loop = scenario.cell_loop(args.activation, args.max_steps, args.render, args.controller, args.seed)
     run = run_weld(scenario, settings, loop)
     summary = run.summary
@@ -287,7 +299,7 @@ def _sweep(args: argparse.Namespace) -> int:
     _check_writable(args.results, "--results")
     if args.scene is not None and args.sim != "mujoco":
         raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; add --sim mujoco")
-    scenario = load_scenario(args.scenario).with_scene(args.scene)
+    scenario = load_scenario(args.scenario).with_scene(args.scene).with_requirement(args.require_mm, args.require_deg)
     workers = args.workers or os.cpu_count() or 1
     spec = SweepSpec(scenario, tuple(args.controller or ("plucker",)), args.runs, args.seed,
                      args.max_translation, args.max_rotation_deg, args.unbounded,

@@ -58,6 +58,9 @@ MIN_WINDOW = 10
 #: A frame of the window farther than this from the final pose (by the robot's own motion) is left out: the
 #: first-order model of the features holds near the goal only [m], [rad].
 MAX_WINDOW_MOTION = (5e-3, math.radians(0.5))
+#: The accuracy part of the stop rule judges the settled runs every this many cycles (a bound costs more than
+#: the rest of a kinematic cycle; the settle window is 10 cycles).
+JUDGE_EVERY = 5
 #: Cycles over which the terminal correction moves the camera by the window's estimate of its offset.
 CORRECTION_CYCLES = 5
 #: Step of the central differences of :func:`pose_sensitivity` [m, rad].
@@ -261,13 +264,18 @@ def norm_percentile(mean: Array, cov: Array, tcp: Array | None = None) -> tuple[
     values, vectors = np.linalg.eigh(0.5 * (cov + np.swapaxes(cov, -1, -2)))
     root = vectors * np.sqrt(np.maximum(values, 0.0))[..., None, :]
     x = mean[:, None, :] + _DRAWS @ np.swapaxes(root, -1, -2)  # (B, S, 6)
-    q = 100.0 * (1.0 - (1.0 - CONFIDENCE) / (2 if tcp is None else 3))  # the bounds hold together (Bonferroni)
-    translation = np.percentile(np.linalg.norm(x[..., :3], axis=-1), q, axis=-1)
-    rotation = np.degrees(np.percentile(np.linalg.norm(x[..., 3:], axis=-1), q, axis=-1))
-    tip = None
-    if tcp is not None:
-        tip = np.percentile(np.linalg.norm(x[..., :3] + cross(x[..., 3:], tcp), axis=-1), q, axis=-1)
+    share = 1.0 - (1.0 - CONFIDENCE) / (2 if tcp is None else 3)  # the bounds hold together (Bonferroni)
+    translation = _quantile_of_norm(x[..., :3], share)
+    rotation = np.degrees(_quantile_of_norm(x[..., 3:], share))
+    tip = None if tcp is None else _quantile_of_norm(x[..., :3] + cross(x[..., 3:], tcp), share)
     return translation, rotation, tip
+
+
+def _quantile_of_norm(vectors: Array, share: float) -> Array:
+    """The ``share`` quantile over the draws (axis −2) of the vectors' norms (a partition, not a sort)."""
+    square = np.einsum("...i,...i->...", vectors, vectors)
+    k = min(int(math.ceil(share * square.shape[-1])) - 1, square.shape[-1] - 1)
+    return np.sqrt(np.partition(square, k, axis=-1)[..., k])
 
 
 def limiting(model: AccuracyModel, cov: Array) -> str:
@@ -375,7 +383,8 @@ class Requirement:
         """(B,) True where the stated bounds are within the requirement (a free or unknown bound never is)."""
         ok = np.ones(len(accuracy.frames), dtype=bool)
         if self.translation_m is not None:
-            ok &= ~accuracy.free_translation & (np.nan_to_num(accuracy.translation_m, nan=np.inf) <= self.translation_m)
+            ok &= (not accuracy.free_translation) & (np.nan_to_num(accuracy.translation_m, nan=np.inf)
+                                                     <= self.translation_m)
         if self.rotation_deg is not None:
             ok &= np.nan_to_num(accuracy.rotation_deg, nan=np.inf) <= self.rotation_deg
         return ok
@@ -418,13 +427,15 @@ class AccuracyGate:
         self.settled_once = np.zeros(meter.batch, dtype=bool)
         self.correcting = np.zeros(meter.batch, dtype=int)  #: cycles of the terminal correction left
         self.correction = np.zeros((meter.batch, 6))  #: its screw [m/s, rad/s]
+        self.cycle = 0
 
     def judge(self, settled: Array, at_rest: Array, odometry: Array) -> tuple[Array, Array, dict[int, str]]:
         """Of the ``settled`` runs (B,): which may end converged, which end accuracy_not_reached, and why
         those did (run → message)."""
+        self.cycle += 1
         runs = np.flatnonzero(settled)
         converge, fail = np.zeros_like(settled), np.zeros_like(settled)
-        if runs.size == 0:
+        if runs.size == 0 or self.cycle % JUDGE_EVERY:
             return converge, fail, {}
         self.settled_once[runs] = True
         accuracy = self.meter.state(odometry, runs)

@@ -193,8 +193,8 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
             message[settled & settling.at_rest] = AT_REST
             if i == settings.max_steps:
                 short = gate.at_budget(status == _RUNNING, odometry(plant)) if gate is not None else {}
-                for run, why_not in short.items():
-                    status[run], message[run] = np.int8(_NOT_ACCURATE), why_not
+                status[list(short)] = _NOT_ACCURATE
+                message[list(short)] = list(short.values())
                 _stop(status, status == _RUNNING, _MAX_STEPS)
                 message[status == _MAX_STEPS] = f"not converged within {settings.max_steps} steps"
                 if watch_spot:

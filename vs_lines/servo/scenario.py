@@ -31,6 +31,7 @@ from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.resources import data_dir
 from vs_lines.scenery import PRESET as SCENE_PRESET
 from vs_lines.scenery import SCENE, SCENE_DOCS, SceneConfig, scene_preset
+from vs_lines.servo.accuracy import Requirement
 from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.floor import StopOverrides
 from vs_lines.servo.imaging import FIELDS as IMAGING
@@ -74,6 +75,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "feature_filter": Key.of(FEATURE_FILTER, "time constant τ_f of an exponential filter on every measured "
                                  "feature, for any law (0: none; the stop rule's floor is scaled to the filter's "
                                  "output, σ √(α/(2−α)), α = 1 − e^(−dt/τ_f)); for noisy cameras", default=0.0),
+        "required_accuracy_mm": Key("float", None, 0.0, 1e4, True, optional=True, unit="mm",
+                                    doc="the run servoes until its stated translation bound (camera pose against "
+                                        "the taught one, 95 %) is within this, else it ends accuracy_not_reached "
+                                        "(exit 1); unset: no requirement"),
+        "required_accuracy_deg": Key("float", None, 0.0, 180.0, True, optional=True, unit="deg",
+                                     doc="the same for the stated rotation bound"),
         "activation": Key.of(SCHEDULE_FIELDS["mode"], "when translation acts (§3.2, §4.5)",
                              default=_SCHEDULE.mode.value),
         "translation_law": Key("choice", "trihedron", choices=("trihedron", "depth_weighted"),
@@ -229,7 +236,23 @@ class Scenario:
             translation_law=c["translation_law"], controller=controller, baseline=baseline, dt=run["dt"],
             max_steps=max_steps if max_steps is not None else run["max_steps"],
             overrides=self.stop_overrides(), settle_steps=run["settle_steps"], feature_filter=c["feature_filter"],
+            requirement=self.requirement(),
         )
+
+    def requirement(self) -> Requirement:
+        """The accuracy a run must state before it may end converged ([control] required_accuracy_mm, _deg)."""
+        c = self.values["control"]
+        mm, deg = c["required_accuracy_mm"], c["required_accuracy_deg"]
+        return Requirement(None if mm is None else 1e-3 * mm, deg)
+
+    def with_requirement(self, mm: float | None, deg: float | None) -> Scenario:
+        """This scenario requiring ``mm`` [mm] and ``deg`` [deg] of stated accuracy where given (the command
+        line's --require-mm, --require-deg), validated as the [control] keys are."""
+        control = dict(self.values["control"])
+        for key, value in (("required_accuracy_mm", mm), ("required_accuracy_deg", deg)):
+            if value is not None:
+                control[key] = SCHEMA["control"][key].check(value, f"--require-{key.rsplit('_', 1)[1]}")
+        return dataclasses.replace(self, values={**self.values, "control": control})
 
     def scene(self) -> SceneConfig:
         """The [scene] of this scenario: its preset, with the keys the file sets itself."""
@@ -306,7 +329,7 @@ class Scenario:
             overrides=self.stop_overrides(), settle_steps=run["settle_steps"], profile=render or cell["render"],
             render_ahead=cell["render_ahead"] if render_ahead is None else render_ahead,
             imaging=self.imaging(seed), lost_cycles=cell["lost_cycles"], calibration=self.calibration(),
-            feature_filter=self.values["control"]["feature_filter"],
+            feature_filter=self.values["control"]["feature_filter"], requirement=self.requirement(),
         )
 
     def imaging(self, seed: int = 0) -> Imaging:

@@ -234,6 +234,9 @@ def _identity(spec: SweepSpec, controller: str, run: int) -> dict[str, Any]:
         identity["min_rotation_deg"] = spec.min_rotation_deg
     if spec.part_placement_error != (0.0, 0.0):
         identity["part_placement_error"] = list(spec.part_placement_error)
+    required = spec.scenario.requirement()
+    if required.given:  # only when set, so that results files from before the option still resume
+        identity["required_accuracy"] = [required.translation_m, required.rotation_deg]
     if spec.sim == "mujoco":
         part = spec.scenario.cell_config().part
         identity |= {"part_position": part.position.tolist(), "part_rotation_vector": part.rotation_vector.tolist(),

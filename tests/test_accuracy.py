@@ -1,0 +1,103 @@
+"""The stated accuracy (vs_lines/servo/accuracy.py): the bound covers the true error, it is tight enough to
+mean something, the pose sensitivity is the features' true derivative, and a required accuracy is honoured."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vs_lines.geometry.se3 import se3_exp
+from vs_lines.kinematic.observe import observe
+from vs_lines.kinematic.part import orthogonal_trihedron
+from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
+from vs_lines.kinematic.teach import teach
+from vs_lines.servo.accuracy import (
+    CONFIDENCE,
+    Requirement,
+    error_vector,
+    norm_percentile,
+    pose_sensitivity,
+    tangent_basis,
+)
+from vs_lines.servo.coverage import Condition, coverage_table, run_condition
+from vs_lines.servo.scenario import load_scenario
+from vs_lines.servo.simulate import simulate
+
+
+def test_the_small_kinematic_study_covers_the_true_error():
+    """120 runs under pixel noise (0.3 and 1 px, 12 teachings of 5 runs each): the true translation and
+    rotation errors are both within their stated bounds in ≥ 90 % of the converged runs, and the bound is no
+    more than five times the typical error (median true/bound ≥ 0.2)."""
+    records = []
+    for condition in ("noise-0.3px", "noise-1px"):
+        records += run_condition(Condition(condition, condition=condition), 60, seed=100, per_teaching=5)
+    _, pooled = coverage_table(records, {"noise-0.3px", "noise-1px"})
+    assert pooled["converged"] >= 110
+    assert pooled["covered"] >= 0.90, pooled
+    assert pooled["median_true_over_bound_translation"] >= 0.2, pooled
+    assert pooled["median_true_over_bound_rotation"] >= 0.2, pooled
+
+
+def test_the_pose_sensitivity_is_the_features_derivative():
+    """J from the central differences predicts the error vector of a small displacement to second order."""
+    lines, camera, laser = orthogonal_trihedron(), IdealCamera(unbounded=True), LaserPointer()
+    scenario = load_scenario("complex")
+    T = scenario.desired_pose()
+    taught = teach(T, lines, camera, laser)
+
+    def features_at(poses):
+        return observe(poses, lines, camera, laser, taught.laser_line).features
+
+    reference = features_at(T[None])
+    one = type(reference)(reference.h[0], reference.u[0], reference.junction[0], reference.laser[0])
+    basis = tangent_basis(one.h)
+    J = pose_sensitivity(features_at, T, one, basis, laser=True)
+    assert J.shape == (7, 6) and np.linalg.matrix_rank(J) == 6
+    for scale in (1e-4, 1e-3):
+        dx = scale * np.array([0.3, -0.2, 0.5, 0.01, -0.02, 0.015])
+        e = error_vector(features_at((T @ se3_exp(dx))[None]), one, basis, laser=True)[0]
+        assert np.linalg.norm(e - J @ dx) <= 50 * scale**2 * np.linalg.norm(J @ dx) / scale
+
+
+def test_the_norm_percentile_is_that_of_the_gaussian():
+    """The bounds of an isotropic N(0, σ² I) translation hold together at 95 %: each at 97.5 %, the χ₃
+    quantile, within the draws' precision."""
+    sigma = 1e-3
+    cov = np.diag([sigma**2] * 3 + [1e-8] * 3)[None]
+    translation, rotation, _ = norm_percentile(np.zeros((1, 6)), cov)
+    chi3_975 = math.sqrt(9.348)  # χ²₃ 97.5 % quantile
+    assert translation[0] == pytest.approx(chi3_975 * sigma, rel=0.05)
+    assert rotation[0] == pytest.approx(math.degrees(chi3_975 * 1e-4), rel=0.05)
+    assert CONFIDENCE == 0.95
+
+
+def test_a_required_accuracy_below_the_floor_ends_accuracy_not_reached_naming_what_limits_it():
+    """noise-1px: 0.01 mm is below what 1 px of noise lets the taught reference resolve: the run ends
+    accuracy_not_reached as soon as it has settled, saying which DoF and feature limit it; 10 mm is met
+    (converged, the true error within it)."""
+    scenario = load_scenario("complex")
+    from vs_lines.servo.conditions import apply_condition
+
+    for mm, expected in ((0.01, "accuracy_not_reached"), (10.0, "converged")):
+        setup = apply_condition(scenario.with_requirement(mm, None).kinematic_setup(), "noise-1px", 3)
+        result = simulate(setup, scenario.desired_pose(), scenario.initial_pose(), keep_history=False)
+        assert result.status[0] == expected, result.message[0]
+        if expected == "converged":
+            assert result.translation_error_m[0] <= 1e-3 * mm
+            assert result.accuracy.translation_m[0] <= 1e-3 * mm
+        else:
+            assert "laser s" in result.message[0] and "mm" in result.message[0]
+            assert result.steps[0] < setup.max_steps
+
+
+def test_a_free_law_states_no_translation_bound():
+    """line IBVS leaves the depth along the junction's view line free: its translation bound is None (free
+    named), its rotation bound stated; a required translation accuracy can never be met."""
+    scenario = load_scenario("complex")
+    setup = scenario.kinematic_setup(controller="line-ibvs")
+    result = simulate(setup, scenario.desired_pose(), scenario.initial_pose(), keep_history=False)
+    block = result.accuracy.as_dict(0)
+    assert block["translation_m"] is None and block["rotation_deg"] is not None and block["free"]
+    assert not Requirement(1e-3).met(result.accuracy)[0]
