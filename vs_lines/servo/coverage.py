@@ -123,7 +123,8 @@ def coverage_row(name: str, records: list[dict[str, Any]]) -> dict[str, Any]:
         row = {"condition": name, "runs": len(records), "converged": len(converged),
                "translation_covered": _share(covered_t), "rotation_covered": _share(covered_r),
                "covered": _share(covered_t & covered_r),
-               "median_true_over_bound_translation": _median(t / tb), "median_true_over_bound_rotation": _median(r / rb),
+               "median_true_over_bound_translation": _median(t / tb),
+               "median_true_over_bound_rotation": _median(r / rb),
                "median_translation_mm": _median(1e3 * t), "worst_translation_mm": _max(1e3 * t),
                "median_rotation_deg": _median(r), "worst_rotation_deg": _max(r)}
         if any("tcp_translation_error_m" in x for x in converged):
