@@ -4,7 +4,9 @@ non-finite values and Ctrl-C each give their status, message and files — never
 from __future__ import annotations
 
 import dataclasses
+import errno
 import json
+import os
 import string
 from pathlib import Path
 
@@ -16,13 +18,13 @@ from hypothesis import strategies as st
 
 from vs_lines.cli import main
 from vs_lines.control.laws import LAWS, law_spec
-from vs_lines.errors import ScenarioError
+from vs_lines.errors import OutputError, ScenarioError
+from vs_lines.io import write_json
 from vs_lines.servo import cell_run
 from vs_lines.servo.cell_plant import Camera, CellPlant
 from vs_lines.servo.cell_run import TEACH_FRAMES
 from vs_lines.servo.scenario import SCHEMA, load_scenario
 from vs_lines.servo.simulate import simulate
-from vs_lines.servo.summary import write_json_atomically
 
 # --- scenario files -------------------------------------------------------------------------------------------
 
@@ -79,16 +81,17 @@ def test_malformed_files_exit_2_from_the_command_line(tmp_path, capsys, blob):
 
 
 def test_summary_write_is_atomic(tmp_path, monkeypatch):
-    """A failure while writing leaves the previous summary intact and no temporary file behind."""
+    """A failed write (ENOSPC at the flush) names the file, leaves the previous summary intact and no temporary
+    file behind."""
     path = tmp_path / "summary.json"
-    write_json_atomically(path, {"status": "converged"})
+    write_json(path, {"status": "converged"})
 
-    def broken_dump(*args, **kwargs):
-        raise OSError("disk full")
+    def disk_full(descriptor):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(json, "dump", broken_dump)
-    with pytest.raises(OSError):
-        write_json_atomically(path, {"status": "max_steps"})
+    monkeypatch.setattr(os, "fsync", disk_full)
+    with pytest.raises(OutputError, match="summary.json.*ENOSPC"):
+        write_json(path, {"status": "max_steps"})
     assert json.loads(path.read_text()) == {"status": "converged"} and len(list(tmp_path.iterdir())) == 1
 
 

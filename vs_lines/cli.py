@@ -1,33 +1,34 @@
 """The ``vs-lines`` console script. Exit status: 0 converged (or done), 1 ran but did not converge, 2 bad
-input, 141 output pipe closed early (see :data:`EXIT_STATUS_HELP`)."""
+input, 74 a write failed, 141 output pipe closed early (see :data:`EXIT_STATUS_HELP`)."""
 
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
 from typing import Any
 
 from vs_lines import __version__
-from vs_lines.errors import VsLinesError
+from vs_lines.errors import OutputError, RecordingError, VsLinesError
+from vs_lines.io import check_distinct, check_folder, check_output, dumps, write_json
 from vs_lines.progress import SERVOING, SWEEPING, ProgressBar
 from vs_lines.record.viewing import Viewing, add_viewing_args, viewing_from_args
 from vs_lines.scenery import PRESETS, scene_preset
 from vs_lines.servo.conditions import CONDITIONS
 from vs_lines.servo.imaging import PRESET
-from vs_lines.servo.run import CONTROLLERS, SIMULATORS, run_in_cell, run_scenario
+from vs_lines.servo.run import CONTROLLERS, SIMULATORS, RunOutcome, run_in_cell, run_scenario
 from vs_lines.servo.scenario import Scenario, builtin_scenarios, load_scenario
-from vs_lines.servo.summary import write_json_atomically
 from vs_lines.settings import RENDER
 
 EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_WRITE_FAILED = 74  #: EX_IOERR of sysexits.h: an output could not be written (the file is named)
 EXIT_CLOSED_PIPE = 128 + 13  #: 128 + SIGPIPE, what a shell reports for a writer whose reader went away
 EXIT_STATUS_HELP = f"""exit status:
   {EXIT_CONVERGED:<3}  converged (run), or the command completed (scenarios, sweep, report, snapshot)
   {EXIT_NOT_CONVERGED:<3}  run: ran but did not converge (max_steps, lost_features, diverged, unreachable, interrupted)
   {EXIT_BAD_INPUT:<3}  bad input: an unknown option, a bad scenario or results file or value, an unwritable path
+  {EXIT_WRITE_FAILED:<3}  an output could not be written (full disk, I/O error, read-only): the file is named
   {EXIT_CLOSED_PIPE:<3}  the output pipe was closed early (e.g. `vs-lines scenarios | head -1`)"""
 DEFAULT_SCENARIO = "complex"
 CELL_SUMMARY, CELL_RECORDING = Path("vs-lines-run.json"), Path("vs-lines-run.rrd")  #: a cell run's defaults
@@ -41,6 +42,9 @@ def main(argv: list[str] | None = None) -> int:
         status = int(args.command(args))
         sys.stdout.flush()  # here, not at exit, so that a closed pipe is caught below
         return status
+    except OutputError as exc:
+        print(f"vs-lines: error: {exc}", file=sys.stderr)
+        return EXIT_WRITE_FAILED
     except VsLinesError as exc:
         print(f"vs-lines: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -172,14 +176,6 @@ def _positive_int(text: str) -> int:
     return value
 
 
-def _check_writable(path: Path | None, option: str) -> None:
-    if path is None:
-        return
-    parent = path.parent if str(path.parent) else Path(".")
-    if path.is_dir() or not parent.is_dir() or not os.access(parent, os.W_OK):
-        raise VsLinesError(f"{option} {path}: cannot write there (is the folder missing or read-only?)")
-
-
 def _metres_degrees(text: str) -> tuple[float, float]:
     """``M,DEG`` → (M, DEG); argparse reports a bad value as a usage error (exit 2)."""
     try:
@@ -197,21 +193,26 @@ def _run(args: argparse.Namespace) -> int:
         raise VsLinesError(f"--robot {args.robot}: the arm is the cell's; use --sim mujoco")
     summary_path = args.summary or (CELL_SUMMARY if in_cell else None)
     viewing = viewing_from_args(args, CELL_RECORDING if in_cell else None)
-    _check_writable(summary_path, "--summary")
-    _check_writable(viewing.path if viewing is not None else None, "--record")
-    if viewing is not None:
-        viewing.check_reachable()
     scenario = load_scenario(args.scenario)
     scenario = scenario.with_scene(args.scene).with_robot(args.robot) if in_cell else scenario
+    _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
+    if viewing is not None:
+        viewing.check_reachable()
     bar = ProgressBar(f"{scenario.name} ({args.sim})")
     try:
-        summary = (_servo_in_cell if in_cell else _servo_kinematic)(args, scenario, viewing, bar)
+        outcome = _servo_in_cell(args, scenario, viewing, bar) if in_cell else _servo_kinematic(args, scenario, bar)
+    except RecordingError as error:  # the run ended but its recording failed: the summary still goes out
+        if error.summary is not None:
+            _deliver(error.summary, summary_path, viewing)
+        raise
     finally:
         bar.close()
-    if summary_path is not None:
-        write_json_atomically(summary_path, summary)
-    live_stdout = viewing is not None and viewing.mode == "stdout"
-    print(json.dumps(summary), file=sys.stderr if live_stdout else sys.stdout)
+    summary = outcome if isinstance(outcome, dict) else outcome.summary
+    _deliver(summary, summary_path, viewing)
+    if viewing is not None and isinstance(outcome, RunOutcome):  # after the summary: a failed recording
+        from vs_lines.servo.recording import record_kinematic_run  # imports rerun: only when recording
+
+        record_kinematic_run(viewing, outcome.setup, outcome.result, outcome.T_part_desired)  # must not cost it
     _say_what_was_written(summary_path, viewing)
     if viewing is not None and viewing.mode == "serve":
         from vs_lines.record import keep_serving  # imports rerun, which is already serving
@@ -220,16 +221,33 @@ def _run(args: argparse.Namespace) -> int:
     return EXIT_CONVERGED if summary["converged"] else EXIT_NOT_CONVERGED
 
 
-def _servo_kinematic(args: argparse.Namespace, scenario: Scenario, viewing: Viewing | None,
-                     bar: ProgressBar) -> dict[str, Any]:
-    bar.phase(SERVOING)
-    outcome = run_scenario(scenario, args.sim, args.controller, args.activation, args.max_steps, args.seed,
-                           progress=bar)
-    if viewing is not None:
-        from vs_lines.servo.recording import record_kinematic_run  # imports rerun: only when recording
+def _recording(viewing: Viewing | None) -> Path | None:
+    """The recording file a viewing writes (None: none, or a live viewer)."""
+    return viewing.path if viewing is not None and viewing.mode == "file" else None
 
-        record_kinematic_run(viewing, outcome.setup, outcome.result, outcome.T_part_desired)
-    return outcome.summary
+
+def _check_outputs(scenario: Scenario, outputs: dict[str, Path | None]) -> None:
+    """Before anything runs: each output writable, none on an input of the run nor on another output."""
+    for option, path in outputs.items():
+        check_output(path, option)
+    check_distinct(outputs, scenario.input_files())
+
+
+def _servo_kinematic(args: argparse.Namespace, scenario: Scenario, bar: ProgressBar) -> RunOutcome:
+    bar.phase(SERVOING)
+    return run_scenario(scenario, args.sim, args.controller, args.activation, args.max_steps, args.seed,
+                        progress=bar)
+
+
+def _deliver(summary: dict[str, Any], summary_path: Path | None, viewing: Viewing | None) -> None:
+    """Write the summary to its file and print it (on stderr when the recording streams to stdout); printed
+    even when the file could not be written, so the run's result is never lost."""
+    live_stdout = viewing is not None and viewing.mode == "stdout"
+    try:
+        if summary_path is not None:
+            write_json(summary_path, summary)
+    finally:
+        print(dumps(summary), file=sys.stderr if live_stdout else sys.stdout)
 
 
 def _servo_in_cell(args: argparse.Namespace, scenario: Scenario, viewing: Viewing | None,
@@ -255,21 +273,20 @@ def _weld(args: argparse.Namespace) -> int:
 
     summary_path = args.summary or WELD_SUMMARY
     viewing = viewing_from_args(args, WELD_RECORDING)
-    _check_writable(summary_path, "--summary")
-    _check_writable(viewing.path if viewing is not None else None, "--record")
     settings = WeldSettings(speed_m_s=args.speed / 1e3, seams=tuple(args.seams.split(",")), playback=args.playback,
                             part_offset=args.part_offset)
     scenario = load_scenario(args.scenario).with_scene(args.scene)
+    _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
     loop = scenario.cell_loop(args.activation, args.max_steps, args.render, args.controller, args.seed)
     run = run_weld(scenario, settings, loop)
     summary = run.summary
-    write_json_atomically(summary_path, summary)  # first: a recording that fails must not lose the weld's figures
+    write_json(summary_path, summary)  # first: a recording that fails must not lose the weld's figures
     if viewing is not None:
         from vs_lines.servo.weld_recording import record_weld
 
         camera = scenario.cell_config().camera
         record_weld(viewing, run, camera.K, camera.width, camera.height)
-    print(json.dumps(summary))
+    print(dumps(summary))
     _say_what_was_written(summary_path, viewing)
     return EXIT_CONVERGED if summary["welded"] else EXIT_NOT_CONVERGED
 
@@ -284,10 +301,11 @@ def _scenarios(args: argparse.Namespace) -> int:
 def _sweep(args: argparse.Namespace) -> int:
     from vs_lines.servo.sweep import SweepSpec, balanced_chunk, sweep
 
-    _check_writable(args.results, "--results")
     if args.scene is not None and args.sim != "mujoco":
         raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; add --sim mujoco")
     scenario = load_scenario(args.scenario).with_scene(args.scene)
+    check_output(args.results, "--results", regular=True)
+    check_distinct({"--results": args.results}, scenario.input_files())
     workers = args.workers or os.cpu_count() or 1
     spec = SweepSpec(scenario, tuple(args.controller or ("plucker",)), args.runs, args.seed,
                      args.max_translation, args.max_rotation_deg, args.unbounded,
@@ -301,23 +319,21 @@ def _sweep(args: argparse.Namespace) -> int:
         summary = sweep(spec, args.results, args.workers, progress=bar, backend=args.backend)
     finally:
         bar.close()
-    print(json.dumps(summary))
+    print(dumps(summary))
     return EXIT_CONVERGED
 
 
 def _report(args: argparse.Namespace) -> int:
     from vs_lines.servo.report import write_report
 
-    if args.out is not None and args.out.exists() and not args.out.is_dir():
-        raise VsLinesError(f"--out {args.out}: exists and is not a folder")
+    check_folder(args.out, "--out")
     for path in write_report(args.results, args.out, print):
         _notice(f"wrote {path}")
     return EXIT_CONVERGED
 
 
 def _snapshot(args: argparse.Namespace) -> int:
-    if args.out.exists() and not args.out.is_dir():
-        raise VsLinesError(f"--out {args.out}: exists and is not a folder")
+    check_folder(args.out, "--out")
     from vs_lines.cell.config import CellConfig  # imports MuJoCo and Pinocchio: only here
     from vs_lines.servo.snapshot import write_snapshots
 
@@ -327,14 +343,15 @@ def _snapshot(args: argparse.Namespace) -> int:
 
 
 def _calibrate(args: argparse.Namespace) -> int:
-    _check_writable(args.out, "--out")
     from vs_lines.servo.calibrate import calibrate  # MuJoCo, Pinocchio and OpenCV: only here
     from vs_lines.vision.calibration_file import write_calibration
 
-    outcome = calibrate(load_scenario(args.scenario), args.views, profile=args.render, seed=args.seed)
+    scenario = load_scenario(args.scenario)
+    _check_outputs(scenario, {"--out": args.out})
+    outcome = calibrate(scenario, args.views, profile=args.render, seed=args.seed)
     write_calibration(args.out, outcome.calibration)
     fx, fy, cx, cy = outcome.calibration.pinhole
-    print(json.dumps({"out": str(args.out), "views": outcome.views, "poses_tried": outcome.tried,
+    print(dumps({"out": str(args.out), "views": outcome.views, "poses_tried": outcome.tried,
                       "rms_px": outcome.rms_px, "fx": fx, "fy": fy, "cx": cx, "cy": cy, **outcome.errors}))
     return EXIT_CONVERGED
 

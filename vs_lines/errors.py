@@ -26,3 +26,21 @@ class RobotError(VsLinesError, ValueError):
 class CalibrationError(VsLinesError, ValueError):
     """A camera calibration (a file, or the images it is computed from) is unusable; the message names the file
     and the node or value at fault."""
+
+
+class OutputPathError(VsLinesError, ValueError):
+    """An output path the program will not write: a folder, a block device, a socket, one of the run's inputs,
+    or the same path as another output (exit 2, before anything runs)."""
+
+
+class OutputError(VsLinesError, OSError):
+    """Writing an output failed (a full disk, an I/O error, a read-only target, a closed pipe): exit 74
+    (``EX_IOERR``); the message names the file and the cause."""
+
+
+class RecordingError(OutputError):
+    """A run's recording could not be written after the run ended (exit 74). ``summary`` keeps what the run
+    found, so that the caller still writes it: a failed recording never costs the summary."""
+
+    run: object = None  #: the run that ended (a ``CellRun``), set where it is known
+    summary: dict[str, object] | None = None  #: its summary, set where it is built

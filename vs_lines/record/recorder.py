@@ -11,8 +11,9 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from vs_lines.errors import VsLinesError
+from vs_lines.errors import RecordingError, VsLinesError
 from vs_lines.geometry.vectors import Array
+from vs_lines.io.write import put_in_place, staged
 from vs_lines.record import paths
 from vs_lines.record.blueprint import servo_blueprint
 from vs_lines.record.viewing import Viewing
@@ -20,6 +21,8 @@ from vs_lines.record.viewing import Viewing
 WEB_PORT = 9090  #: rerun's default port of the web viewer
 #: Streams served over gRPC (and their URLs): they live until :func:`keep_serving` ends.
 _SERVED: list[tuple[rr.RecordingStream, str]] = []
+#: Streams saved to a file: the temporary file rerun writes and the .rrd it becomes once complete (by id).
+_STAGED: dict[int, tuple[Path, Path]] = {}
 
 
 def open_recording(target: Path | Viewing, application_id: str = "vs-lines",
@@ -35,8 +38,15 @@ def open_recording(target: Path | Viewing, application_id: str = "vs-lines",
 
 def _connect(stream: rr.RecordingStream, viewing: Viewing) -> None:
     """Point ``stream`` at its destination, as ``rr.script_setup`` does for each of rerun's options."""
-    if viewing.mode == "file":
-        stream.save(str(viewing.path))
+    if viewing.mode == "file":  # to a temporary file: a failed recording leaves no partial .rrd
+        temporary, target = staged(Path(str(viewing.path)))
+        try:
+            stream.save(str(temporary))
+        except RuntimeError as error:  # rerun writes the file's header at once: a full disk fails here
+            if temporary != target:
+                temporary.unlink(missing_ok=True)
+            raise RecordingError(f"{target}: the recording could not be written: {error}") from None
+        _STAGED[id(stream)] = (temporary, target)
     elif viewing.mode == "spawn":
         stream.spawn()
     elif viewing.mode == "connect":
@@ -53,15 +63,26 @@ def _connect(stream: rr.RecordingStream, viewing: Viewing) -> None:
 def close_recording(stream: rr.RecordingStream) -> None:
     """Flush ``stream`` and close it, unless it is served: a served stream stays up for :func:`keep_serving`.
 
+    A file is complete only then: it is moved from its temporary name onto its .rrd.
+
     Raises:
         VsLinesError: the data could not be delivered (a viewer that went away).
+        RecordingError: the file could not be written (a full disk): no partial .rrd is left.
     """
+    temporary, target = _STAGED.pop(id(stream), (None, None))
     try:
         stream.flush()
-    except RuntimeError as error:  # rerun reports an unreachable gRPC sink so
+    except RuntimeError as error:  # rerun reports an unreachable gRPC sink, or a failed file, so
+        if temporary is not None and target is not None:
+            stream.disconnect()
+            if temporary != target:
+                temporary.unlink(missing_ok=True)
+            raise RecordingError(f"{target}: the recording could not be written: {error}") from None
         raise VsLinesError(f"the recording could not be delivered: {error}") from None
     if all(served is not stream for served, _ in _SERVED):
         stream.disconnect()
+    if temporary is not None and target is not None:
+        put_in_place(temporary, target)
 
 
 def keep_serving(notice: Callable[[str], None], sleep: Callable[[float], None] = time.sleep) -> None:

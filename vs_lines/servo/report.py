@@ -7,6 +7,7 @@ Markdown needs numpy only; the plot imports matplotlib when it is drawn (``pip i
 
 from __future__ import annotations
 
+import io
 import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -16,6 +17,7 @@ import numpy as np
 
 from vs_lines.control.laws import LAWS
 from vs_lines.errors import VsLinesError
+from vs_lines.io import write_bytes
 
 Record = dict[str, Any]
 REQUIRED = ("controller", "converged", "status")  #: keys every results line carries
@@ -34,9 +36,11 @@ def read_records(path: Path) -> list[Record]:
     path = Path(path)
     if not path.is_file():
         raise VsLinesError(f"{path}: no such results file (write one with `vs-lines sweep --results {path}`)")
-    records = [_parse(path, number, line)
-               for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1)
-               if line.strip()]
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise VsLinesError(f"{path}: cannot be read as a results file ({error})") from None
+    records = [_parse(path, number, line) for number, line in enumerate(text.splitlines(), start=1) if line.strip()]
     if not records:
         raise VsLinesError(f"{path}: holds no results (an empty file: did the sweep run?)")
     return records
@@ -47,6 +51,8 @@ def _parse(path: Path, number: int, line: str) -> Record:
         record = json.loads(line)
     except json.JSONDecodeError as error:
         raise VsLinesError(f"{path}:{number}: not a JSON line ({error.msg}, column {error.colno})") from None
+    except RecursionError:
+        raise VsLinesError(f"{path}:{number}: not a sweep record: nested too deeply") from None
     if not isinstance(record, dict):
         raise VsLinesError(f"{path}:{number}: expected a JSON object, got {type(record).__name__}")
     missing = [key for key in REQUIRED if key not in record]
@@ -155,8 +161,10 @@ def plot_comparison(groups: dict[str, list[Record]], path: Path, controllers: Se
     _converged_bars(axes[0, 0], groups, controllers)
     if has_paths:
         _path_boxes(axes[0, 1], first, controllers, legend_labels(list(groups))[0])
-    fig.savefig(path, dpi=110)
+    image = io.BytesIO()
+    fig.savefig(image, format="png", dpi=110)
     plt.close(fig)
+    write_bytes(path, image.getvalue())  # atomic: a full disk leaves the previous figure, or none
     return path
 
 

@@ -11,7 +11,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from vs_lines.control.laws import LAWS, LawSpec, law_spec
-from vs_lines.errors import ScenarioError
+from vs_lines.errors import RecordingError, ScenarioError
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.teach import TEACH_STEPS_M
 from vs_lines.progress import BUILDING, SERVOING, TEACHING, Phase
@@ -86,7 +86,11 @@ def run_in_cell(
     ``record`` is a .rrd path or a live viewer; ``on_phase`` hears each phase start, ``progress`` its counts."""
     law = law_spec(controller)
     loop = scenario.cell_loop(activation, max_steps, render, law, seed)
-    run = teach_and_servo(scenario, loop, record=record, progress=progress, on_phase=on_phase)
+    try:
+        run = teach_and_servo(scenario, loop, record=record, progress=progress, on_phase=on_phase)
+    except RecordingError as error:  # the run ended, its recording failed: the summary is still the caller's
+        error.summary = cell_summary(scenario, loop, error.run) if error.run is not None else None
+        raise
     return cell_summary(scenario, loop, run)
 
 
@@ -129,7 +133,7 @@ def teach_and_servo(
     config = scenario.cell_config()
     phase(BUILDING)
     session = cell_run.open_session(config, loop.profile, loop.imaging, loop.calibration, loop.render_ahead)
-    recorder = None
+    recorder, failed = None, None
     try:
         T_world_part = config.part.T_world_part
         phase(TEACHING)
@@ -145,10 +149,24 @@ def teach_and_servo(
         result = cell_run.servo(session, loop, teaching, T_world_part @ scenario.initial_pose(),
                                 on_step=observe_step if observers else None, progress=progress)
     finally:
+        failed = _close(recorder)
+        session.renderer.close()
+    run = cell_run.CellRun(result, teaching, config)
+    if failed is not None:
+        failed.run = run
+        raise failed
+    return run
+
+
+def _close(recorder: Any) -> RecordingError | None:
+    """Close the run's recorder (if any); a recording that failed is returned, to be raised once the run's
+    result is safe."""
+    try:
         if recorder is not None:
             recorder.close()
-        session.renderer.close()
-    return cell_run.CellRun(result, teaching, config)
+    except RecordingError as error:
+        return error
+    return None
 
 
 def _ignore(phase: Phase) -> None:

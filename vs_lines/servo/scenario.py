@@ -279,7 +279,8 @@ class Scenario:
         base = self._build("robot", pose, (0.0, 0.0, 0.0) if position is None else position,
                            so3_exp(np.asarray(robot["base_rotation_vector"], dtype=float)))
         speeds = () if robot["velocity_limit"] is None else robot["velocity_limit"]
-        rig = self._build("robot", ArmRig, T_world_base=base, model=robot["model"],
+        model = robot["model"] if robot["model"] in ARMS else str(self.relative_path(robot["model"]))
+        rig = self._build("robot", ArmRig, T_world_base=base, model=model,
                           flange_frame=robot["flange_frame"], velocity_limit=speeds)
         rig = dataclasses.replace(rig, T_flange_camera=self._mount(rig.default_mount()))
         if position is None:
@@ -292,6 +293,7 @@ class Scenario:
         if model is None:
             return self
         self._build("robot", model_file, model, keys={"model": "--robot"})
+        model = model if model in ARMS else str(Path(model).expanduser().resolve())  # from the working folder
         return dataclasses.replace(self, values={**self.values, "robot": {**self.values["robot"], "model": model}})
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
@@ -320,6 +322,24 @@ class Scenario:
         self._build("imaging", imaging.check_lens, K, cam["width"], cam["height"])
         return imaging
 
+    def relative_path(self, path: str) -> Path:
+        """A path the scenario names: a relative one from the scenario file's folder (``~`` expanded)."""
+        named = Path(path).expanduser()
+        if not named.is_absolute() and Path(self.source).is_file():
+            return Path(self.source).parent / named
+        return named
+
+    def input_files(self) -> dict[str, Path]:
+        """The files a run of this scenario reads (the scenario file, its [camera] calibration, its [robot]
+        model when a path), so that no output is written over them."""
+        files = {"the scenario file": Path(self.source)} if Path(self.source).is_file() else {}
+        calibration, model = self.values["camera"]["calibration"], self.values["robot"]["model"]
+        if calibration is not None:
+            files["[camera] calibration"] = self.relative_path(calibration)
+        if model not in ARMS:
+            files["[robot] model"] = self.relative_path(model)
+        return files
+
     def calibration(self) -> CameraCalibration | None:
         """[camera] calibration: the file read (a relative path from the scenario file's folder), or None.
 
@@ -332,9 +352,7 @@ class Scenario:
             return None
         from vs_lines.vision.calibration_file import read_calibration  # OpenCV: only for a calibration file
 
-        path = Path(cam["calibration"])
-        if not path.is_absolute() and Path(self.source).is_file():
-            path = Path(self.source).parent / path
+        path = self.relative_path(cam["calibration"])
         label = f"{self.source}: [camera] calibration = {cam['calibration']!r}"
         try:
             calibration = read_calibration(path)

@@ -14,7 +14,6 @@ summary totals them.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import math
@@ -25,7 +24,7 @@ from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import numpy as np
 
@@ -33,6 +32,7 @@ from vs_lines.control.laws import LAWS
 from vs_lines.errors import ScenarioError, VsLinesError
 from vs_lines.geometry.se3 import make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
+from vs_lines.io import ResultsFile
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.sensors import LaserPointer
 from vs_lines.servo.conditions import CONDITIONS, apply_condition
@@ -264,24 +264,17 @@ def sweep(spec: SweepSpec, results_path: Path, workers: int | None = None,
     to the cluster at ``RAY_ADDRESS`` or to a local Ray instance (``pip install "vs-lines[ray]"``)."""
     if backend not in BACKENDS:
         raise ScenarioError(f"--backend {backend!r}: choose one of {', '.join(BACKENDS)}")
-    existing = [r for r in read_results(results_path) if _belongs(r, spec)]
-    done = {(r["controller"], r["run"]) for r in existing}
-    todo = [(c, [r for r in chunk if (c, r) not in done]) for c in spec.controllers
-            for chunk in _chunks(range(spec.runs), spec.chunk)]
-    todo = [(c, runs) for c, runs in todo if runs]
-    _rewrite_complete(results_path, read_results(results_path))
-    start, finished, total = time.perf_counter(), 0, sum(len(runs) for _, runs in todo)
-    records = list(existing)
-    with contextlib.ExitStack() as stack:
-        out: IO[str] | None = None  # opened at the first record: a backend that fails leaves no empty file
+    with ResultsFile(results_path) as results:  # locked: a second sweep on it stops at once
+        existing = [r for r in results.records() if _belongs(r, spec)]
+        done = {(r["controller"], r["run"]) for r in existing}
+        todo = [(c, [r for r in chunk if (c, r) not in done]) for c in spec.controllers
+                for chunk in _chunks(range(spec.runs), spec.chunk)]
+        todo = [(c, runs) for c, runs in todo if runs]
+        start, finished, total = time.perf_counter(), 0, sum(len(runs) for _, runs in todo)
+        records = list(existing)
         for chunk_records in _completed_chunks(backend, workers, spec, todo):
-            if out is None:
-                out = stack.enter_context(results_path.open("a", encoding="utf-8"))
-            for record in chunk_records:
-                out.write(json.dumps(record) + "\n")
-                records.append(record)
-            out.flush()
-            os.fsync(out.fileno())
+            results.append(chunk_records)
+            records += chunk_records
             finished = len(records) - len(existing)
             if progress is not None:
                 progress(finished, total)
@@ -344,6 +337,8 @@ def summarise(records: list[dict[str, Any]], spec: SweepSpec, runs_per_s: float,
 
 
 def _belongs(record: dict[str, Any], spec: SweepSpec) -> bool:
+    if not isinstance(record.get("run"), int) or not isinstance(record.get("controller"), str):
+        return False
     identity = _identity(spec, record.get("controller", ""), record.get("run", -1))
     return (all(record.get(key) == value for key, value in identity.items() if key not in ("run", "controller"))
             and record.get("controller") in spec.controllers and 0 <= record.get("run", -1) < spec.runs)
@@ -353,10 +348,3 @@ def _chunks(items: Iterable[int], size: int) -> list[list[int]]:
     items = list(items)
     return [items[i:i + size] for i in range(0, len(items), size)]
 
-
-def _rewrite_complete(path: Path, records: list[dict[str, Any]]) -> None:
-    """Drop a trailing partial line (from a kill mid-write) so that appending starts on a fresh line."""
-    if path.is_file() and path.read_bytes() and not path.read_bytes().endswith(b"\n"):
-        temporary = path.with_suffix(path.suffix + ".tmp")
-        temporary.write_text("".join(json.dumps(r) + "\n" for r in records), encoding="utf-8")
-        os.replace(temporary, path)

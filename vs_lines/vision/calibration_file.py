@@ -20,6 +20,7 @@ import numpy as np
 from vs_lines.errors import CalibrationError
 from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.geometry.vectors import Array
+from vs_lines.io import write_text
 
 #: The nodes every calibration file must hold.
 REQUIRED = ("camera_matrix", "distortion_coefficients", "image_width", "image_height")
@@ -72,19 +73,20 @@ def read_calibration(path: str | Path) -> CameraCalibration:
 
 
 def write_calibration(path: str | Path, calibration: CameraCalibration) -> None:
-    """Write ``calibration`` to ``path`` as OpenCV FileStorage YAML (what :func:`read_calibration` reads)."""
-    storage = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE | cv2.FILE_STORAGE_FORMAT_YAML)
-    if not storage.isOpened():
-        raise CalibrationError(f"{path}: cannot be written (is the folder missing or read-only?)")
-    try:
-        storage.write("image_width", calibration.width)
-        storage.write("image_height", calibration.height)
-        storage.write("camera_matrix", np.asarray(calibration.K, dtype=float))
-        storage.write("distortion_coefficients", np.asarray(calibration.distortion, dtype=float)[None])
-        if calibration.T_flange_camera is not None:
-            storage.write("T_flange_camera", np.asarray(calibration.T_flange_camera, dtype=float))
-    finally:
-        storage.release()
+    """Write ``calibration`` to ``path`` as OpenCV FileStorage YAML (what :func:`read_calibration` reads),
+    composed in memory and written atomically (:func:`vs_lines.io.write_text`): a full disk leaves no empty file.
+
+    Raises:
+        OutputError: the write failed (exit 74), naming the file.
+    """
+    storage = cv2.FileStorage(".yaml", cv2.FILE_STORAGE_WRITE | cv2.FILE_STORAGE_MEMORY | cv2.FILE_STORAGE_FORMAT_YAML)
+    storage.write("image_width", calibration.width)
+    storage.write("image_height", calibration.height)
+    storage.write("camera_matrix", np.asarray(calibration.K, dtype=float))
+    storage.write("distortion_coefficients", np.asarray(calibration.distortion, dtype=float)[None])
+    if calibration.T_flange_camera is not None:
+        storage.write("T_flange_camera", np.asarray(calibration.T_flange_camera, dtype=float))
+    write_text(Path(path), storage.releaseAndGetString())
 
 
 def _reason(exc: Exception) -> str:

@@ -7,11 +7,13 @@ Grey = 0.299 R + 0.587 G + 0.114 B [grey levels].
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import cv2
 import numpy as np
 
 from vs_lines.geometry.vectors import Array
+from vs_lines.io import write_bytes
 from vs_lines.vision.config import ImageCheckConfig, VisionError
 from vs_lines.vision.lens import Lens
 
@@ -34,8 +36,16 @@ def encode_jpeg(image: np.ndarray, quality: int = 80) -> bytes | None:
 
 
 def write_png(path: str | os.PathLike[str], image: np.ndarray) -> bool:
-    """Write the RGB ``image`` (H, W, 3) uint8 to ``path`` as PNG; False if it could not be written."""
-    return bool(cv2.imwrite(os.fspath(path), np.ascontiguousarray(image[..., ::-1])))
+    """Write the RGB ``image`` (H, W, 3) uint8 to ``path`` as PNG, atomically (:func:`vs_lines.io.write_bytes`);
+    False if it could not be encoded.
+
+    Raises:
+        OutputError: the write failed (exit 74), naming the file.
+    """
+    ok, encoded = cv2.imencode(".png", np.ascontiguousarray(image[..., ::-1]))
+    if ok:
+        write_bytes(Path(os.fspath(path)), encoded.tobytes())
+    return bool(ok)
 
 
 def grey_at(image: np.ndarray, x: Array, y: Array, lens: Lens | None = None) -> Array:
