@@ -11,7 +11,16 @@ from pathlib import Path
 import pytest
 
 import vs_lines
-from vs_lines.cli import EXIT_BAD_INPUT, EXIT_CLOSED_PIPE, EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_WRITE_FAILED, main
+from vs_lines.cli import (
+    EXIT_BAD_INPUT,
+    EXIT_CLOSED_PIPE,
+    EXIT_CONVERGED,
+    EXIT_INTERRUPTED,
+    EXIT_NOT_CONVERGED,
+    EXIT_TERMINATED,
+    EXIT_WRITE_FAILED,
+    main,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 SUMMARY_KEYS = {"scenario", "sim", "controller", "activation", "status", "converged", "steps", "sim_time_s",
@@ -96,8 +105,9 @@ def test_help_lists_every_exit_status(capsys):
         main(["--help"])
     assert info.value.code == 0
     lines = capsys.readouterr().out.split("exit status:\n")[1].splitlines()
-    assert [int(line.split()[0]) for line in lines] == [EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT,
-                                                        EXIT_WRITE_FAILED, EXIT_CLOSED_PIPE] == [0, 1, 2, 74, 141]
+    statuses = [EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT, EXIT_WRITE_FAILED, EXIT_INTERRUPTED,
+                EXIT_CLOSED_PIPE, EXIT_TERMINATED]
+    assert [int(line.split()[0]) for line in lines] == statuses == [0, 1, 2, 74, 130, 141, 143]
 
 
 def test_snapshot_writes_both_images(tmp_path, capsys):

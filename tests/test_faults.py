@@ -212,7 +212,7 @@ def test_a_non_finite_screw_ends_as_diverged_with_its_step(taught):
 
 
 def test_ctrl_c_in_the_cell_writes_the_summary_and_closes_the_recording(tmp_path, monkeypatch, capsys):
-    """Ctrl-C during `vs-lines run`: exit 1, summary status interrupted, a readable recording."""
+    """Ctrl-C during `vs-lines run`: exit 130, summary status interrupted, a readable recording."""
     frame, count = Camera.frame, [0]
     teaching_frames = TEACH_FRAMES  # taught, motion, turns, detection, still
 
@@ -225,7 +225,7 @@ def test_ctrl_c_in_the_cell_writes_the_summary_and_closes_the_recording(tmp_path
     monkeypatch.setattr(Camera, "frame", frame_then_interrupt)
     summary_path, record_path = tmp_path / "s.json", tmp_path / "r.rrd"
     assert main(["run", "--scenario", "translation", "--render", "fast", "--summary", str(summary_path),
-                 "--record", str(record_path)]) == 1
+                 "--record", str(record_path)]) == 130
     summary = json.loads(summary_path.read_text())
     assert summary["status"] == "interrupted" and "Ctrl-C" in summary["message"]
     assert "/world/camera" in str(rerun.chunk.RrdReader(record_path).store().summary())

@@ -11,6 +11,7 @@ from typing import Any
 
 from vs_lines import __version__
 from vs_lines.errors import OutputError, RecordingError, VsLinesError
+from vs_lines.interrupt import exit_status, signal_name, signals_as_exceptions
 from vs_lines.io import check_distinct, check_folder, check_output, dumps, write_json
 from vs_lines.progress import SERVOING, SWEEPING, ProgressBar
 from vs_lines.record.viewing import Viewing, add_viewing_args, viewing_from_args
@@ -19,17 +20,21 @@ from vs_lines.servo.conditions import CONDITIONS
 from vs_lines.servo.imaging import PRESET
 from vs_lines.servo.run import CONTROLLERS, SIMULATORS, RunOutcome, run_in_cell, run_scenario
 from vs_lines.servo.scenario import Scenario, builtin_scenarios, load_scenario
+from vs_lines.servo.summary import build_summary, final_errors
 from vs_lines.settings import RENDER
 
 EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_WRITE_FAILED = 74  #: EX_IOERR of sysexits.h: an output could not be written (the file is named)
+EXIT_INTERRUPTED, EXIT_TERMINATED = 128 + 2, 128 + 15  #: 128 + SIGINT (Ctrl-C), 128 + SIGTERM
 EXIT_CLOSED_PIPE = 128 + 13  #: 128 + SIGPIPE, what a shell reports for a writer whose reader went away
 EXIT_STATUS_HELP = f"""exit status:
   {EXIT_CONVERGED:<3}  converged (run), or the command completed (scenarios, sweep, report, snapshot)
-  {EXIT_NOT_CONVERGED:<3}  run: ran but did not converge (max_steps, lost_features, diverged, unreachable, interrupted)
+  {EXIT_NOT_CONVERGED:<3}  run: ran but did not converge (max_steps, lost_features, diverged, unreachable)
   {EXIT_BAD_INPUT:<3}  bad input: an unknown option, a bad scenario or results file or value, an unwritable path
   {EXIT_WRITE_FAILED:<3}  an output could not be written (full disk, I/O error, read-only): the file is named
-  {EXIT_CLOSED_PIPE:<3}  the output pipe was closed early (e.g. `vs-lines scenarios | head -1`)"""
+  {EXIT_INTERRUPTED:<3}  interrupted (Ctrl-C): the summary written, status interrupted; a sweep keeps its finished runs
+  {EXIT_CLOSED_PIPE:<3}  the output pipe was closed early (e.g. `vs-lines scenarios | head -1`)
+  {EXIT_TERMINATED:<3}  terminated (SIGTERM): as for Ctrl-C"""
 DEFAULT_SCENARIO = "complex"
 CELL_SUMMARY, CELL_RECORDING = Path("vs-lines-run.json"), Path("vs-lines-run.rrd")  #: a cell run's defaults
 WELD_SUMMARY, WELD_RECORDING = Path("vs-lines-weld.json"), Path("vs-lines-weld.rrd")  #: a weld's defaults
@@ -37,6 +42,15 @@ WELD_SUMMARY, WELD_RECORDING = Path("vs-lines-weld.json"), Path("vs-lines-weld.r
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status."""
+    with signals_as_exceptions():
+        try:
+            return _main(argv)
+        except KeyboardInterrupt as exc:  # before or after a run, or a second signal while one ends
+            print(f"vs-lines: interrupted ({signal_name()})", file=sys.stderr)
+            return exit_status(exc)
+
+
+def _main(argv: list[str] | None) -> int:
     args = _parser().parse_args(argv)
     try:
         status = int(args.command(args))
@@ -205,6 +219,9 @@ def _run(args: argparse.Namespace) -> int:
         if error.summary is not None:
             _deliver(error.summary, summary_path, viewing)
         raise
+    except KeyboardInterrupt:  # building or teaching (the loop itself ends as interrupted): say so, then exit
+        _deliver(_interrupted_summary(args, scenario, bar.current.name), summary_path, viewing)
+        raise
     finally:
         bar.close()
     summary = outcome if isinstance(outcome, dict) else outcome.summary
@@ -218,7 +235,24 @@ def _run(args: argparse.Namespace) -> int:
         from vs_lines.record import keep_serving  # imports rerun, which is already serving
 
         keep_serving(_notice)
-    return EXIT_CONVERGED if summary["converged"] else EXIT_NOT_CONVERGED
+    return _run_status(summary["status"])
+
+
+def _run_status(status: str) -> int:
+    """A run's exit status: 0 converged, 128 + the signal when interrupted, else 1."""
+    if status == "interrupted":
+        return exit_status()
+    return EXIT_CONVERGED if status == "converged" else EXIT_NOT_CONVERGED
+
+
+def _interrupted_summary(args: argparse.Namespace, scenario: Scenario, phase: str) -> dict[str, Any]:
+    """The summary of a run interrupted before its first cycle (while ``phase``): status interrupted, no
+    figures."""
+    activation = args.activation or scenario.values["control"]["activation"]
+    final = final_errors(*[float("nan")] * 5)
+    message = f"interrupted ({signal_name()}) before the first servo cycle (while {phase})"
+    return build_summary(scenario.name, args.sim, args.controller, activation, args.seed, "interrupted", 0, 0.0,
+                         final, {}, 0, message=message)
 
 
 def _recording(viewing: Viewing | None) -> Path | None:
@@ -288,6 +322,8 @@ def _weld(args: argparse.Namespace) -> int:
         record_weld(viewing, run, camera.K, camera.width, camera.height)
     print(dumps(summary))
     _say_what_was_written(summary_path, viewing)
+    if summary["status"] == "interrupted":
+        return exit_status()
     return EXIT_CONVERGED if summary["welded"] else EXIT_NOT_CONVERGED
 
 
@@ -317,6 +353,9 @@ def _sweep(args: argparse.Namespace) -> int:
     bar.phase(SWEEPING)
     try:
         summary = sweep(spec, args.results, args.workers, progress=bar, backend=args.backend)
+    except KeyboardInterrupt:
+        _notice(f"interrupted: the finished runs are in {args.results}; the same command resumes the sweep")
+        raise
     finally:
         bar.close()
     print(dumps(summary))

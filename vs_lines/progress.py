@@ -49,6 +49,11 @@ class ProgressBar:
         self._counts: tuple[int, int] | None = None
         self._drawn = False
 
+    @property
+    def current(self) -> Phase:
+        """The phase under way."""
+        return self._phase
+
     def phase(self, phase: Phase) -> None:
         """End the current phase's line (if drawn) and start ``phase``, its clock from zero."""
         self._finish_line()

@@ -1,7 +1,9 @@
 """A sweep's results file: JSON lines, appended, held by one sweep at a time.
 
-The file itself is locked (``flock``, released when the sweep's process ends, however it ends), so a second
-sweep on it stops at once instead of running every case again, and no lock file is left behind. Its records
+The file itself is locked (a POSIX ``fcntl`` lock, held by the sweep's process only, not by its workers, and
+released when that process ends, however it ends), so a second sweep on it stops at once instead of running
+every case again, and no lock file is left behind. The lock is the process's: the file is read and written
+through its one descriptor (closing any other descriptor of the file in the process would release it). Its records
 are read back for resuming; a line cut short by a kill is dropped (cut off the file before appending), any
 other line that is not a JSON object means the file is not a results file, and it is left as it is.
 """
@@ -41,10 +43,10 @@ class ResultsFile:
         except OSError as exc:
             raise failure(self.path, exc) from None
         try:
-            fcntl.flock(self._descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            fcntl.lockf(self._descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as exc:
             self._close()
-            if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN):
+            if exc.errno in (errno.EACCES, errno.EAGAIN):
                 raise OutputPathError(f"{self.option} {self.path}: another sweep is writing it; wait for it to "
                                       f"end, or give another {self.option}") from None
             raise failure(self.path, exc) from None

@@ -21,7 +21,6 @@ import os
 import time
 from collections import Counter
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -35,6 +34,7 @@ from vs_lines.geometry.vectors import Array
 from vs_lines.io import ResultsFile
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.sensors import LaserPointer
+from vs_lines.servo import pool
 from vs_lines.servo.conditions import CONDITIONS, apply_condition
 from vs_lines.servo.imaging import Imaging
 from vs_lines.servo.scenario import Scenario
@@ -183,12 +183,12 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
     scenario = spec.cell_scenario()
     config, loop = scenario.cell_config(), scenario.cell_loop(controller=controller, seed=spec.seed)
     session = cell_run.open_session(config, loop.profile, loop.imaging, loop.calibration, loop.render_ahead)
+    records: list[dict[str, Any]] = []
     try:
         T_world_part = config.part.T_world_part
         desired = spec.scenario.desired_pose()
         teaching = cell_run.teach(session, T_world_part @ desired)
         check = StartCheck(session.cell, session.robot, T_world_part, teaching.q)
-        records = []
         setup = spec.setup(controller)
         for run in runs:
             placed, placed_m, placed_deg = placement_offset(spec, run, T_world_part[2, :3])
@@ -206,6 +206,8 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
                 records.append({**_identity(spec, controller, run), "status": "unreachable", "converged": False,
                                 "steps": 0, **drawn, "message": str(error)})
                 continue
+            if result.status == "interrupted":  # Ctrl-C: the runs finished so far are the chunk's
+                break
             records.append({**_identity(spec, controller, run), "status": result.status,
                             "converged": result.status == "converged", "steps": result.steps,
                             "sim_time_s": round(result.steps * loop.dt, 6),
@@ -213,9 +215,11 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
                             "rotation_error_deg": math.degrees(result.rotation_error_rad), **drawn,
                             "lines_lost": result.lines_lost, "message": result.message,
                             "self_occlusion": result.self_occlusion, "cycle_ms": result.timing_ms["cycle"]})
-        return records
+    except KeyboardInterrupt:  # while teaching or drawing a start: keep the runs finished
+        pass
     finally:
         session.renderer.close()
+    return records
 
 
 def _identity(spec: SweepSpec, controller: str, run: int) -> dict[str, Any]:
@@ -286,10 +290,7 @@ def _completed_chunks(backend: str, workers: int | None, spec: SweepSpec,
                       todo: list[tuple[str, list[int]]]) -> Iterator[list[dict[str, Any]]]:
     """The records of each chunk, as the chunks finish, from local processes or Ray tasks."""
     if backend == "local":
-        with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
-            futures = [pool.submit(run_chunk, spec, c, runs) for c, runs in todo]
-            for future in as_completed(futures):
-                yield future.result()
+        yield from pool.completed(run_chunk, [(spec, c, runs) for c, runs in todo], workers)
         return
     try:
         import ray

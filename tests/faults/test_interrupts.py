@@ -1,0 +1,103 @@
+"""Interruption: SIGINT exits 130 and SIGTERM 143 with the summary written (`status: interrupted`) wherever a
+run had begun, building and teaching included, and no traceback; an interrupted sweep keeps every finished
+run and resumes without running one twice; its workers die with it, even by SIGKILL."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from faults.harness import KINEMATIC, TIMEOUT_S, fingerprint
+from vs_lines.cli import main
+
+
+def start(*args: str, cwd: Path) -> subprocess.Popen[str]:
+    """``python -m vs_lines ARGS`` started in ``cwd``, its streams captured."""
+    return subprocess.Popen([sys.executable, "-m", "vs_lines", *args], cwd=cwd, text=True, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env={**os.environ, "MUJOCO_GL": "egl"})
+
+
+def interrupt(process: subprocess.Popen[str], signum: int, after_s: float) -> tuple[int, str]:
+    """Send ``signum`` after ``after_s``; the exit status and stderr (no traceback allowed)."""
+    time.sleep(after_s)
+    process.send_signal(signum)
+    _, stderr = process.communicate(timeout=TIMEOUT_S)
+    assert "Traceback" not in stderr, stderr
+    return process.returncode, stderr
+
+
+def records(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+@pytest.mark.parametrize(("signum", "status", "after_s"), [(signal.SIGINT, 130, 6.0), (signal.SIGTERM, 143, 1.5)])
+def test_a_cell_run_interrupted_writes_its_summary(tmp_path, signum, status, after_s):
+    """SIGINT (while teaching or servoing) or SIGTERM (while building the cell): exit 130 / 143, the summary
+    written with status interrupted, the recording complete (no temporary file left)."""
+    process = start("run", "--scenario", "translation", "--render", "fast", "--summary", "s.json", "--record",
+                    "r.rrd", cwd=tmp_path)
+    code, stderr = interrupt(process, signum, after_s)
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert code == status and summary["status"] == "interrupted" and summary["converged"] is False
+    assert ("SIGTERM" if signum == signal.SIGTERM else "Ctrl-C") in summary["message"]
+    assert set(fingerprint(tmp_path)) <= {"s.json", "r.rrd"}
+
+
+def test_ctrl_c_before_the_first_cycle_still_writes_the_summary(tmp_path, monkeypatch, capsys):
+    """Ctrl-C while teaching (before the loop): exit 130, summary `interrupted`, 0 steps, no traceback."""
+    from vs_lines.servo import run
+
+    def teaching_interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(run, "simulate", teaching_interrupted)
+    assert main([*KINEMATIC, "--summary", str(tmp_path / "s.json")]) == 130
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert (summary["status"], summary["steps"]) == ("interrupted", 0) and "before the first" in summary["message"]
+    assert json.loads(capsys.readouterr().out) == summary
+
+
+def test_an_interrupted_sweep_keeps_its_finished_runs_and_resumes_without_duplicates(tmp_path):
+    """SIGTERM mid-sweep: exit 143, every line a finished run (none `interrupted`), no run twice; the same
+    command then completes the sweep to exactly one line per run."""
+    sweep = ("sweep", "--runs", "400", "--workers", "2", "--results", "r.jsonl")
+    code, stderr = interrupt(start(*sweep, cwd=tmp_path), signal.SIGTERM, 6.0)
+    kept = records(tmp_path / "r.jsonl")
+    assert code == 143 and "the same command resumes" in stderr
+    assert len({r["run"] for r in kept}) == len(kept) and all(r["status"] != "interrupted" for r in kept)
+    done = subprocess.run([sys.executable, "-m", "vs_lines", *sweep], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=TIMEOUT_S)
+    runs = sorted(r["run"] for r in records(tmp_path / "r.jsonl"))
+    assert done.returncode == 0 and runs == list(range(400)) and json.loads(done.stdout)["runs"] == 400
+    assert set(fingerprint(tmp_path)) == {"r.jsonl"}
+
+
+def test_a_killed_sweep_takes_its_workers_with_it(tmp_path):
+    """SIGKILL of a sweep's process: its worker processes die too (no orphan left computing)."""
+    process = start("sweep", "--runs", "400", "--workers", "2", "--results", "r.jsonl", cwd=tmp_path)
+    deadline = time.monotonic() + 60
+    workers: list[str] = []
+    while time.monotonic() < deadline and len(workers) < 2:
+        time.sleep(0.2)
+        workers = Path(f"/proc/{process.pid}/task/{process.pid}/children").read_text().split()
+    assert workers, "the sweep started no worker"
+    process.kill()
+    process.communicate(timeout=TIMEOUT_S)
+    time.sleep(2.0)
+    assert all(_dead(pid) for pid in workers)
+
+
+def _dead(pid: str) -> bool:
+    """Gone, or a zombie waiting for its new parent to reap it."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except FileNotFoundError:
+        return True
+    return "State:\tZ" in status

@@ -1,0 +1,57 @@
+"""Signals as exceptions, and the exit status they end with: SIGINT (Ctrl-C) raises ``KeyboardInterrupt`` as
+Python does, SIGTERM raises :class:`Terminated`, a ``KeyboardInterrupt`` too, so that every ``except
+KeyboardInterrupt`` that keeps a run's result (the loop's ``interrupted`` status, a sweep's finished runs)
+serves both; the command then exits with 128 + the signal's number (130, 143), as a shell reports it.
+
+Standard library only.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+from collections.abc import Iterator
+from types import FrameType
+
+#: The signals turned into exceptions.
+HANDLED = (signal.SIGINT, signal.SIGTERM)
+_received = [signal.SIGINT]  #: the last signal received (Ctrl-C when a test raises KeyboardInterrupt itself)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM arrived (``kill``, a job scheduler, a container stopping)."""
+
+
+def exit_status(error: BaseException | None = None) -> int:
+    """128 + the signal that interrupted: 143 for a :class:`Terminated`, else the last one received (130)."""
+    signum = signal.SIGTERM if isinstance(error, Terminated) else _received[0]
+    return 128 + int(signum)
+
+
+def signal_name() -> str:
+    """The last signal received, in words: ``Ctrl-C`` or ``SIGTERM``."""
+    return "SIGTERM" if _received[0] == signal.SIGTERM else "Ctrl-C"
+
+
+@contextlib.contextmanager
+def signals_as_exceptions() -> Iterator[None]:
+    """Within: SIGINT raises KeyboardInterrupt and SIGTERM :class:`Terminated`; the previous handlers come back
+    after (in the main thread only: elsewhere signals cannot be handled, and nothing changes)."""
+    try:
+        previous = {signum: signal.signal(signum, _raise) for signum in HANDLED}
+    except ValueError:  # not the main thread
+        yield
+        return
+    _received[0] = signal.SIGINT
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+def _raise(signum: int, frame: FrameType | None) -> None:
+    _received[0] = signal.Signals(signum)
+    if signum == signal.SIGTERM:
+        raise Terminated("terminated (SIGTERM)")
+    raise KeyboardInterrupt
