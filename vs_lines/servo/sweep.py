@@ -269,7 +269,8 @@ def sweep(spec: SweepSpec, results_path: Path, workers: int | None = None,
     if backend not in BACKENDS:
         raise ScenarioError(f"--backend {backend!r}: choose one of {', '.join(BACKENDS)}")
     with ResultsFile(results_path) as results:  # locked: a second sweep on it stops at once
-        existing = [r for r in results.records() if _belongs(r, spec)]
+        # one record per case, should an older file hold one twice (written before sweeps were locked)
+        existing = list({(r["controller"], r["run"]): r for r in results.records() if _belongs(r, spec)}.values())
         done = {(r["controller"], r["run"]) for r in existing}
         todo = [(c, [r for r in chunk if (c, r) not in done]) for c in spec.controllers
                 for chunk in _chunks(range(spec.runs), spec.chunk)]
