@@ -130,7 +130,8 @@ def read_model(path: Path, flange_frame: str, name: str) -> ArmChain:
     MJCF (``<mujoco>``) by :mod:`vs_lines.mjcf`, whatever its suffix.
 
     Raises:
-        RobotError: an unreadable file or another root element, naming the file.
+        RobotError: an unreadable file or another root element, or any value the readers cannot use (a
+            non-numeric attribute), naming the file.
     """
     try:
         _, root = next(ET.iterparse(path, events=("start",)))
@@ -140,7 +141,12 @@ def read_model(path: Path, flange_frame: str, name: str) -> ArmChain:
     if root.tag not in readers:
         raise RobotError(f"the {name} model {path} is neither a URDF nor an MJCF (its root element is "
                          f"<{root.tag}>, not <robot> or <mujoco>)")
-    return readers[root.tag](path, flange_frame, name)
+    try:
+        return readers[root.tag](path, flange_frame, name)
+    except RobotError:
+        raise
+    except (ValueError, TypeError, KeyError, IndexError, AttributeError) as exc:  # a value the reader cannot use
+        raise RobotError(f"the {name} model {path} cannot be read: {exc}") from None
 
 
 def velocity_limits(chain: ArmChain, given: ArrayLike, name: str) -> Array:

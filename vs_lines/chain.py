@@ -64,6 +64,22 @@ class ArmChain:
     format: Literal["urdf", "mjcf"] = "urdf"
 
 
+#: The mesh formats a model's meshes may have: MuJoCo's (STL, OBJ, MSH, PLY) and a URDF's visual COLLADA.
+MESH_SUFFIXES = (".stl", ".obj", ".msh", ".ply", ".dae")
+
+
+def check_mesh(file: Path, source: str, what: str) -> None:
+    """A model's mesh must be named as one (:data:`MESH_SUFFIXES`): a model that points at another file (a
+    system file, ``/etc/passwd``) is refused before MuJoCo reads it.
+
+    Raises:
+        RobotError: naming ``what`` (``its mesh 'x'``) and the formats.
+    """
+    if file.suffix.lower() not in MESH_SUFFIXES:
+        raise RobotError(f"{source}: {what} is not a mesh file (its name must end in "
+                         f"{', '.join(MESH_SUFFIXES)})")
+
+
 def missing_flange(flange: str, source: str, kind: str, plural: str, names: list[str]) -> RobotError:
     """The error for a ``flange_frame`` the file lacks: ``kind`` says what a frame is in that file (``link``;
     ``plural``: ``links``), the closest of ``names`` is offered, all of them listed; its field is

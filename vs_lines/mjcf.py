@@ -40,7 +40,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from vs_lines.chain import ArmChain, missing_flange, read_root
+from vs_lines.chain import ArmChain, check_mesh, missing_flange, read_root
 from vs_lines.errors import RobotError
 from vs_lines.geometry.se3 import so3_exp
 from vs_lines.geometry.vectors import Array
@@ -169,7 +169,7 @@ def _class_of(body_path: list[ET.Element]) -> str:
 
 def _resolve_assets(root: ET.Element, compiler: ET.Element | None, path: Path, source: str) -> None:
     """Every asset ``file`` as an absolute path (from its ``<compiler>`` folder, relative to the MJCF's
-    folder); the folders are then dropped from ``<compiler>``."""
+    folder), a mesh named as one; the folders are then dropped from ``<compiler>``."""
     folders = {key: path.parent / (compiler.get(key, "") if compiler is not None else "")
                for key in ("meshdir", "texturedir", "assetdir")}
     if compiler is not None and "assetdir" in compiler.attrib:
@@ -181,6 +181,8 @@ def _resolve_assets(root: ET.Element, compiler: ET.Element | None, path: Path, s
             if "file" not in element.attrib or element.tag not in _ASSET_DIRS:
                 continue
             file = Path(element.get("file", ""))
+            if element.tag == "mesh":
+                check_mesh(file, source, f"its mesh file {str(file)!r}")
             full = file if file.is_absolute() else folders[_ASSET_DIRS[element.tag]] / file
             if not full.is_file():
                 raise RobotError(f"{source}: its {element.tag} file {str(file)!r} is not found "

@@ -20,6 +20,7 @@ from vs_lines.cell.config import (
 from vs_lines.cell.errors import CellError, RenderBackendError
 from vs_lines.cell.frames import Cell, camera_pose, part_pose
 from vs_lines.cell.laser import LaserHit, cast_laser, laser_ray_world
+from vs_lines.cell.log import route_warnings
 from vs_lines.cell.occlusion import ArmOcclusion, arm_occlusion
 from vs_lines.cell.render import CellRenderer, camera_intrinsics, make_renderer
 from vs_lines.cell.state import (
@@ -33,6 +34,8 @@ from vs_lines.cell.state import (
 )
 from vs_lines.cell.truth import EDGE_LENGTH, GroundTruth, ground_truth, trihedron_edges
 from vs_lines.cell.views import default_desired_pose, view_of_part
+
+route_warnings()  # MuJoCo's warnings on stderr, never in MUJOCO_LOG.TXT in the user's folder
 
 __all__ = [
     "EDGE_LENGTH", "ArmOcclusion", "CameraConfig", "Cell", "CellConfig", "CellError", "CellRenderer", "GroundTruth",

@@ -19,6 +19,7 @@ from vs_lines.cell.assets import arm_for_mujoco, part_model_path
 from vs_lines.cell.bend import bend_plates
 from vs_lines.cell.board import add_board
 from vs_lines.cell.config import CameraConfig, CellConfig
+from vs_lines.cell.errors import CellError
 from vs_lines.cell.shop import (
     PLATES,
     add_clutter,
@@ -59,8 +60,25 @@ def robot_prefix(config: CellConfig) -> str:
     return config.rig.name.lower() + "/"
 
 
+def _robot_spec(config: CellConfig) -> mujoco.MjSpec:
+    """The arm's MjSpec, compiled once on its own so that a model MuJoCo refuses (a body without inertia, an
+    asset it cannot open) is bad input naming the model file and MuJoCo's element, not a traceback.
+
+    Raises:
+        CellError: MuJoCo's message, after the model file's name.
+    """
+    try:
+        robot = mujoco.MjSpec.from_string(arm_for_mujoco(config.rig))
+        robot.compile()
+    except ValueError as exc:
+        reason = " ".join(str(exc).split())
+        raise CellError(f"the {config.rig.name} model {config.rig.chain.path}: MuJoCo cannot build it: {reason}"
+                        ) from None
+    return robot
+
+
 def _add_robot(spec: mujoco.MjSpec, config: CellConfig) -> None:
-    robot = mujoco.MjSpec.from_string(arm_for_mujoco(config.rig))
+    robot = _robot_spec(config)
     for geom in robot.geoms:
         geom.group, geom.contype, geom.conaffinity = 1, 0, 0
         geom.rgba = [0.70, 0.72, 0.75, 1.0]
