@@ -64,7 +64,7 @@ def test_an_opencv_file_round_trips_with_its_mount(tmp_path):
     (ROS.replace("rows: 3\n  cols: 3", "rows: 2\n  cols: 3"), "camera_matrix: data must be a list of rows × cols"),
     (ROS.replace("530.0, 0.0, 304.5", "530.0, 3.0, 304.5"), "camera_matrix must be"),
     (ROS.replace("plumb_bob", "equidistant"), "distortion_model = 'equidistant'"),
-    (ROS.replace("image_width: 640", "image_width: -640"), "image_width must be a positive integer"),
+    (ROS.replace("image_width: 640", "image_width: -640"), "image_width must be an integer in \\[1, 65536\\]"),
     ("camera_matrix: [1, 2\n  : :", "not a readable YAML file"),
     ("", "not a readable YAML file"),
 ])

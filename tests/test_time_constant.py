@@ -72,7 +72,7 @@ def test_gains_from_the_time_constant():
 
 
 @pytest.mark.parametrize(("tau", "depths", "match"), [
-    (0.0, [0.5, 0.5, 0.5], "time_constant = 0.0: must be a finite number > 0"),
+    (0.0, [0.5, 0.5, 0.5], "time_constant = 0.0: must be a finite number ≥ 0.001"),
     (float("nan"), [0.5, 0.5, 0.5], "time_constant = nan"),
     (1.0, [0.5, 0.0, 0.5], "line depths must be 3 finite numbers > 0"),
     (1.0, [0.5, 0.5], "line depths must be 3"),

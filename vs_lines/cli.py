@@ -91,7 +91,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--summary", type=Path, default=None,
                      help=f"also write the JSON summary to this file (default in the cell: {CELL_SUMMARY})")
     run.add_argument("--max-steps", type=_positive_int, help="override the scenario's step budget")
-    run.add_argument("--seed", type=int, default=0, help="random seed, recorded in the summary (the built-in "
+    run.add_argument("--seed", type=_seed, default=0, help="random seed, recorded in the summary (the built-in "
                      "scenarios are deterministic)")
     add_viewing_args(run, f"default in the cell: {CELL_RECORDING}; a kinematic run records only when asked")
     run.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (the cell's "
@@ -110,7 +110,7 @@ def _parser() -> argparse.ArgumentParser:
     weld.add_argument("--summary", type=Path, default=None, help=f"also write the JSON summary to this file "
                       f"(default: {WELD_SUMMARY})")
     weld.add_argument("--max-steps", type=_positive_int, help="override the reach phase's step budget")
-    weld.add_argument("--seed", type=int, default=0, help="random seed, recorded in the summary")
+    weld.add_argument("--seed", type=_seed, default=0, help="random seed, recorded in the summary")
     add_viewing_args(weld, f"default: {WELD_RECORDING}: the part, the true seams, the beads and the errors")
     weld.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset")
     weld.add_argument("--speed", type=float, default=10.0, metavar="MM_S", help="travel speed [mm/s] (default: "
@@ -127,7 +127,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep = commands.add_parser("sweep", help="seeded Monte-Carlo study; ends with a JSON summary line")
     sweep.add_argument("--scenario", default=DEFAULT_SCENARIO, help="taught pose and settings (default: %(default)s)")
     sweep.add_argument("--runs", type=_positive_int, default=100, help="runs per controller (default: %(default)s)")
-    sweep.add_argument("--seed", type=int, default=0, help="seed of the initial poses (default: %(default)s)")
+    sweep.add_argument("--seed", type=_seed, default=0, help="seed of the initial poses (default: %(default)s)")
     sweep.add_argument("--max-translation", type=float, default=0.3, help="[m] (default: %(default)s)")
     sweep.add_argument("--min-rotation-deg", type=float, default=0.0,
                        help="[deg] smallest initial rotation, for hard sets (default: %(default)s)")
@@ -169,7 +169,7 @@ def _parser() -> argparse.ArgumentParser:
                            help="arm poses that must see the board, 15-30 (default: %(default)s)")
     calibrate.add_argument("--render", choices=("quality", "fast"), default="quality",
                            help="render profile (default: %(default)s)")
-    calibrate.add_argument("--seed", type=int, default=0, help="seed of the camera's noise (default: %(default)s)")
+    calibrate.add_argument("--seed", type=_seed, default=0, help="seed of the camera's noise (default: %(default)s)")
     calibrate.set_defaults(command=_calibrate)
     return parser
 
@@ -187,6 +187,21 @@ def _positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+#: Seeds go to numpy, and to OpenCV's 32-bit generator: 0 ≤ seed ≤ 2³¹ − 1.
+MAX_SEED = 2**31 - 1
+
+
+def _seed(text: str) -> int:
+    """A seed: an integer in [0, :data:`MAX_SEED`]; argparse reports anything else as a usage error (exit 2)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer seed in [0, {MAX_SEED}], got {text!r}") from None
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"expected an integer seed in [0, {MAX_SEED}], got {value}")
     return value
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import reprlib
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
@@ -27,6 +28,9 @@ from vs_lines.errors import VsLinesError
 
 KINDS = ("float", "int", "bool", "str", "vec3", "vec5", "choice", "floats")
 _LENGTHS = {"vec3": 3, "vec5": 5}  # entries of each vector kind
+#: No number of a configuration (in SI units: m, rad, s, 1/s, px) is larger than this in magnitude, whatever
+#: its own range: beyond it squares and products overflow (1e300 m, a gain of 1e300) and the maths fails.
+MAGNITUDE = 1e6
 
 
 @dataclass(frozen=True)
@@ -82,6 +86,8 @@ class Spec:
         ``error`` ``"<name> = <value>: must be <describe()>"`` with ``error.field = name``."""
         if not self._valid(value):
             raise invalid(error, name, value, self.describe())
+        if not _within_magnitude(value):
+            raise invalid(error, name, value, f"{self.describe()}, of magnitude at most {MAGNITUDE:g}")
         if self.kind == "float" or (self.kind == "floats" and _is_number(value)):
             return float(value)
         if self.kind in _LENGTHS or self.kind == "floats":
@@ -116,15 +122,34 @@ class Spec:
 def invalid(error: type[VsLinesError], name: str, value: Any, expected: str) -> VsLinesError:
     """The error ``"<name> = <value>: must be <expected>"``, remembering ``name`` as its field."""
     shown = value.tolist() if isinstance(value, np.ndarray) else value
-    exc = error(f"{name} = {shown!r}: must be {expected}")
+    exc = error(f"{name} = {_SHOWN.repr(shown)}: must be {expected}")
     exc.field = name
     return exc
+
+
+def _shown() -> reprlib.Repr:
+    """How a bad value is shown in a message: whole when small, cut short (``...``) when long or deep."""
+    shown = reprlib.Repr()  # keyword arguments only from Python 3.12
+    shown.maxlevel, shown.maxlist, shown.maxtuple, shown.maxdict = 4, 12, 12, 12
+    shown.maxstring = shown.maxother = 60
+    return shown
+
+
+_SHOWN = _shown()
 
 
 def check_fields(obj: Any, specs: Mapping[str, Spec], error: type[VsLinesError]) -> None:
     """Check the fields of the frozen dataclass ``obj`` named in ``specs`` and store their normalised values."""
     for name, spec in specs.items():
         object.__setattr__(obj, name, spec.check(getattr(obj, name), name, error))
+
+
+def _within_magnitude(value: Any) -> bool:
+    """Every number of ``value`` (a number, or a vector or list of them; anything else passes) is at most
+    :data:`MAGNITUDE` in magnitude."""
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return all(_within_magnitude(v) for v in value)
+    return not _is_number(value) or _is_integer(value) or abs(value) <= MAGNITUDE
 
 
 def _is_number(value: Any) -> bool:

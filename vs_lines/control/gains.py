@@ -12,8 +12,8 @@ from vs_lines.validation import Spec, check_fields
 
 #: A gain of the paper's laws: a finite number > 0 [1/s].
 GAIN = Spec("float", low=0.0, open_low=True, unit="1/s")
-#: Every law's nominal time constant, instead of the gains (:func:`time_constant_gains`): > 0 [s].
-TIME_CONSTANT = Spec("float", low=0.0, open_low=True, unit="s")
+#: Every law's nominal time constant, instead of the gains (:func:`time_constant_gains`): ≥ 1 ms [s].
+TIME_CONSTANT = Spec("float", low=1e-3, unit="s")  # ≥ 1 ms: shorter, the derived gains (1/τ) overflow
 
 
 def broadcast_gain(mu: float | Array) -> Array:

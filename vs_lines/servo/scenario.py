@@ -470,9 +470,32 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(f"{path}: nested too deeply to be a scenario (arrays or tables within each other); "
+                            f"a scenario nests at most {MAX_NESTING} levels") from None
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot be read: {exc.strerror}") from None
     return scenario_from_dict(data, str(path), default_name=path.stem)
+
+
+#: How deep a scenario's values may nest (a section, a table in it, a list, a list in it, ...).
+MAX_NESTING = 8
+
+
+def _check_nesting(data: Any, source: str) -> None:
+    """Refuse values nested deeper than :data:`MAX_NESTING`, before anything walks them recursively.
+
+    Raises:
+        ScenarioError: naming ``source``.
+    """
+    level: list[Any] = [data]
+    for _ in range(MAX_NESTING + 1):
+        level = [item for value in level if isinstance(value, (dict, list, tuple))
+                 for item in (value.values() if isinstance(value, dict) else value)]
+        if not level:
+            return
+    raise ScenarioError(f"{source}: nested deeper than {MAX_NESTING} levels (arrays or tables within each other); "
+                        "no scenario key takes such a value")
 
 
 def scenario_from_dict(data: Mapping[str, Any], source: str = "<python>", default_name: str = "custom") -> Scenario:
@@ -482,6 +505,7 @@ def scenario_from_dict(data: Mapping[str, Any], source: str = "<python>", defaul
     Raises:
         ScenarioError: every mistake at once, as for a file.
     """
+    _check_nesting(data, source)
     values = validate(dict(data), SCHEMA, source)
     top = values.pop("")
     return Scenario(top["name"] or default_name, top["description"], source, values)

@@ -96,10 +96,15 @@ def _reason(exc: Exception) -> str:
     return lines[-1] if lines else type(exc).__name__
 
 
-def _integer(path: Path, name: str, node: cv2.FileNode) -> int:
+def _integer(path: Path, name: str, node: cv2.FileNode, most: int = 65536, unit: str = " [px]") -> int:
+    """A positive integer node, at most ``most`` (an image side, a matrix's rows or columns).
+
+    Raises:
+        CalibrationError: anything else (a word, NaN, infinity, 1e300), naming the file and the node.
+    """
     value = node.real() if node.isInt() or node.isReal() else float("nan")
-    if not np.isfinite(value) or value != int(value) or value < 1:
-        raise CalibrationError(f"{path}: node {name} must be a positive integer [px]")
+    if not np.isfinite(value) or value != int(value) or not 1 <= value <= most:
+        raise CalibrationError(f"{path}: node {name} must be an integer in [1, {most}]{unit}")
     return int(value)
 
 
@@ -107,7 +112,8 @@ def _matrix(path: Path, name: str, node: cv2.FileNode) -> Array:
     """A node of ``rows``, ``cols`` and row-major ``data`` (an OpenCV matrix or a ROS one) as (rows, cols)."""
     if not node.isMap() or any(node.getNode(key).empty() for key in ("rows", "cols", "data")):
         raise CalibrationError(f"{path}: node {name} must be a matrix: a map of rows, cols and data")
-    rows, cols, data = int(node.getNode("rows").real()), int(node.getNode("cols").real()), node.getNode("data")
+    rows, cols = (_integer(path, f"{name}.{key}", node.getNode(key), 64, "") for key in ("rows", "cols"))
+    data = node.getNode("data")
     if not data.isSeq() or data.size() != rows * cols or rows < 1 or cols < 1:
         raise CalibrationError(f"{path}: node {name}: data must be a list of rows × cols = {rows * cols} numbers")
     values = np.array([data.at(i).real() if data.at(i).isInt() or data.at(i).isReal() else np.nan
