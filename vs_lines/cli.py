@@ -325,6 +325,7 @@ def _weld(args: argparse.Namespace) -> int:
     settings = WeldSettings(speed_m_s=args.speed / 1e3, seams=tuple(args.seams.split(",")), playback=args.playback,
                             part_offset=args.part_offset)
     scenario = load_scenario(args.scenario).with_scene(args.scene)
+    scenario.check_plant("mujoco")
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
     loop = scenario.cell_loop(args.activation, args.max_steps, args.render, args.controller, args.seed)
     run = run_weld(scenario, settings, loop)

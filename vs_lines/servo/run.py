@@ -55,6 +55,7 @@ def run_scenario(
     if sim != "kinematic":
         raise ScenarioError(f"--sim {sim!r}: run_scenario runs the kinematic simulator; use run_in_cell for "
                             "the MuJoCo cell")
+    scenario.check_plant("kinematic")
     law = law_spec(controller)
     setup = scenario.kinematic_setup(activation=activation, max_steps=max_steps, controller=controller)
     desired = scenario.desired_pose()
@@ -84,6 +85,7 @@ def run_in_cell(
 ) -> dict[str, Any]:
     """Servo ``scenario`` in the MuJoCo cell from rendered images; return the summary (docs/architecture.md).
     ``record`` is a .rrd path or a live viewer; ``on_phase`` hears each phase start, ``progress`` its counts."""
+    scenario.check_plant("mujoco")
     law = law_spec(controller)
     loop = scenario.cell_loop(activation, max_steps, render, law, seed)
     try:

@@ -35,7 +35,7 @@ from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.floor import StopOverrides
 from vs_lines.servo.imaging import FIELDS as IMAGING
 from vs_lines.servo.imaging import PRESET, Imaging
-from vs_lines.servo.schema import Key, validate
+from vs_lines.servo.schema import Key, check_plant, validate
 from vs_lines.servo.simulate import KinematicSetup
 from vs_lines.servo.smoothing import FEATURE_FILTER
 
@@ -187,6 +187,25 @@ SCHEMA: dict[str, dict[str, Key]] = {
         **{name: Key.of(SCENE[name], doc, default=None, optional=True) for name, doc in SCENE_DOCS.items()},
     },
 }
+#: The keys one simulator alone honours ("*": the whole section); the other refuses them (given at a value
+#: other than the default) instead of ignoring them.
+ONLY_IN: dict[str, dict[str, tuple[str, ...]]] = {
+    "mujoco": {"cell": ("*",), "part": ("position", "rotation_vector", "thickness", "seam_sag_mm"), "robot": ("*",),
+               "imaging": ("*",), "scene": ("*",), "camera": ("distortion", "mount_translation",
+                                                              "mount_rotation_vector")},
+    "kinematic": {"control": ("translation_law",), "laser": ("enabled",)},  # the cell: eq (49), its laser on
+}
+
+
+def _honoured_only(schema: dict[str, dict[str, Key]], only_in: dict[str, dict[str, tuple[str, ...]]]) -> None:
+    """Set each key of ``only_in`` as honoured by its one simulator."""
+    for plant, sections in only_in.items():
+        for section, keys in sections.items():
+            for key in schema[section] if keys == ("*",) else keys:
+                schema[section][key] = dataclasses.replace(schema[section][key], plants=(plant,))
+
+
+_honoured_only(SCHEMA, ONLY_IN)
 
 
 @dataclass(frozen=True)
@@ -197,6 +216,15 @@ class Scenario:
     description: str
     source: str
     values: dict[str, dict[str, Any]]
+    given: frozenset[tuple[str, str]] = frozenset()  #: the (section, key) pairs the file itself sets
+
+    def check_plant(self, plant: str) -> None:
+        """Refuse the keys this scenario sets that the simulator ``plant`` would ignore.
+
+        Raises:
+            ScenarioError: naming each key and the simulators that honour it.
+        """
+        check_plant(SCHEMA, self.values, self.given, plant, self.source)
 
     def desired_pose(self) -> Array:
         """T_part_camera* (4, 4): the camera at ``distance`` from the junction (part origin), looking along
@@ -508,4 +536,5 @@ def scenario_from_dict(data: Mapping[str, Any], source: str = "<python>", defaul
     _check_nesting(data, source)
     values = validate(dict(data), SCHEMA, source)
     top = values.pop("")
-    return Scenario(top["name"] or default_name, top["description"], source, values)
+    given = frozenset((section, key) for section, table in data.items() if isinstance(table, dict) for key in table)
+    return Scenario(top["name"] or default_name, top["description"], source, values, given)

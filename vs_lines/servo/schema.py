@@ -6,6 +6,7 @@ of a file are reported together, one per line."""
 from __future__ import annotations
 
 import difflib
+import json
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -13,6 +14,9 @@ import numpy as np
 
 from vs_lines.errors import ScenarioError, VsLinesError
 from vs_lines.validation import Spec
+
+#: The simulators (``--sim``) a key may be honoured by.
+PLANTS = ("kinematic", "mujoco")
 
 
 @dataclass(frozen=True)
@@ -22,6 +26,7 @@ class Key(Spec):
 
     doc: str = ""
     optional: bool = False  #: may be absent with no default: the value is None and the code derives it
+    plants: tuple[str, ...] = PLANTS  #: the simulators that honour the key (--sim kinematic, mujoco)
 
     @classmethod
     def of(cls, spec: Spec, doc: str = "", **changes: Any) -> Key:
@@ -34,6 +39,35 @@ class Key(Spec):
         checked = super().check(value, name, error)
         vector = self.kind in ("vec3", "vec5") or isinstance(checked, np.ndarray)
         return tuple(checked.tolist()) if vector else checked
+
+
+def check_plant(schema: dict[str, dict[str, Key]], values: dict[str, dict[str, Any]],
+                given: frozenset[tuple[str, str]], plant: str, source: str) -> None:
+    """Refuse the keys a file gives that ``plant`` would ignore (each unless given at its default, which the
+    plant's behaviour equals), all at once, naming the key, the plant and the fix.
+
+    Raises:
+        ScenarioError: one line per key.
+    """
+    problems = [f"{source}: [{section}] {key} = {_shown(values[section][key])} is not used by --sim {plant} "
+                f"(only by --sim {' or '.join(schema[section][key].plants)}); remove it or change the simulator"
+                for section, key in sorted(given)
+                if section in schema and key in schema[section] and plant not in schema[section][key].plants
+                and values[section][key] != schema[section][key].default]
+    _raise_all(problems, source)
+
+
+def _shown(value: Any) -> str:
+    """``value`` as the file writes it (``false``, ``"harsh"``, ``[0, 1, 0]``)."""
+    return json.dumps(list(value) if isinstance(value, tuple) else value)
+
+
+def _raise_all(problems: list[str], source: str) -> None:
+    """One :class:`ScenarioError` for all ``problems`` (one per line), if any."""
+    if len(problems) > 1:
+        raise ScenarioError(f"{source}: {len(problems)} problems\n" + "\n".join(problems))
+    if problems:
+        raise ScenarioError(problems[0])
 
 
 def validate(data: dict[str, Any], schema: dict[str, dict[str, Key]], source: str) -> dict[str, dict[str, Any]]:
@@ -72,10 +106,7 @@ def validate(data: dict[str, Any], schema: dict[str, dict[str, Key]], source: st
                 problems.append(f"{label} is missing; expected {spec.describe()}")
             else:
                 result[section][key] = spec.default
-    if len(problems) > 1:
-        raise ScenarioError(f"{source}: {len(problems)} problems\n" + "\n".join(problems))
-    if problems:
-        raise ScenarioError(problems[0])
+    _raise_all(problems, source)
     return result
 
 

@@ -83,6 +83,7 @@ class SweepSpec:
                                 f"{self.max_rotation_deg}] [deg]")
         if self.sim not in ("kinematic", "mujoco"):
             raise ScenarioError(f"--sim {self.sim!r}: choose kinematic or mujoco")
+        self.scenario.check_plant(self.sim)
         if self.condition not in CONDITIONS:
             raise ScenarioError(f"--condition {self.condition!r}: choose one of {', '.join(CONDITIONS)}")
         if self.imaging is not None and self.sim != "mujoco":
