@@ -57,6 +57,8 @@ def _main(argv: list[str] | None) -> int:
         sys.stdout.flush()  # here, not at exit, so that a closed pipe is caught below
         return status
     except OutputError as exc:
+        if isinstance(exc, RecordingError) and exc.closed_pipe:
+            return _closed_pipe()
         print(f"vs-lines: error: {exc}", file=sys.stderr)
         return EXIT_WRITE_FAILED
     except VsLinesError as exc:

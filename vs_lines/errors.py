@@ -44,3 +44,4 @@ class RecordingError(OutputError):
 
     run: object = None  #: the run that ended (a ``CellRun``), set where it is known
     summary: dict[str, object] | None = None  #: its summary, set where it is built
+    closed_pipe: bool = False  #: streamed to stdout, whose reader went away (exit 141, quietly)

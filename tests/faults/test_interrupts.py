@@ -101,3 +101,17 @@ def _dead(pid: str) -> bool:
     except FileNotFoundError:
         return True
     return "State:\tZ" in status
+
+
+def test_a_cell_run_streaming_to_a_closed_pipe_exits_141_and_keeps_its_summary(tmp_path):
+    """`run --stdout | head -c 10` in the cell: the reader goes away, the run exits 141 quietly (no traceback)
+    and its summary file is written."""
+    process = subprocess.Popen([sys.executable, "-m", "vs_lines", "run", "--scenario", "translation", "--render",
+                                "fast", "--max-steps", "60", "--summary", "s.json", "--stdout"], cwd=tmp_path,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ, "MUJOCO_GL": "egl"})
+    assert process.stdout is not None
+    process.stdout.read(10)  # the recording's first bytes ...
+    process.stdout.close()  # ... then the reader goes away
+    _, stderr = process.communicate(timeout=TIMEOUT_S)
+    assert process.returncode == 141 and b"Traceback" not in stderr
+    assert json.loads((tmp_path / "s.json").read_text())["steps"] == 60

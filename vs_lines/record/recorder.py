@@ -23,6 +23,8 @@ WEB_PORT = 9090  #: rerun's default port of the web viewer
 _SERVED: list[tuple[rr.RecordingStream, str]] = []
 #: Streams saved to a file: the temporary file rerun writes and the .rrd it becomes once complete (by id).
 _STAGED: dict[int, tuple[Path, Path]] = {}
+#: Streams sent to stdout (by id): a failed flush there is a reader that went away.
+_STDOUT: set[int] = set()
 
 
 def open_recording(target: Path | Viewing, application_id: str = "vs-lines",
@@ -53,6 +55,7 @@ def _connect(stream: rr.RecordingStream, viewing: Viewing) -> None:
         stream.connect_grpc(viewing.url)
     elif viewing.mode == "stdout":
         stream.stdout()
+        _STDOUT.add(id(stream))
     else:
         url = stream.serve_grpc(grpc_port=viewing.grpc_port)
         rr.serve_web_viewer(web_port=viewing.web_port, open_browser=viewing.open_browser, connect_to=url)
@@ -70,9 +73,16 @@ def close_recording(stream: rr.RecordingStream) -> None:
         RecordingError: the file could not be written (a full disk): no partial .rrd is left.
     """
     temporary, target = _STAGED.pop(id(stream), (None, None))
+    to_stdout = id(stream) in _STDOUT
+    _STDOUT.discard(id(stream))
     try:
         stream.flush()
     except RuntimeError as error:  # rerun reports an unreachable gRPC sink, or a failed file, so
+        if to_stdout:
+            stream.disconnect()  # else rerun waits at exit for the writer that died with the pipe
+            closed = RecordingError(f"the recording streamed to stdout could not be delivered: {error}")
+            closed.closed_pipe = True
+            raise closed from None
         if temporary is not None and target is not None:
             stream.disconnect()
             if temporary != target:
