@@ -4,6 +4,7 @@ input, 74 a write failed, 141 output pipe closed early (see :data:`EXIT_STATUS_H
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 from pathlib import Path
@@ -213,6 +214,8 @@ def _metres_degrees(text: str) -> tuple[float, float]:
         metres, degrees = (float(part) for part in text.split(","))
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: expected M,DEG, e.g. 0.05,5") from None
+    if not (math.isfinite(metres) and math.isfinite(degrees)):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected two finite numbers M,DEG, e.g. 0.05,5")
     return metres, degrees
 
 

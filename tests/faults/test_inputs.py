@@ -35,23 +35,26 @@ def test_a_seed_that_is_not_a_non_negative_integer_exits_2(tmp_path, command, se
     assert fingerprint(tmp_path) == {}
 
 
-@pytest.mark.parametrize(("section", "text", "key"), [
-    ("part", "position = [1e300, 0, 0]", "[part] position"),
-    ("control", "mu_u = 1e300", "[control] mu_u"),
-    ("control", "time_constant = 1e-300", "[control] time_constant"),
-    ("robot", "base_position = [0, 0, 1e300]", "[robot] base_position"),
-])
-def test_numbers_beyond_their_range_exit_2_in_the_cell(tmp_path, section, text, key):
+#: A number the maths cannot take, as (what replaces the scenario's `mu_u = 0.8` line, what is appended to it,
+#: the key named).
+BEYOND_RANGE = {
+    "part position": ("mu_u = 0.8", "[part]\nposition = [1e300, 0, 0]\n", "[part] position"),
+    "gain": ("mu_u = 1e300", "", "[control] mu_u"),
+    "time constant": ("time_constant = 1e-300", "", "[control] time_constant"),
+    "arm base": ("mu_u = 0.8", "[robot]\nbase_position = [0, 0, 1e300]\n", "[robot] base_position"),
+}
+
+
+@pytest.mark.parametrize("case", BEYOND_RANGE)
+def test_numbers_beyond_their_range_exit_2_in_the_cell(tmp_path, case):
     """Numbers the maths cannot take (1e300 m, a gain of 1e300, τ = 1e-300 s) in a cell run: exit 2 naming the
     key, before the cell is built; the scenario unchanged."""
-    body = scenario_file(tmp_path).read_text().replace("[control]\n", "[control]\n" if section == "control" else
-                                                        f"[{section}]\n{text}\n[control]\n")
-    if section == "control":
-        body = body.replace("mu_u = 0.8\n", "") + text + "\n"
-    (tmp_path / "mine.toml").write_text(body)
+    line, extra, key = BEYOND_RANGE[case]
+    path = scenario_file(tmp_path)
+    path.write_text(path.read_text().replace("mu_u = 0.8", line) + extra)
     before = fingerprint(tmp_path)
     done = vs_lines("run", "--scenario", "mine.toml", "--render", "fast", cwd=tmp_path)
-    assert done.status == 2 and key in done.stderr
+    assert done.status == 2 and done.stderr.count("\n") == 1 and key in done.stderr, done.stderr
     assert fingerprint(tmp_path) == before
 
 
@@ -99,3 +102,12 @@ def test_a_relative_robot_model_resolves_from_the_scenario_folder(tmp_path):
     scenario_file(tmp_path / "scenes", extra='\n[robot]\nmodel = "arm.urdf"\n')
     done = vs_lines("run", "--scenario", "scenes/mine.toml", "--render", "fast", cwd=tmp_path)
     assert done.status == 2 and f"{tmp_path}/scenes/arm.urdf: its joints form a cycle" in done.stderr
+
+
+@pytest.mark.parametrize("command", [("weld", "--part-offset", "nan,1"),
+                                     ("sweep", "--sim", "mujoco", "--part-placement-error", "inf,0")])
+def test_a_non_finite_placement_error_exits_2(tmp_path, command):
+    """`--part-offset nan,1` or `--part-placement-error inf,0`: exit 2 naming the option; nothing written."""
+    done = vs_lines(*command, cwd=tmp_path)
+    assert done.status == 2 and f"argument {command[-2]}" in done.stderr and "two finite numbers" in done.stderr
+    assert fingerprint(tmp_path) == {}

@@ -28,7 +28,10 @@ def interrupt(process: subprocess.Popen[str], signum: int, after_s: float) -> tu
     """Send ``signum`` after ``after_s``; the exit status and stderr (no traceback allowed)."""
     time.sleep(after_s)
     process.send_signal(signum)
-    _, stderr = process.communicate(timeout=TIMEOUT_S)
+    try:
+        _, stderr = process.communicate(timeout=TIMEOUT_S)
+    finally:
+        process.kill()  # nothing left running if it hung
     assert "Traceback" not in stderr, stderr
     return process.returncode, stderr
 
@@ -104,14 +107,19 @@ def _dead(pid: str) -> bool:
 
 
 def test_a_cell_run_streaming_to_a_closed_pipe_exits_141_and_keeps_its_summary(tmp_path):
-    """`run --stdout | head -c 10` in the cell: the reader goes away, the run exits 141 quietly (no traceback)
-    and its summary file is written."""
+    """`run --stdout | head` in the cell: the reader goes away after the first frames, the run exits 141
+    quietly (no traceback) and its summary file is written."""
     process = subprocess.Popen([sys.executable, "-m", "vs_lines", "run", "--scenario", "translation", "--render",
                                 "fast", "--max-steps", "60", "--summary", "s.json", "--stdout"], cwd=tmp_path,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ, "MUJOCO_GL": "egl"})
     assert process.stdout is not None
-    process.stdout.read(10)  # the recording's first bytes ...
-    process.stdout.close()  # ... then the reader goes away
-    _, stderr = process.communicate(timeout=TIMEOUT_S)
+    try:
+        # the recording's first frames (past the stream's header: a reader that leaves while rerun writes it
+        # hangs rerun itself, see docs/reliability.md), then the reader goes away
+        process.stdout.read(1 << 16)
+        process.stdout.close()
+        _, stderr = process.communicate(timeout=TIMEOUT_S)
+    finally:
+        process.kill()  # nothing left running, whatever happened
     assert process.returncode == 141 and b"Traceback" not in stderr
     assert json.loads((tmp_path / "s.json").read_text())["steps"] == 60
