@@ -25,7 +25,7 @@ from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.geometry.camera import camera_matrix
 from vs_lines.geometry.distortion import render_margin
 from vs_lines.geometry.se3 import inverse, look_at, make_pose, so3_exp
-from vs_lines.geometry.vectors import Array
+from vs_lines.geometry.vectors import Array, unit
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.resources import data_dir
@@ -36,7 +36,7 @@ from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.floor import StopOverrides
 from vs_lines.servo.imaging import FIELDS as IMAGING
 from vs_lines.servo.imaging import PRESET, Imaging
-from vs_lines.servo.schema import Key, validate
+from vs_lines.servo.schema import Key, check_plant, validate
 from vs_lines.servo.simulate import KinematicSetup
 from vs_lines.servo.smoothing import FEATURE_FILTER
 
@@ -194,6 +194,28 @@ SCHEMA: dict[str, dict[str, Key]] = {
         **{name: Key.of(SCENE[name], doc, default=None, optional=True) for name, doc in SCENE_DOCS.items()},
     },
 }
+#: The keys one simulator alone honours ("*": the whole section); the other refuses them (given at a value
+#: other than the default) instead of ignoring them.
+ONLY_IN: dict[str, dict[str, tuple[str, ...]]] = {
+    "mujoco": {"cell": ("*",), "part": ("position", "rotation_vector", "thickness", "seam_sag_mm"), "robot": ("*",),
+               "imaging": ("*",), "scene": ("*",), "camera": ("distortion", "mount_translation",
+                                                              "mount_rotation_vector")},
+    "kinematic": {"control": ("translation_law",), "laser": ("enabled",)},  # the cell: eq (49), its laser on
+}
+
+#: A taught view direction's smallest component (unit vector): below it a plate is seen nearly edge-on.
+EDGE_ON = 0.05
+
+
+def _honoured_only(schema: dict[str, dict[str, Key]], only_in: dict[str, dict[str, tuple[str, ...]]]) -> None:
+    """Set each key of ``only_in`` as honoured by its one simulator."""
+    for plant, sections in only_in.items():
+        for section, keys in sections.items():
+            for key in schema[section] if keys == ("*",) else keys:
+                schema[section][key] = dataclasses.replace(schema[section][key], plants=(plant,))
+
+
+_honoured_only(SCHEMA, ONLY_IN)
 
 
 @dataclass(frozen=True)
@@ -204,15 +226,26 @@ class Scenario:
     description: str
     source: str
     values: dict[str, dict[str, Any]]
+    given: frozenset[tuple[str, str]] = frozenset()  #: the (section, key) pairs the file itself sets
+
+    def check_plant(self, plant: str) -> None:
+        """Refuse the keys this scenario sets that the simulator ``plant`` would ignore.
+
+        Raises:
+            ScenarioError: naming each key and the simulators that honour it.
+        """
+        check_plant(SCHEMA, self.values, self.given, plant, self.source)
 
     def desired_pose(self) -> Array:
         """T_part_camera* (4, 4): the camera at ``distance`` from the junction (part origin), looking along
         ``view_direction`` with ``up`` up in the image."""
         d = self.values["desired"]
-        direction = np.asarray(d["view_direction"])
         try:
-            eye = -d["distance"] * direction / np.linalg.norm(direction)
-            return look_at(eye, direction, d["up"])
+            direction = unit(d["view_direction"], "view_direction")
+            if np.min(np.abs(direction)) < EDGE_ON:
+                raise GeometryError(f"view_direction {list(d['view_direction'])} sees a plate edge-on (its two edges "
+                                    "on one image line): give every component a sign, e.g. [-1, -1, -1]")
+            return look_at(-d["distance"] * direction, direction, d["up"])
         except (GeometryError, FloatingPointError) as exc:
             raise ScenarioError(f"{self.source}: [desired] {exc}") from None
 
@@ -302,7 +335,8 @@ class Scenario:
         base = self._build("robot", pose, (0.0, 0.0, 0.0) if position is None else position,
                            so3_exp(np.asarray(robot["base_rotation_vector"], dtype=float)))
         speeds = () if robot["velocity_limit"] is None else robot["velocity_limit"]
-        rig = self._build("robot", ArmRig, T_world_base=base, model=robot["model"],
+        model = robot["model"] if robot["model"] in ARMS else str(self.relative_path(robot["model"]))
+        rig = self._build("robot", ArmRig, T_world_base=base, model=model,
                           flange_frame=robot["flange_frame"], velocity_limit=speeds)
         rig = dataclasses.replace(rig, T_flange_camera=self._mount(rig.default_mount()))
         if position is None:
@@ -315,6 +349,7 @@ class Scenario:
         if model is None:
             return self
         self._build("robot", model_file, model, keys={"model": "--robot"})
+        model = model if model in ARMS else str(Path(model).expanduser().resolve())  # from the working folder
         return dataclasses.replace(self, values={**self.values, "robot": {**self.values["robot"], "model": model}})
 
     def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
@@ -343,6 +378,24 @@ class Scenario:
         self._build("imaging", imaging.check_lens, K, cam["width"], cam["height"])
         return imaging
 
+    def relative_path(self, path: str) -> Path:
+        """A path the scenario names: a relative one from the scenario file's folder (``~`` expanded)."""
+        named = Path(path).expanduser()
+        if not named.is_absolute() and Path(self.source).is_file():
+            return Path(self.source).parent / named
+        return named
+
+    def input_files(self) -> dict[str, Path]:
+        """The files a run of this scenario reads (the scenario file, its [camera] calibration, its [robot]
+        model when a path), so that no output is written over them."""
+        files = {"the scenario file": Path(self.source)} if Path(self.source).is_file() else {}
+        calibration, model = self.values["camera"]["calibration"], self.values["robot"]["model"]
+        if calibration is not None:
+            files["[camera] calibration"] = self.relative_path(calibration)
+        if model not in ARMS:
+            files["[robot] model"] = self.relative_path(model)
+        return files
+
     def calibration(self) -> CameraCalibration | None:
         """[camera] calibration: the file read (a relative path from the scenario file's folder), or None.
 
@@ -355,9 +408,7 @@ class Scenario:
             return None
         from vs_lines.vision.calibration_file import read_calibration  # OpenCV: only for a calibration file
 
-        path = Path(cam["calibration"])
-        if not path.is_absolute() and Path(self.source).is_file():
-            path = Path(self.source).parent / path
+        path = self.relative_path(cam["calibration"])
         label = f"{self.source}: [camera] calibration = {cam['calibration']!r}"
         try:
             calibration = read_calibration(path)
@@ -475,9 +526,32 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(f"{path}: nested too deeply to be a scenario (arrays or tables within each other); "
+                            f"a scenario nests at most {MAX_NESTING} levels") from None
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot be read: {exc.strerror}") from None
     return scenario_from_dict(data, str(path), default_name=path.stem)
+
+
+#: How deep a scenario's values may nest (a section, a table in it, a list, a list in it, ...).
+MAX_NESTING = 8
+
+
+def _check_nesting(data: Any, source: str) -> None:
+    """Refuse values nested deeper than :data:`MAX_NESTING`, before anything walks them recursively.
+
+    Raises:
+        ScenarioError: naming ``source``.
+    """
+    level: list[Any] = [data]
+    for _ in range(MAX_NESTING + 1):
+        level = [item for value in level if isinstance(value, (dict, list, tuple))
+                 for item in (value.values() if isinstance(value, dict) else value)]
+        if not level:
+            return
+    raise ScenarioError(f"{source}: nested deeper than {MAX_NESTING} levels (arrays or tables within each other); "
+                        "no scenario key takes such a value")
 
 
 def scenario_from_dict(data: Mapping[str, Any], source: str = "<python>", default_name: str = "custom") -> Scenario:
@@ -487,6 +561,8 @@ def scenario_from_dict(data: Mapping[str, Any], source: str = "<python>", defaul
     Raises:
         ScenarioError: every mistake at once, as for a file.
     """
+    _check_nesting(data, source)
     values = validate(dict(data), SCHEMA, source)
     top = values.pop("")
-    return Scenario(top["name"] or default_name, top["description"], source, values)
+    given = frozenset((section, key) for section, table in data.items() if isinstance(table, dict) for key in table)
+    return Scenario(top["name"] or default_name, top["description"], source, values, given)

@@ -14,7 +14,6 @@ summary totals them.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import math
@@ -22,10 +21,9 @@ import os
 import time
 from collections import Counter
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import numpy as np
 
@@ -33,8 +31,10 @@ from vs_lines.control.laws import LAWS
 from vs_lines.errors import ScenarioError, VsLinesError
 from vs_lines.geometry.se3 import make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
+from vs_lines.io import ResultsFile
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.sensors import LaserPointer
+from vs_lines.servo import pool
 from vs_lines.servo.accuracy import accuracy_block
 from vs_lines.servo.conditions import CONDITIONS, apply_condition
 from vs_lines.servo.imaging import Imaging
@@ -84,6 +84,7 @@ class SweepSpec:
                                 f"{self.max_rotation_deg}] [deg]")
         if self.sim not in ("kinematic", "mujoco"):
             raise ScenarioError(f"--sim {self.sim!r}: choose kinematic or mujoco")
+        self.scenario.check_plant(self.sim)
         if self.condition not in CONDITIONS:
             raise ScenarioError(f"--condition {self.condition!r}: choose one of {', '.join(CONDITIONS)}")
         if self.imaging is not None and self.sim != "mujoco":
@@ -185,12 +186,12 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
     scenario = spec.cell_scenario()
     config, loop = scenario.cell_config(), scenario.cell_loop(controller=controller, seed=spec.seed)
     session = cell_run.open_session(config, loop.profile, loop.imaging, loop.calibration, loop.render_ahead)
+    records: list[dict[str, Any]] = []
     try:
         T_world_part = config.part.T_world_part
         desired = spec.scenario.desired_pose()
         teaching = cell_run.teach(session, T_world_part @ desired)
         check = StartCheck(session.cell, session.robot, T_world_part, teaching.q)
-        records = []
         setup = spec.setup(controller)
         for run in runs:
             placed, placed_m, placed_deg = placement_offset(spec, run, T_world_part[2, :3])
@@ -209,6 +210,8 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
                                 "steps": 0, **drawn, "message": str(error),
                                 "accuracy": accuracy_block(None, 0, str(error), tcp=True)})
                 continue
+            if result.status == "interrupted":  # Ctrl-C: the runs finished so far are the chunk's
+                break
             records.append({**_identity(spec, controller, run), "status": result.status,
                             "converged": result.status == "converged", "steps": result.steps,
                             "sim_time_s": round(result.steps * loop.dt, 6),
@@ -218,9 +221,11 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
                             "lines_lost": result.lines_lost, "message": result.message,
                             "self_occlusion": result.self_occlusion, "cycle_ms": result.timing_ms["cycle"],
                             "accuracy": accuracy_block(result.accuracy, 0, result.message, tcp=True)})
-        return records
+    except KeyboardInterrupt:  # while teaching or drawing a start: keep the runs finished
+        pass
     finally:
         session.renderer.close()
+    return records
 
 
 def _identity(spec: SweepSpec, controller: str, run: int) -> dict[str, Any]:
@@ -272,24 +277,18 @@ def sweep(spec: SweepSpec, results_path: Path, workers: int | None = None,
     to the cluster at ``RAY_ADDRESS`` or to a local Ray instance (``pip install "vs-lines[ray]"``)."""
     if backend not in BACKENDS:
         raise ScenarioError(f"--backend {backend!r}: choose one of {', '.join(BACKENDS)}")
-    existing = [r for r in read_results(results_path) if _belongs(r, spec)]
-    done = {(r["controller"], r["run"]) for r in existing}
-    todo = [(c, [r for r in chunk if (c, r) not in done]) for c in spec.controllers
-            for chunk in _chunks(range(spec.runs), spec.chunk)]
-    todo = [(c, runs) for c, runs in todo if runs]
-    _rewrite_complete(results_path, read_results(results_path))
-    start, finished, total = time.perf_counter(), 0, sum(len(runs) for _, runs in todo)
-    records = list(existing)
-    with contextlib.ExitStack() as stack:
-        out: IO[str] | None = None  # opened at the first record: a backend that fails leaves no empty file
+    with ResultsFile(results_path) as results:  # locked: a second sweep on it stops at once
+        # one record per case, should an older file hold one twice (written before sweeps were locked)
+        existing = list({(r["controller"], r["run"]): r for r in results.records() if _belongs(r, spec)}.values())
+        done = {(r["controller"], r["run"]) for r in existing}
+        todo = [(c, [r for r in chunk if (c, r) not in done]) for c in spec.controllers
+                for chunk in _chunks(range(spec.runs), spec.chunk)]
+        todo = [(c, runs) for c, runs in todo if runs]
+        start, finished, total = time.perf_counter(), 0, sum(len(runs) for _, runs in todo)
+        records = list(existing)
         for chunk_records in _completed_chunks(backend, workers, spec, todo):
-            if out is None:
-                out = stack.enter_context(results_path.open("a", encoding="utf-8"))
-            for record in chunk_records:
-                out.write(json.dumps(record) + "\n")
-                records.append(record)
-            out.flush()
-            os.fsync(out.fileno())
+            results.append(chunk_records)
+            records += chunk_records
             finished = len(records) - len(existing)
             if progress is not None:
                 progress(finished, total)
@@ -301,10 +300,7 @@ def _completed_chunks(backend: str, workers: int | None, spec: SweepSpec,
                       todo: list[tuple[str, list[int]]]) -> Iterator[list[dict[str, Any]]]:
     """The records of each chunk, as the chunks finish, from local processes or Ray tasks."""
     if backend == "local":
-        with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
-            futures = [pool.submit(run_chunk, spec, c, runs) for c, runs in todo]
-            for future in as_completed(futures):
-                yield future.result()
+        yield from pool.completed(run_chunk, [(spec, c, runs) for c, runs in todo], workers)
         return
     try:
         import ray
@@ -352,6 +348,8 @@ def summarise(records: list[dict[str, Any]], spec: SweepSpec, runs_per_s: float,
 
 
 def _belongs(record: dict[str, Any], spec: SweepSpec) -> bool:
+    if not isinstance(record.get("run"), int) or not isinstance(record.get("controller"), str):
+        return False
     identity = _identity(spec, record.get("controller", ""), record.get("run", -1))
     return (all(record.get(key) == value for key, value in identity.items() if key not in ("run", "controller"))
             and record.get("controller") in spec.controllers and 0 <= record.get("run", -1) < spec.runs)
@@ -361,10 +359,3 @@ def _chunks(items: Iterable[int], size: int) -> list[list[int]]:
     items = list(items)
     return [items[i:i + size] for i in range(0, len(items), size)]
 
-
-def _rewrite_complete(path: Path, records: list[dict[str, Any]]) -> None:
-    """Drop a trailing partial line (from a kill mid-write) so that appending starts on a fresh line."""
-    if path.is_file() and path.read_bytes() and not path.read_bytes().endswith(b"\n"):
-        temporary = path.with_suffix(path.suffix + ".tmp")
-        temporary.write_text("".join(json.dumps(r) + "\n" for r in records), encoding="utf-8")
-        os.replace(temporary, path)

@@ -20,6 +20,7 @@ import numpy as np
 from vs_lines.errors import CalibrationError
 from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.geometry.vectors import Array
+from vs_lines.io import write_text
 
 #: The nodes every calibration file must hold.
 REQUIRED = ("camera_matrix", "distortion_coefficients", "image_width", "image_height")
@@ -72,19 +73,20 @@ def read_calibration(path: str | Path) -> CameraCalibration:
 
 
 def write_calibration(path: str | Path, calibration: CameraCalibration) -> None:
-    """Write ``calibration`` to ``path`` as OpenCV FileStorage YAML (what :func:`read_calibration` reads)."""
-    storage = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE | cv2.FILE_STORAGE_FORMAT_YAML)
-    if not storage.isOpened():
-        raise CalibrationError(f"{path}: cannot be written (is the folder missing or read-only?)")
-    try:
-        storage.write("image_width", calibration.width)
-        storage.write("image_height", calibration.height)
-        storage.write("camera_matrix", np.asarray(calibration.K, dtype=float))
-        storage.write("distortion_coefficients", np.asarray(calibration.distortion, dtype=float)[None])
-        if calibration.T_flange_camera is not None:
-            storage.write("T_flange_camera", np.asarray(calibration.T_flange_camera, dtype=float))
-    finally:
-        storage.release()
+    """Write ``calibration`` to ``path`` as OpenCV FileStorage YAML (what :func:`read_calibration` reads),
+    composed in memory and written atomically (:func:`vs_lines.io.write_text`): a full disk leaves no empty file.
+
+    Raises:
+        OutputError: the write failed (exit 74), naming the file.
+    """
+    storage = cv2.FileStorage(".yaml", cv2.FILE_STORAGE_WRITE | cv2.FILE_STORAGE_MEMORY | cv2.FILE_STORAGE_FORMAT_YAML)
+    storage.write("image_width", calibration.width)
+    storage.write("image_height", calibration.height)
+    storage.write("camera_matrix", np.asarray(calibration.K, dtype=float))
+    storage.write("distortion_coefficients", np.asarray(calibration.distortion, dtype=float)[None])
+    if calibration.T_flange_camera is not None:
+        storage.write("T_flange_camera", np.asarray(calibration.T_flange_camera, dtype=float))
+    write_text(Path(path), storage.releaseAndGetString())
 
 
 def _reason(exc: Exception) -> str:
@@ -94,10 +96,15 @@ def _reason(exc: Exception) -> str:
     return lines[-1] if lines else type(exc).__name__
 
 
-def _integer(path: Path, name: str, node: cv2.FileNode) -> int:
+def _integer(path: Path, name: str, node: cv2.FileNode, most: int = 65536, unit: str = " [px]") -> int:
+    """A positive integer node, at most ``most`` (an image side, a matrix's rows or columns).
+
+    Raises:
+        CalibrationError: anything else (a word, NaN, infinity, 1e300), naming the file and the node.
+    """
     value = node.real() if node.isInt() or node.isReal() else float("nan")
-    if not np.isfinite(value) or value != int(value) or value < 1:
-        raise CalibrationError(f"{path}: node {name} must be a positive integer [px]")
+    if not np.isfinite(value) or value != int(value) or not 1 <= value <= most:
+        raise CalibrationError(f"{path}: node {name} must be an integer in [1, {most}]{unit}")
     return int(value)
 
 
@@ -105,7 +112,8 @@ def _matrix(path: Path, name: str, node: cv2.FileNode) -> Array:
     """A node of ``rows``, ``cols`` and row-major ``data`` (an OpenCV matrix or a ROS one) as (rows, cols)."""
     if not node.isMap() or any(node.getNode(key).empty() for key in ("rows", "cols", "data")):
         raise CalibrationError(f"{path}: node {name} must be a matrix: a map of rows, cols and data")
-    rows, cols, data = int(node.getNode("rows").real()), int(node.getNode("cols").real()), node.getNode("data")
+    rows, cols = (_integer(path, f"{name}.{key}", node.getNode(key), 64, "") for key in ("rows", "cols"))
+    data = node.getNode("data")
     if not data.isSeq() or data.size() != rows * cols or rows < 1 or cols < 1:
         raise CalibrationError(f"{path}: node {name}: data must be a list of rows × cols = {rows * cols} numbers")
     values = np.array([data.at(i).real() if data.at(i).isInt() or data.at(i).isReal() else np.nan
