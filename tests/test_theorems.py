@@ -241,25 +241,37 @@ def test_theorem2_depth_weighted_law_decreases_lh_for_any_lines(rng):
         assert expected <= 0
 
 
-def test_centred_rotation_is_eq43_for_the_edges_and_the_weighted_junction_line(rng):
-    """Under a rotation of the camera about its centre u_l turns with the edges, so the variant's Lyapunov
-    L = ½(Σ‖u_i − u_i*‖² + κ‖u_l − u_l*‖²) has L̇ = −‖Ω‖²/μ_u (finite difference), and κ = 0 is eq (43)."""
-    from vs_lines.control.rotation import CENTRING_WEIGHT, centred_rotation_control
+def test_centred_rotation_decreases_its_lyapunov_function_under_pure_rotation(rng):
+    """Under a rotation of the camera about its centre u_l turns with the edges, so the gated variant's
+    W = (L_u + L₀ ln L_u)/κ₀ + (1 − u_lᵀu_l*) has Ẇ = −‖Ω‖²/(μ_u κ(L_u)) (finite difference); κ₀ = 0 is eq (43)
+    and θ₀ = 0 the constant weight κ₀."""
+    from vs_lines.control.rotation import (
+        CENTRING_WEIGHT,
+        centred_rotation_control,
+        centring_weight,
+        gate_level,
+        rotation_lyapunov,
+    )
 
-    kappa = CENTRING_WEIGHT
+    kappa, level = CENTRING_WEIGHT, gate_level(20.0)
+
+    def W(u: np.ndarray, u_l: np.ndarray, u_star: np.ndarray, u_l_star: np.ndarray) -> float:
+        L_u = float(rotation_lyapunov(u, u_star))
+        return (L_u + level * np.log(L_u)) / kappa + 1.0 - float(u_l @ u_l_star)
+
     for _ in range(100):
         u_star, u_l_star = np.eye(3), rng.normal(size=3)
         u_l_star /= np.linalg.norm(u_l_star)
         R = so3_exp(rng.normal(size=3))
         u, u_l = u_star @ R.T, R @ u_l_star
-        Omega = centred_rotation_control(u, u_star, u_l, u_l_star, MU)
-
-        values = [lyapunov(u @ turn.T, u_star) + 0.5 * kappa * float(np.sum((turn @ u_l - u_l_star) ** 2))
-                  for turn in (so3_exp(Omega * 1e-6), so3_exp(-Omega * 1e-6))]
-        rate = (values[0] - values[1]) / 2e-6
-        assert rate == pytest.approx(-float(Omega @ Omega) / MU, rel=1e-5, abs=1e-10)
+        Omega = centred_rotation_control(u, u_star, u_l, u_l_star, MU, kappa, 20.0)
+        values = [W(u @ turn.T, turn @ u_l, u_star, u_l_star) for turn in (so3_exp(Omega * 1e-6),
+                                                                           so3_exp(-Omega * 1e-6))]
+        weight = float(centring_weight(rotation_lyapunov(u, u_star), kappa, 20.0))
+        assert (values[0] - values[1]) / 2e-6 == pytest.approx(-float(Omega @ Omega) / (MU * weight), rel=1e-5)
         np.testing.assert_allclose(centred_rotation_control(u, u_star, u_l, u_l_star, MU, kappa=0.0),
                                    rotation_control(u, u_star, MU), atol=1e-15)
+        np.testing.assert_allclose(centring_weight(rotation_lyapunov(u, u_star), kappa, 0.0), kappa)
 
 
 def test_centred_variant_keeps_the_view_where_the_papers_law_loses_it():

@@ -28,7 +28,7 @@ from vs_lines.control.line_ibvs import (
 from vs_lines.control.measurement import NEEDS, Measurement
 from vs_lines.control.pbvs import pbvs_control
 from vs_lines.control.point_ibvs import point_ibvs_control, stacked_point_interaction
-from vs_lines.control.rotation import centred_rotation_control
+from vs_lines.control.rotation import CENTRING_GATE_DEG, CENTRING_WEIGHT, centred_rotation_control
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.screw import camera_screw
 from vs_lines.geometry.vectors import Array
@@ -114,13 +114,18 @@ def _plucker(current: Measurement, desired: Measurement, context: LawContext) ->
     return plucker_law(current.features, desired.features, context.gains, context.k, context.weights, depths)
 
 
-def _plucker_visible(current: Measurement, desired: Measurement, context: LawContext) -> PluckerCommand:
-    """The paper's translation and depth control with the centring rotation variant (it keeps the view)."""
-    paper = _plucker(current, desired, context)
-    c, d = current.features, desired.features
-    Omega = centred_rotation_control(c.u, d.u, c.junction, d.junction, context.gains.mu_u)
-    V = paper.V_h + paper.V_l
-    return PluckerCommand(camera_screw(V, Omega), Omega, paper.V_h, paper.V_l)
+def visible_law(kappa: float = CENTRING_WEIGHT, gate_deg: float = CENTRING_GATE_DEG) -> Law:
+    """The paper's translation and depth control (eqs 49 or 47, 53) with the gated centring rotation
+    (:func:`~vs_lines.control.rotation.centred_rotation_control`, κ₀ = ``kappa``, θ₀ = ``gate_deg`` [deg]):
+    it keeps the view on large rotations and is eq (43) to first order at the goal."""
+
+    def plucker_visible(current: Measurement, desired: Measurement, context: LawContext) -> PluckerCommand:
+        paper = _plucker(current, desired, context)
+        c, d = current.features, desired.features
+        Omega = centred_rotation_control(c.u, d.u, c.junction, d.junction, context.gains.mu_u, kappa, gate_deg)
+        return PluckerCommand(camera_screw(paper.V_h + paper.V_l, Omega), Omega, paper.V_h, paper.V_l)
+
+    return plucker_visible
 
 
 def _interaction(at: str, current: Array, desired: Array) -> Array:
@@ -189,9 +194,9 @@ def law_spec(law: str | LawSpec | Law, **spec: object) -> LawSpec:
 
 register_law(LawSpec("plucker", _plucker, needs=frozenset(), description=(
     "the paper's law: eq (43) rotation, eq (49) translation, eq (53) depth from the laser")))
-register_law(LawSpec("plucker-visible", _plucker_visible, needs=frozenset(), description=(
-    "the paper's translation and depth control, rotation eq (43) plus the junction's view line (keeps the view "
-    "on large rotations)")))
+register_law(LawSpec("plucker-visible", visible_law(), needs=frozenset(), description=(
+    "the paper's translation and depth control, rotation eq (43) plus the junction's view line with a weight that "
+    "fades near the goal (keeps the view on large rotations; eq 43's linearisation at the goal)")))
 register_law(LawSpec("line-ibvs", _line_ibvs, controls=("orientation", "image"), needs=frozenset({"line_depth"}),
                      free="translation along the junction's view line u_l (three concurrent image lines fix 5 DoF)",
                      description="classical (ρ, θ) line IBVS (ViSP vpFeatureLine), no laser: 5 DoF"))

@@ -1,10 +1,14 @@
-"""Control in rotation: eqs (33) and (43), Theorem 1.
+"""Control in rotation: eqs (33) and (43), Theorem 1, and the view-keeping variant of eq (43).
 
 Vectors (..., n, 3) in the camera frame; the output Ω is the paper's relative angular velocity [rad/s] (minus
 the camera's, see :mod:`vs_lines.geometry.screw`).
 """
 
 from __future__ import annotations
+
+import math
+
+import numpy as np
 
 from vs_lines.control.gains import broadcast_gain as _gain
 from vs_lines.geometry.vectors import Array, cross
@@ -35,31 +39,61 @@ def rotation_control(u: Array, u_star: Array, mu_u: float | Array) -> Array:
     return _gain(mu_u) * orientation_error(u, u_star).sum(-2)
 
 
-
-
-#: κ of :func:`centred_rotation_control`: the weight of the junction's view line against each edge's. Over 300
-#: seeded hard starts (rotation 60–170°, no image borders) κ = 0 (eq 43), 1, 2, 4, 8 converged in 90, 95, 98,
-#: 99.7 and 100 % of the runs.
+#: κ₀ of :func:`centring_weight`: the junction view line's weight against each edge's, far from the goal.
+#: Chosen by ``scripts/visibility_study.py`` (table in ``docs/comparison/visibility-law.md``).
 CENTRING_WEIGHT = 8.0
+#: θ₀ of :func:`centring_weight` [deg]: the rotation angle (of the orthogonal trihedron) at which the centring
+#: weight has fallen to κ₀/2; 0 keeps κ₀ everywhere (the ungated variant of the previous version).
+CENTRING_GATE_DEG = 20.0
+
+
+def rotation_lyapunov(u: Array, u_star: Array) -> Array:
+    """Theorem 1's L_u = ½ Σ_i ‖u̲_i − u̲_i*‖² (A.1), shape (...); 2(1 − cos θ) for the orthogonal trihedron
+    turned by θ."""
+    return 0.5 * ((u - u_star) ** 2).sum((-1, -2))
+
+
+def gate_level(gate_deg: float) -> float:
+    """L₀ = 2(1 − cos θ₀): L_u of the orthogonal trihedron turned by θ₀ [deg]."""
+    return 2.0 * (1.0 - math.cos(math.radians(gate_deg)))
+
+
+def centring_weight(lyapunov_u: Array, kappa: float = CENTRING_WEIGHT,
+                    gate_deg: float = CENTRING_GATE_DEG) -> Array:
+    """κ(L_u) = κ₀ L_u / (L_u + L₀), L₀ = :func:`gate_level` (θ₀), shape (...): about κ₀ for large rotations,
+    κ₀/2 at θ₀, and O(θ²) → 0 at the goal, so that κ(L_u) (u̲_l × u̲_l*) is O(‖e‖³) and leaves the closed
+    loop's linearisation that of eq (43). θ₀ = 0 gives the constant κ₀."""
+    level = gate_level(gate_deg)
+    if level == 0.0:
+        return np.full(np.shape(lyapunov_u), kappa)
+    lyapunov_u = np.asarray(lyapunov_u, dtype=float)
+    return kappa * lyapunov_u / (lyapunov_u + level)
 
 
 def centred_rotation_control(u: Array, u_star: Array, u_l: Array, u_l_star: Array, mu_u: float | Array,
-                             kappa: float = CENTRING_WEIGHT) -> Array:
-    """Eq (43) with the junction's view line u̲_l as a fourth direction of weight κ:
-    Ω = μ_u (Σ_i u̲_i × u̲_i* + κ u̲_l × u̲_l*), shape (..., 3) — not the paper's law, a variant that keeps the
-    trihedron in view on large rotations.
+                             kappa: float = CENTRING_WEIGHT, gate_deg: float = CENTRING_GATE_DEG) -> Array:
+    """Eq (43) with the junction's view line u̲_l as a fourth direction of gated weight κ(L_u):
+    Ω = μ_u (Σ_i u̲_i × u̲_i* + κ(L_u) u̲_l × u̲_l*), shape (..., 3) (:func:`centring_weight`) — not the
+    paper's law, a variant that keeps the trihedron in view on large rotations.
 
-    Why it holds: under a rotation of the camera about its centre u̲_l turns with the edges, so this is eq (43)
-    for the weighted set {u̲_1, u̲_2, u̲_3, √κ u̲_l}: L = ½ (Σ‖u̲_i − u̲_i*‖² + κ‖u̲_l − u̲_l*‖²) decreases at
-    L̇ = −‖Ω‖²/μ_u (eq 63's argument). The weighted term drives the junction's line of sight straight, along a
-    great circle, to where it is taught, so the junction keeps to the front of the camera instead of the
-    decoupled eq (43) swinging it behind. Translation also moves u̲_l (the edges' u̲_i do not move with it); the
-    coupling vanishes at the goal, where u̲_l = u̲_l* once h̲_i = h̲_i*, and the closed loop is checked
-    numerically (``tests/test_theorems.py``, the hard-start sweeps in the README).
+    What holds:
+
+    - At the goal (proven): κ(L_u) = O(θ²) and u̲_l × u̲_l* = O(‖e‖), so the added term is O(‖e‖³) and the
+      linearisation is eq (43)'s: −2 μ_u on the three rotations for the orthogonal trihedron, and no
+      dependence on the translation, which moves u̲_l but not the u̲_i (a pure translation gives κ = 0, hence
+      no rotation at all). ``tests/test_linearisation.py`` measures the whole loop's eigenvalues.
+    - Under a rotation of the camera about its centre (proven): u̲_l turns with the edges, so L̇_u = −Ωᵀ Σ u̲_i
+      × u̲_i* and L̇_l = −Ωᵀ u̲_l × u̲_l* for L_l = 1 − u̲_lᵀu̲_l*, and W = (L_u + L₀ ln L_u) / κ₀ + L_l (∂W/∂L_u =
+      1/κ(L_u)) has Ẇ = −‖Ω‖² / (μ_u κ(L_u)) ≤ 0. W falls without bound only as L_u → 0, the goal; otherwise
+      it stays bounded below and the turn ends where Ω = 0. No cycles either way; which starts end at an
+      Ω = 0 short of the goal is not proven (for eq 43 alone: the half turns, see :func:`rotation_control`).
+    - With translation (observed, not proven): translation moves u̲_l, the term turns the camera towards the
+      junction, keeping it in front; the hard-start sweeps in ``docs/comparison/visibility-law.md``.
 
     Args:
         u, u_star: (..., n, 3) current and desired edge directions.
         u_l, u_l_star: (..., 3) current and desired junction view lines.
-        mu_u: gain μ_u > 0 [1/s]; kappa: κ ≥ 0 (0 gives eq 43).
+        mu_u: gain μ_u > 0 [1/s]; kappa: κ₀ ≥ 0 (0 gives eq 43); gate_deg: θ₀ ≥ 0 [deg].
     """
-    return _gain(mu_u) * (orientation_error(u, u_star).sum(-2) + kappa * cross(u_l, u_l_star))
+    weight = centring_weight(rotation_lyapunov(u, u_star), kappa, gate_deg)
+    return _gain(mu_u) * (orientation_error(u, u_star).sum(-2) + weight[..., None] * cross(u_l, u_l_star))
