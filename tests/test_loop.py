@@ -29,8 +29,10 @@ from vs_lines.servo.simulate import simulate
 
 
 def test_every_status_of_the_summary_is_in_the_enum():
-    """The statuses the architecture lists, unreachable included, are the loop's enum (and only those)."""
-    assert set(STATUSES) == {"converged", "max_steps", "lost_features", "diverged", "unreachable", "interrupted"}
+    """The statuses the architecture lists, unreachable and ambiguous_view included, are the loop's enum (and only
+    those)."""
+    assert set(STATUSES) == {"converged", "max_steps", "lost_features", "diverged", "unreachable", "interrupted",
+                             "ambiguous_view"}
 
 
 def test_noise_floor_is_the_95th_percentile_of_the_frame_errors(rng):

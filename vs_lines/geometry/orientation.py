@@ -1,11 +1,14 @@
 """3D orientations of the trihedron edges from one image (§4.4): the three image lines h̲_i and the view line
 u̲_l of the junction.
 
-Notation (camera frame): u̲_l the unit view-line direction of the junction, h̲_i the unit normal of the
-interpretation plane of edge i oriented as in eq (55), h̲_i ∝ u̲_l × u̲_i, and v̲_i = h̲_i × u̲_l the unit
-direction, orthogonal to u̲_l, in which edge i leaves the junction in the image. Each edge is
+Notation (camera frame, x right, y down, z forward): u̲_l the unit view-line direction of the junction, h̲_i the
+unit normal of the interpretation plane of edge i oriented as in eq (55), h̲_i ∝ u̲_l × u̲_i, and
+v̲_i = h̲_i × u̲_l the unit direction, orthogonal to u̲_l, in which edge i leaves the junction in the image
+(v̲_i ∝ u̲_i − (u̲_iᵀu̲_l) u̲_l). The paper writes v̲_i = u̲_l × h̲_i, the opposite vector: with eq (55) its
+sin θ_i > 0 would put every edge on the wrong side of the junction; the dot products below do not change.
+Each edge is
 
-    u̲_i = cos θ_i u̲_l + sin θ_i v̲_i,   sin θ_i > 0.
+    u̲_i = cos θ_i u̲_l + sin θ_i v̲_i,   sin θ_i > 0   (θ_i the angle from the junction's view line to edge i).
 
 Orthogonality u̲_i ᵀu̲_j = 0 (i ≠ j) gives cot θ_i cot θ_j = −v̲_iᵀv̲_j =: −d_ij, hence, with i ± 1 modulo 3,
 
@@ -13,14 +16,25 @@ Orthogonality u̲_i ᵀu̲_j = 0 (i ≠ j) gives cot θ_i cot θ_j = −v̲_iᵀ
     sin² θ_i =  d_{i−1,i+1}        / (d_{i−1,i+1} − d_{i−1,i} d_{i,i+1}),
 
 and cos θ_i = ε √cos² θ_i with one sign ε for the three edges when the faces are opaque (§4.4). This corrects
-the extracted text, which swaps cos and sin and drops the minus sign. Seen from inside the octant (the concave
-corner), the edges come towards the camera: ε = −1, and every d_ij < 0 (image angles above 90°).
+the extracted text, which swaps cos and sin and drops the minus sign. Both are in [0, 1] exactly when
+d₁₂ d₂₃ d₃₁ < 0: all three d_ij < 0 or exactly one. Seen from inside the octant (the concave corner), the
+edges come towards the camera: ε = −1 (:data:`INSIDE_OCTANT`), and every d_ij < 0 (image angles above 90°).
 
-Where the paper is silent: "every d_ij < 0" is the in-octant test, and the formulas do not enforce it. From
-outside the octant a view with d₁₂ d₁₃ d₂₃ < 0 (one image angle below 90°, two above) still puts every cos² θ_i
-in [0, 1] and gives three unit, orthogonal — and wrong — directions. :func:`edge_orientations` therefore
-returns NaN unless every d_ij < ``OCTANT_MARGIN`` (:func:`inside_octant`), and the loop stops with a message
-rather than servo on them.
+Where the paper is silent:
+
+- "every d_ij < 0" is the in-octant test, and the formulas do not enforce it. From an octant with one or two
+  negative coordinates a view with exactly one d_ij < 0 (two image angles below 90°, one above) still gives
+  three unit, orthogonal — and wrong — directions. :func:`edge_orientations` therefore returns NaN unless
+  every d_ij < ``OCTANT_MARGIN`` (:func:`inside_octant`), and the loop stops (``lost_features``) with a message
+  rather than servo on them.
+- The opposite, (−, −, −) octant has the same d_ij (they do not change when u̲_l does sign): there the edges
+  point away from the camera (ε = +1, :data:`OPPOSITE_OCTANT`), the three plates are seen from behind as a
+  convex corner, and its image is one the concave corner also gives. The two readings ε = ±1 of one image are
+  mirror images of each other, reflected through the plane ⊥ u̲_l, so their triples have opposite handedness
+  (det[u̲_1, u̲_2, u̲_3] = ±1 with the edges in the tracker's order). One image cannot tell them apart; the
+  taught image can: the part is rigid, so a current reading whose handedness differs from the taught one's
+  (:func:`mirrored_view`) is the other side of the corner. The loop refuses it with the status
+  ``ambiguous_view`` instead of servoing on mirrored directions.
 """
 
 from __future__ import annotations
@@ -31,6 +45,8 @@ from vs_lines.geometry.vectors import Array, cross, dot, normalize
 
 #: ε of §4.4 for a concave corner seen from inside the octant: the edges point towards the camera.
 INSIDE_OCTANT = -1.0
+#: ε of §4.4 for the corner seen from the opposite, (−, −, −) octant, where it is convex: the edges point away.
+OPPOSITE_OCTANT = 1.0
 #: Image noise near a singular view (a plate's plane through the optical centre, two image lines nearly
 #: collinear) can push cos² θ_i or sin² θ_i slightly below 0; within this margin they are clipped to 0.
 NOISE_MARGIN = 0.02
@@ -75,3 +91,19 @@ def edge_orientations(h: Array, junction: Array, epsilon: float = INSIDE_OCTANT)
     u = (epsilon * np.sqrt(cos2))[..., None] * u_l + np.sqrt(1.0 - cos2)[..., None] * v
     junction_valid: Array = np.asarray(valid.all(-1) & (c < OCTANT_MARGIN).all(-1))
     return np.where(junction_valid[..., None, None], u, np.nan)
+
+
+def handedness(u: Array) -> Array:
+    """(...) sign of det[u̲_1, u̲_2, u̲_3] = u̲_1ᵀ(u̲_2 × u̲_3) for three edge directions (..., 3, 3): +1 for a
+    right-handed triple, −1 for its mirror image; NaN where a direction is not finite."""
+    return np.sign(dot(u[..., 0, :], cross(u[..., 1, :], u[..., 2, :])))
+
+
+def mirrored_view(u: Array, u_taught: Array) -> Array:
+    """(...) True where three edge directions (..., 3, 3), read with the taught ε, have the opposite handedness
+    of the taught ones (..., 3, 3): the image is the corner seen from the other side (see the module's note),
+    the ambiguous view. False where either is not finite, and for line sets of other than three lines."""
+    if u.shape[-2] != 3 or u_taught.shape[-2] != 3:
+        return np.zeros(u.shape[:-2], dtype=bool)
+    with np.errstate(invalid="ignore"):
+        return np.asarray(handedness(u) * handedness(u_taught) < 0)

@@ -22,6 +22,7 @@ from vs_lines.control.law import PluckerCommand
 from vs_lines.control.laws import LawContext, LawSpec
 from vs_lines.control.measurement import Measurement
 from vs_lines.geometry.features import FeatureErrors, feature_errors
+from vs_lines.geometry.orientation import mirrored_view
 from vs_lines.geometry.vectors import Array
 from vs_lines.servo.floor import LATCH_FACTOR, Settling, Tolerances
 from vs_lines.servo.smoothing import FeatureSmoother
@@ -37,15 +38,21 @@ class Status(StrEnum):
     DIVERGED = "diverged"  #: a non-finite value
     UNREACHABLE = "unreachable"  #: the arm could not follow the screw
     INTERRUPTED = "interrupted"  #: Ctrl-C
+    AMBIGUOUS_VIEW = "ambiguous_view"  #: §4.4 cannot tell a convex from a concave corner (the mirrored reading)
 
 
 #: The loop keeps each run's status as a small integer (an index into ``_BY_CODE``): comparing enum members in
 #: object arrays costs more than the rest of a kinematic cycle's bookkeeping. Hooks and results get Status.
 _BY_CODE = np.array(list(Status), dtype=object)
-_RUNNING, _CONVERGED, _MAX_STEPS, _LOST_FEATURES, _DIVERGED, _UNREACHABLE, _INTERRUPTED = range(len(_BY_CODE))
+_RUNNING, _CONVERGED, _MAX_STEPS, _LOST_FEATURES, _DIVERGED, _UNREACHABLE, _INTERRUPTED, _AMBIGUOUS_VIEW = range(
+    len(_BY_CODE))
 #: The message of a run that converged by coming to rest above the taught floor (:class:`Settling`).
 AT_REST = (f"came to rest within {LATCH_FACTOR:g} noise floors, above the taught floor (the view differs from the "
            "taught one)")
+
+#: The message of a run stopped on the ambiguous view of §4.4 (:func:`~vs_lines.geometry.orientation.mirrored_view`).
+AMBIGUOUS = ("§4.4: the edges read from this image are the mirror image of the taught ones: the corner is seen "
+             "from the other side of its plates (convex, not concave), where one image fits both")
 
 #: Every status a finished run can have, in the summary's wording.
 STATUSES = tuple(s.value for s in Status if s is not Status.RUNNING)
@@ -166,6 +173,9 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
                 status[run] = _LOST_FEATURES
                 message[run] = (f"laser spot not seen ({law.name} needs it)" if no_spot[run]
                                 else plant.why_lost(int(run)))
+            ambiguous = complete & (status == _RUNNING) & mirrored_view(m.features.u, desired.features.u)
+            _stop(status, ambiguous, _AMBIGUOUS_VIEW)
+            message[ambiguous] = AMBIGUOUS
             settled = running & settling.update(errors, complete)
             _stop(status, settled, _CONVERGED)
             message[settled & settling.at_rest] = AT_REST
