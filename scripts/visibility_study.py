@@ -97,7 +97,7 @@ def choose(table: dict[tuple[float, float], tuple[Outcome, Outcome]]) -> tuple[f
 
 
 def stamp() -> str:
-    """The commit the study ran on (``+ uncommitted changes`` when the tree differs) and the UTC date."""
+    """The commit the study runs on (``+ uncommitted changes`` when the tree differs) and the UTC date."""
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
                            text=True).stdout.strip()
@@ -136,6 +136,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="held-out seed (default: %(default)s)")
     parser.add_argument("--out", type=Path, default=Path("docs/comparison/visibility-law.md"))
     args = parser.parse_args()
+    stamped = stamp()  # the code the figures come from: taken before the runs
     table = {}
     for kappa in KAPPAS:
         for gate in GATES_DEG:
@@ -149,7 +150,7 @@ def main() -> None:
              "not this choice**")
     text = [
         "# plucker-visible: the centring weight chosen by a study", "",
-        f"Written by `python scripts/visibility_study.py` ({stamp()}). Kinematic, `complex`'s taught pose and "
+        f"Written by `python scripts/visibility_study.py` ({stamped}). Kinematic, `complex`'s taught pose and "
         "gains; starts as `vs-lines sweep` draws them; converged runs of the set, and the median steps (20 ms "
         "each) of those that converged.", "",
         f"## Tuning: seed {args.tune_seed}, {args.tune_runs} hard starts (rotation 60–170°, translation ≤ 0.3 m)",
