@@ -3,9 +3,10 @@
 
 Tuning: every (κ₀, θ₀) of the grid on the seeded hard set of ``vs-lines sweep --min-rotation-deg 60
 --max-rotation-deg 170`` (``complex``'s taught pose, kinematic, the paper's gains of ``complex``), with the
-640×480 borders and without (``--unbounded``), seed ``--tune-seed``. The choice: the largest converged
-fraction in the worse of the two border settings, then the fewest median steps with borders, then the
-smaller κ₀. θ₀ = 0 is the previous, ungated law (constant κ₀), kept as the reference.
+640×480 borders and without (``--unbounded``), seed ``--tune-seed``. The choice (:func:`choose`), among the
+gated laws: the largest converged fraction in the worse of the two border settings, then the smaller κ₀, then
+the fewest median steps with borders. θ₀ = 0 is the previous, ungated law (constant κ₀), kept as the
+reference.
 
 Held out: the choice and the previous law (κ₀ = 8, θ₀ = 0) on seed ``--seed`` (the CLI's default 0), hard set
 both ways and the nominal set (rotation ≤ 60°) with borders; and each one's closed loop linearised at the
@@ -88,12 +89,14 @@ def rates(kappa: float, gate_deg: float) -> tuple[str, str]:
 
 
 def choose(table: dict[tuple[float, float], tuple[Outcome, Outcome]]) -> tuple[float, float]:
-    """Most converged in the worse border setting, then fewest median steps with borders, then smaller κ₀."""
+    """Among the gated laws (θ₀ > 0; θ₀ = 0 fails the linearisation at the goal): most converged in the worse
+    border setting, then the smaller κ₀ (the fastest rotation mode far from the goal is μ_u (2 + κ₀), and a few
+    steps of median are within the sets' spread), then the fewest median steps with borders."""
     def key(item: tuple[tuple[float, float], tuple[Outcome, Outcome]]) -> tuple[float, float, float]:
         (kappa, _), (bordered, unbounded) = item
         worst = min(bordered.converged / bordered.runs, unbounded.converged / unbounded.runs)
-        return (-worst, bordered.median_steps, kappa)
-    return min(table.items(), key=key)[0]
+        return (-worst, kappa, bordered.median_steps)
+    return min(((k, v) for k, v in table.items() if k[1] > 0), key=key)[0]
 
 
 def stamp() -> str:
@@ -144,6 +147,7 @@ def main() -> None:
                                   outcome(hard_set(args.tune_seed, args.tune_runs, True), kappa, gate))
             print(f"κ₀ = {kappa:g}, θ₀ = {gate:g}°: " + "; ".join(o.cell() for o in table[kappa, gate]), flush=True)
     chosen = choose(table)
+    rule = " ".join((choose.__doc__ or "").split())
     defaults = (CENTRING_WEIGHT, CENTRING_GATE_DEG)
     agree = ("the defaults in `vs_lines/control/rotation.py` are this choice" if defaults == chosen else
              f"**the defaults in `vs_lines/control/rotation.py` (κ₀ = {defaults[0]:g}, θ₀ = {defaults[1]:g}°) are "
@@ -155,8 +159,7 @@ def main() -> None:
         "each) of those that converged.", "",
         f"## Tuning: seed {args.tune_seed}, {args.tune_runs} hard starts (rotation 60–170°, translation ≤ 0.3 m)",
         "", *tuning_lines(table, chosen), "",
-        f"Chosen: κ₀ = {chosen[0]:g}, θ₀ = {chosen[1]:g}° (most converged in the worse border setting, then fewest "
-        f"median steps with borders, then the smaller κ₀); {agree}.", "",
+        f"Chosen: κ₀ = {chosen[0]:g}, θ₀ = {chosen[1]:g}° ({rule}); {agree}.", "",
         f"## Held out: seed {args.seed}, {args.runs} starts per set", "",
         *held_out_lines(args.seed, args.runs, chosen), "",
         "The linearisation is the real loop's (features → law → screw) by central finite differences "

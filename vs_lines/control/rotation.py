@@ -44,7 +44,7 @@ def rotation_control(u: Array, u_star: Array, mu_u: float | Array) -> Array:
 CENTRING_WEIGHT = 8.0
 #: θ₀ of :func:`centring_weight` [deg]: the rotation angle (of the orthogonal trihedron) at which the centring
 #: weight has fallen to κ₀/2; 0 keeps κ₀ everywhere (the ungated variant of the previous version).
-CENTRING_GATE_DEG = 20.0
+CENTRING_GATE_DEG = 10.0
 
 
 def rotation_lyapunov(u: Array, u_star: Array) -> Array:
