@@ -17,11 +17,18 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from vs_lines.control.laws import LAWS
+from vs_lines.geometry.se3 import inverse
+from vs_lines.kinematic.sensors import LaserPointer
+from vs_lines.kinematic.teach import teach
 from vs_lines.servo.conditions import CONDITIONS
 from vs_lines.servo.report import conditions_table, controller_table, plot_comparison
 from vs_lines.servo.run import CONTROLLERS
 from vs_lines.servo.scenario import Scenario, load_scenario
-from vs_lines.servo.sweep import SweepSpec, read_results, sweep
+from vs_lines.servo.simulate import simulate
+from vs_lines.servo.sweep import SweepSpec, initial_offset, read_results, sweep
 
 CASE_SETS = {"nominal": (0.3, 60.0), "hard": (0.3, 170.0)}
 CONDITION_RUNS = 50  #: runs per controller and robustness condition
@@ -31,26 +38,90 @@ NOISE = ("noise-0.3px", "noise-0.5px", "noise-1px")
 
 def conditions_section(scenario: Scenario, seed: int, out: Path, runs: int) -> list[str]:
     """Converged fraction and median final pose error per controller under each robustness condition, then
-    under the noise conditions again with every law's features filtered."""
+    under the noise conditions again with every law's features filtered; every figure in the text is computed
+    from those records or from the scenario's teaching."""
     records = _condition_records(scenario, seed, out, runs, CONDITIONS, "")
     control = {**scenario.values["control"], "feature_filter": FEATURE_FILTER_S}
     filtered = dataclasses.replace(scenario, values={**scenario.values, "control": control})
     smoothed = _condition_records(filtered, seed, out, runs, NOISE, "-filtered")
     return [f"## Robustness conditions (nominal set, {runs} runs each; cell: converged fraction, median final "
             "error mm / °)", "", *conditions_table(records, CONTROLLERS), "",
-            "Noise on the pixels (σ) limits the paper's law's depth most: the laser spot's coordinate moves by "
-            "k ≈ 84 px per metre of depth here (b = 0.06 m at 0.6 m), so one frame gives the depth to σ/k "
-            "(12 mm at σ = 1 px), and a run stops when its errors have settled within the floor, a few "
-            "frames' worth: under `noise-1px` 6.7 of its 7.5 mm median are along the junction's view line. "
-            "Point IBVS takes its depth from four points with their true depths. Calibration, hand-eye, "
-            "laser-line, drop and latency errors leave the taught pose exact: the desired features are "
-            "measured by the same camera.", "",
+            _noise_text(scenario, seed, runs, records), "",
             f"### Noise with the features filtered (`[control] feature_filter = {FEATURE_FILTER_S:g}` s, every law)",
             "", *conditions_table(smoothed, CONTROLLERS), "",
             "The filter (`vs_lines/servo/smoothing.py`) low-passes every measured feature with a time constant "
-            f"of {FEATURE_FILTER_S:g} s and scales the stop rule's floor to its output. The paper's law filtered "
-            "ends nearer than every baseline unfiltered (the table above); with the same filter for every law, "
-            "point IBVS, with its true depths, stays ahead of it.", ""]
+            f"of {FEATURE_FILTER_S:g} s and scales the stop rule's floor to its output. "
+            + _filtered_text(records, smoothed), ""]
+
+
+def _median_mm(records: list[dict[str, Any]], controller: str, condition: str) -> float:
+    """The median final translation error [mm] of ``controller``'s runs under ``condition``."""
+    errors = [r["translation_error_m"] for r in records if r["controller"] == controller
+              and r.get("condition") == condition]
+    return 1e3 * float(np.median(errors))
+
+
+#: The laws the comparisons rank against the paper's: the baselines with 6 DoF (line IBVS leaves the depth free).
+BASELINES = tuple(c for c in CONTROLLERS if not c.startswith("plucker") and not LAWS[c].free)
+
+
+def _noise_text(scenario: Scenario, seed: int, runs: int, records: list[dict[str, Any]]) -> str:
+    """What limits the paper's law's depth under noise, with k and the baseline from teaching and the errors
+    from the runs (the share along u_l from the same runs re-simulated)."""
+    setup = scenario.kinematic_setup()
+    k = teach(scenario.desired_pose(), setup.lines, setup.camera, setup.laser).k
+    baseline = float(np.linalg.norm((setup.laser or LaserPointer()).origin))
+    along, total = along_view_line(scenario, seed, runs, records, "plucker", "noise-1px")
+    exact = max(_median_mm(records, c, name) for c in ("plucker", *BASELINES) for name in CONDITIONS
+                if name != "nominal" and not name.startswith("noise"))
+    points = _median_mm(records, "point-ibvs", "noise-1px")
+    distance = scenario.values["desired"]["distance"]
+    return (f"Noise on the pixels (σ) limits the paper's law's depth most: the laser spot's coordinate moves by "
+            f"k = {abs(k):.0f} px per metre of depth here (b = {baseline:g} m at {distance:g} m), "
+            f"so one frame gives the depth to σ/k ({1e3 / abs(k):.0f} mm at σ = 1 px), and a run stops when its "
+            "errors have settled within the floor, a few frames' worth: under `noise-1px` "
+            f"{1e3 * along:.1f} of its {1e3 * total:.1f} mm median are along the junction's view line (medians over "
+            f"its {runs} runs). Point IBVS ({points:.1f} mm) takes its depth from {len(setup.lines.points)} points "
+            "with their true depths. "
+            "Calibration, hand-eye, laser-line, drop and latency errors leave the taught pose exact, since the "
+            "desired features are measured by the same camera: under them the median final errors of the paper's "
+            f"law and the 6-DoF baselines are at most {exact:.2g} mm.")
+
+
+def _filtered_text(records: list[dict[str, Any]], smoothed: list[dict[str, Any]]) -> str:
+    """How the paper's law filtered compares under `noise-1px` with the baselines unfiltered and filtered."""
+    paper = _median_mm(smoothed, "plucker", "noise-1px")
+    unfiltered = {c: _median_mm(records, c, "noise-1px") for c in BASELINES}
+    best = min(unfiltered, key=unfiltered.__getitem__)
+    same = {c: _median_mm(smoothed, c, "noise-1px") for c in ("plucker", *BASELINES)}
+    leader = min(same, key=same.__getitem__)
+    ranking = "nearer than every" if paper < unfiltered[best] else "not nearer than every"
+    ahead = "" if leader == "plucker" else f", ahead of the paper's law's {paper:.1f} mm"
+    return (f"Under `noise-1px` the paper's law filtered ends at a median {paper:.1f} mm, {ranking} 6-DoF baseline "
+            f"unfiltered (the nearest: {best}, {unfiltered[best]:.1f} mm); with the same filter for every law, "
+            f"{leader} ends nearest, at {same[leader]:.1f} mm{ahead}.")
+
+
+def along_view_line(scenario: Scenario, seed: int, runs: int, records: list[dict[str, Any]], controller: str,
+                    condition: str) -> tuple[float, float]:
+    """Medians [m] of the component along the taught junction view line u_l* and of the whole final translation
+    error, over ``controller``'s runs under ``condition``, re-simulated from the sweep's own starts and chunks
+    (ValueError if the re-run does not end where the records say)."""
+    spec = SweepSpec(scenario, (controller,), runs, seed, *CASE_SETS["nominal"], condition=condition)
+    setup, desired = spec.setup(controller), scenario.desired_pose()
+    errors, junction = [], None
+    for start in range(0, runs, spec.chunk):
+        offsets = np.stack([initial_offset(spec, setup, desired, run)[0]
+                            for run in range(start, min(start + spec.chunk, runs))])
+        result = simulate(setup, desired, desired @ offsets)
+        errors.append((inverse(desired) @ result.history.T_part_camera[-1])[:, :3, 3])  # taught camera frame [m]
+        junction = np.reshape(result.teaching.desired.junction, 3)
+    error = np.concatenate(errors)
+    recorded = sorted(r["translation_error_m"] for r in records
+                      if r["controller"] == controller and r.get("condition") == condition)
+    if not np.allclose(sorted(np.linalg.norm(error, axis=-1)), recorded, rtol=1e-6, atol=1e-12):
+        raise ValueError(f"{controller} under {condition}: the re-run does not end where the records say")
+    return float(np.median(np.abs(error @ junction))), float(np.median(np.linalg.norm(error, axis=-1)))
 
 
 def _condition_records(scenario: Scenario, seed: int, out: Path, runs: int, conditions: Iterable[str],
