@@ -100,14 +100,16 @@ def test_a_closed_output_pipe_ends_quietly_with_141():
 
 
 def test_help_lists_every_exit_status(capsys):
-    """`vs-lines --help` ends with the exit statuses, one line each."""
+    """`vs-lines --help` ends with the exit statuses, each on its line, and names every status of exit 1."""
     with pytest.raises(SystemExit) as info:
         main(["--help"])
     assert info.value.code == 0
     lines = capsys.readouterr().out.split("exit status:\n")[1].splitlines()
     statuses = [EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT, EXIT_WRITE_FAILED, EXIT_INTERRUPTED,
                 EXIT_CLOSED_PIPE, EXIT_TERMINATED]
-    assert [int(line.split()[0]) for line in lines] == statuses == [0, 1, 2, 74, 130, 141, 143]
+    starts = [line.split()[0] for line in lines if not line.startswith("       ")]  # a long line's rest indented
+    assert [int(start) for start in starts] == statuses == [0, 1, 2, 74, 130, 141, 143]
+    assert "accuracy_not_reached" in "".join(lines) and "ambiguous_view" in "".join(lines)
 
 
 def test_snapshot_writes_both_images(tmp_path, capsys):

@@ -30,7 +30,8 @@ EXIT_INTERRUPTED, EXIT_TERMINATED = 128 + 2, 128 + 15  #: 128 + SIGINT (Ctrl-C),
 EXIT_CLOSED_PIPE = 128 + 13  #: 128 + SIGPIPE, what a shell reports for a writer whose reader went away
 EXIT_STATUS_HELP = f"""exit status:
   {EXIT_CONVERGED:<3}  converged (run), or the command completed (scenarios, sweep, report, snapshot)
-  {EXIT_NOT_CONVERGED:<3}  run: did not converge (max_steps, lost_features, diverged, unreachable, ambiguous_view, …)
+  {EXIT_NOT_CONVERGED:<3}  run: not converged (max_steps, lost_features, diverged, unreachable, ambiguous_view,
+       accuracy_not_reached)
   {EXIT_BAD_INPUT:<3}  bad input: an unknown option, a bad scenario or results file or value, an unwritable path
   {EXIT_WRITE_FAILED:<3}  an output could not be written (full disk, I/O error, read-only): the file is named
   {EXIT_INTERRUPTED:<3}  interrupted (Ctrl-C): the summary written, status interrupted; a sweep keeps its finished runs
