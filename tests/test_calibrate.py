@@ -114,5 +114,5 @@ def test_calibrate_refuses_bad_requests(tmp_path, capsys):
     assert main(["calibrate", "--out", str(tmp_path / "c.yaml"), "--views", "5"]) == 2
     assert "views = 5: must be 15 to 30" in capsys.readouterr().err
     assert main(["calibrate", "--out", str(tmp_path / "missing" / "c.yaml")]) == 2
-    assert "cannot write there" in capsys.readouterr().err
+    assert "does not exist; create it first" in capsys.readouterr().err
     assert not Path(tmp_path / "c.yaml").exists()
