@@ -15,11 +15,16 @@ from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.kinematic.teach import teach
 from vs_lines.servo.accuracy import (
     CONFIDENCE,
+    PROBE_AMPLITUDES,
+    PROBE_FRAMES,
     Requirement,
+    accuracy_model,
     error_vector,
     norm_percentile,
     pose_sensitivity,
+    probe_displacements,
     tangent_basis,
+    unresolved_covariance,
 )
 from vs_lines.servo.coverage import Condition, coverage_table, run_condition
 from vs_lines.servo.scenario import load_scenario
@@ -101,3 +106,36 @@ def test_a_free_law_states_no_translation_bound():
     block = result.accuracy.as_dict(0)
     assert block["translation_m"] is None and block["rotation_deg"] is not None and block["free"]
     assert not Requirement(1e-3).met(result.accuracy)[0]
+
+
+def _probe_errors(J, displacements, response, sigma, frames, rng):
+    """Probe frames' error vectors (P, F, m): the features of ``response``(d) with white noise ``sigma``."""
+    seen = np.stack([J @ response(d) for d in displacements])
+    return seen[:, None, :] + sigma * rng.standard_normal((len(displacements), frames, J.shape[0]))
+
+
+@pytest.mark.parametrize("dead_zone", [0.0, 1.0])
+def test_the_probe_finds_motion_the_imaging_does_not_resolve(rng, dead_zone):
+    """Features that miss a displacement smaller than ``dead_zone`` (in the probe's σ) along the weakest
+    direction make the unresolved covariance that size there; features that follow every displacement (none)
+    leave it zero."""
+    J = rng.normal(size=(7, 6))
+    sigma = 0.01
+    still = sigma * rng.standard_normal((200, 7))
+    model = accuracy_model(J, still, np.zeros((0, 7)), tuple(f"c{i}" for i in range(7)))
+    steps = probe_displacements(model, 0.5)
+    assert steps.shape == (len(PROBE_AMPLITUDES), 6)
+    unit = steps[-1] / np.linalg.norm(steps[-1])
+    width = dead_zone * np.linalg.norm(steps[-1]) / max(PROBE_AMPLITUDES)
+
+    def response(d):  # the part along the weakest direction shrunk by the dead zone
+        along = unit @ d
+        return d - unit * np.sign(along) * min(abs(along), width)
+
+    e = _probe_errors(J, steps, response, sigma, PROBE_FRAMES, rng)
+    unresolved = unresolved_covariance(model, steps, e)
+    missed = np.array([d - response(d) for d in steps])
+    expected = float(np.mean(np.sum(missed**2, axis=1)))
+    assert float(np.trace(unresolved)) == pytest.approx(expected, rel=0.35, abs=1e-12)
+    if dead_zone:
+        assert abs(unit @ unresolved @ unit) > 0.8 * float(np.trace(unresolved))

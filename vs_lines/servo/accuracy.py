@@ -24,7 +24,9 @@ bounds hold together with 95 % confidence (each at 1 − 5 %/k for k bounds, Bon
   number of frames, pooled with the teaching frames' temporal noise;
 - C_reference: the teaching still frames' temporal noise over their number (the reference's own error);
 - C_systematic: what does not average over frames: the teaching frames against their truth (the small
-  turns that sample the render's quantisation, the motion along the view line) beyond their temporal noise.
+  turns that sample the render's quantisation, the motion along the view line) beyond their temporal noise,
+  and, where the plant takes them (the cell), what small known motions along the estimate's weakest direction
+  fail to show in it (:func:`unresolved_covariance`: an imaging that does not resolve them).
 
 What the images cannot see is outside the bound and named in ``excludes``: the intrinsics' and the hand-eye
 calibration's errors (the taught image comes from the same camera, so the camera still reaches the taught pose
@@ -33,6 +35,7 @@ and only the torch is off), the part model's error. A DoF the law leaves free ha
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -133,13 +136,15 @@ class AccuracyModel:
     free: str = ""
     tcp_camera: Array | None = None
     resolution_cov: Array | float = 0.0  #: (6, 6) the part of ``systematic_cov`` that is the plant's resolution
+    unresolved_cov: Array | float = 0.0  #: (6, 6) the part of ``systematic_cov`` the small-motion probe found
 
     @property
     def window_needed(self) -> int:
         """Frames the final window needs before a run may end: as many as make its average's part of the
         bound no larger than the part no window removes (one frame's temporal variance over the reference's
-        and the systematic one), at least :data:`MIN_WINDOW`, at most :data:`WINDOW`."""
-        floor = float(np.trace(self.reference_cov + self.systematic_cov))
+        and the systematic one), at least :data:`MIN_WINDOW`, at most :data:`WINDOW`. What the probe found
+        unresolved is left out: servoing on, the loop still creeps through it (the features respond weakly)."""
+        floor = float(np.trace(self.reference_cov + self.systematic_cov - self.unresolved_cov))
         frame = float(np.trace(self.frame_cov))
         needed = frame / floor if floor > 0 else (WINDOW if frame > 0 else MIN_WINDOW)
         return int(np.clip(math.ceil(needed), MIN_WINDOW, WINDOW))
@@ -528,6 +533,57 @@ def still_frames_needed(frames: TeachingFrames, laser: bool) -> int:
     return int(np.clip(math.ceil(ratio), taken, MAX_STILL_FRAMES)) if math.isfinite(ratio) else MAX_STILL_FRAMES
 
 
+#: The small-motion probe: teaching moves the camera by these multiples of one frame's σ along the direction
+#: its estimate resolves worst, so that an imaging that does not resolve small motions there (a render's or a
+#: codec's quantisation: the response of the features to a motion that stays smaller than the motion) is
+#: measured, not assumed away.
+PROBE_AMPLITUDES = (-4.0, -1.5, -0.5, 0.5, 1.5, 4.0)
+#: Frames averaged at each probed displacement.
+PROBE_FRAMES = 15
+
+
+@dataclass(frozen=True)
+class Probes:
+    """Frames at small known displacements of the camera from the taught pose: ``displacements`` (P, 6) δx
+    [m, rad] (camera frame, T = T* exp(δx)) and their ``features`` (P, F, ...), F frames each."""
+
+    displacements: Array
+    features: LineFeatures
+
+
+def probe_displacements(model: AccuracyModel, distance_m: float) -> Array:
+    """(P, 6) the displacements to probe: :data:`PROBE_AMPLITUDES` times one frame's σ along the direction of
+    largest variance of its estimate (rotations weighed by the junction's ``distance_m``, so that a turn and
+    the motion it gives at the part compare); none (0, 6) where a frame's estimate has no variance at all."""
+    scale = np.diag([1.0, 1.0, 1.0, distance_m, distance_m, distance_m])
+    values, vectors = np.linalg.eigh(scale @ (model.frame_cov + model.resolution_cov) @ scale)
+    if not values[-1] > 0.0:
+        return np.zeros((0, 6))
+    step = np.linalg.solve(scale, vectors[:, -1]) * math.sqrt(values[-1])
+    return np.outer(PROBE_AMPLITUDES, step)
+
+
+def unresolved_covariance(model: AccuracyModel, displacements: Array, e: Array) -> Array:
+    """(6, 6) the second moment of what the probes' estimates G ē_j miss of their known ``displacements`` d_j
+    (P, 6), from their frames' error vectors ``e`` (P, F, m; NaN where a frame saw nothing), beyond what their
+    frames' noise and the reference's explain, kept in the directions where it is significantly so
+    (:data:`SYSTEMATIC_SIGNIFICANCE` standard errors of a second moment of P noise draws): the motion this
+    imaging does not resolve, which no averaging removes."""
+    frames: Array = np.isfinite(e).all(-1)  # (P, F)
+    counts: Array = frames.sum(-1)
+    kept: Array = counts > 0
+    if kept.sum() < 2:
+        return np.zeros((6, 6))
+    y = np.nan_to_num(e) @ model.G.T * frames[..., None]
+    missed = (y.sum(1)[kept] / counts[kept, None]) - np.asarray(displacements)[kept]
+    noise = model.frame_cov * np.mean(1.0 / counts[kept]) + model.reference_cov
+    second = missed.T @ missed / len(missed)
+    excess, directions = np.linalg.eigh(0.5 * (second + second.T) - noise)
+    scatter = SYSTEMATIC_SIGNIFICANCE * math.sqrt(2.0 / len(missed)) * np.einsum("ji,jk,ki->i", directions, noise,
+                                                                                 directions)
+    return (directions * np.where(excess > scatter, excess, 0.0)) @ directions.T
+
+
 @dataclass(frozen=True)
 class TeachingFrames:
     """Teaching's frames (leading axis each) as the accuracy model reads them: the camera held still, moved
@@ -539,6 +595,7 @@ class TeachingFrames:
     turned: LineFeatures
     rotations: Array
     laser_residuals: Array
+    probes: Probes | None = None  #: the small-motion probe's frames, where the plant takes them
 
 
 def teaching_errors(frames: TeachingFrames, reference: LineFeatures, basis: Array, laser: bool
@@ -571,4 +628,8 @@ def accuracy_setup(features_at: Callable[[Array], LineFeatures], T_goal: Array, 
     floor = np.array([resolution[0]] * 2 * one.n_lines + ([resolution[1]] if laser else []))
     model = accuracy_model(J, still, np.concatenate([motion, turned]), feature_labels(one.n_lines, laser), free,
                            tcp_camera, floor)
+    if frames.probes is not None and len(frames.probes.displacements):
+        e = error_vector(frames.probes.features, one, basis, laser)
+        unresolved = unresolved_covariance(model, frames.probes.displacements, e)
+        model = dataclasses.replace(model, systematic_cov=model.systematic_cov + unresolved, unresolved_cov=unresolved)
     return AccuracySetup(model, reference, basis, laser, requirement)

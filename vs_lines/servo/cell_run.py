@@ -33,18 +33,21 @@ from vs_lines.errors import VsLinesError
 from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.geometry.features import FeatureErrors, LineFeatures
 from vs_lines.geometry.laser import LaserLine, laser_beam
-from vs_lines.geometry.se3 import inverse, pose_error, transform_points
+from vs_lines.geometry.se3 import inverse, pose_error, se3_exp, transform_points
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.kinematic.teach import DITHER_FRAMES, STILL_FRAMES, TEACH_STEPS_M, teaching_poses
 from vs_lines.servo.accuracy import (
+    PROBE_FRAMES,
     Accuracy,
     AccuracySetup,
+    Probes,
     Requirement,
     TeachingFrames,
     accuracy_setup,
+    probe_displacements,
     still_frames_needed,
 )
 from vs_lines.servo.cell_camera import Camera
@@ -226,8 +229,28 @@ def teach(session: CellSession, T_world_desired: Array,
     spot = np.nanmean([f.spot_px for f in still], axis=0)
     reference = vision_measurement(session.cell, session.tracker.K, desired, spot, frozenset(NEEDS))
     # the taught pose as the cell has it: the camera where the arm put it (the robot knows it by its calibration)
-    return CellTeaching(desired, laser_line, k, q, vc.camera_pose(session.cell), still[-1], reference, floor,
-                        frames)
+    taught = CellTeaching(desired, laser_line, k, q, vc.camera_pose(session.cell), still[-1], reference, floor,
+                          frames)
+    setup = cell_accuracy(session, taught, law_spec("plucker"), None, Requirement())
+    if setup is None:
+        return taught
+    steps = probe_displacements(setup.model, float(np.linalg.norm(taught.reference.T_camera_part[0, :3, 3])))
+    if not len(steps):
+        return taught
+    total[0] += len(steps) * (PROBE_FRAMES + 1)
+    probed = [_probe(session, taught.T_world_camera @ se3_exp(step), q, take) for step in steps]
+    go_to(session, taught.T_world_camera, q)
+    return taught._replace(frames=dataclasses.replace(frames, probes=Probes(steps, _stack(probed))))
+
+
+def _probe(session: CellSession, T_world_camera: Array, q: Array,
+           take: Callable[[], tuple[np.ndarray, VisionResult]]) -> LineFeatures:
+    """:data:`PROBE_FRAMES` frames (features stacked) with the camera at ``T_world_camera``, detected afresh."""
+    go_to(session, T_world_camera, q)
+    session.tracker.reset()
+    take()
+    return _stack([take()[1].features for _ in range(PROBE_FRAMES)])
+
 
 
 def cell_accuracy(session: CellSession, teaching: CellTeaching, law: LawSpec, T_part_desired: Array | None,
