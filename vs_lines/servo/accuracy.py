@@ -569,7 +569,7 @@ def unresolved_covariance(model: AccuracyModel, displacements: Array, e: Array) 
     frames' noise and the reference's explain, kept in the directions where it is significantly so
     (:data:`SYSTEMATIC_SIGNIFICANCE` standard errors of a second moment of P noise draws): the motion this
     imaging does not resolve, which no averaging removes."""
-    frames: Array = np.isfinite(e).all(-1)  # (P, F)
+    frames: Array = np.all(np.isfinite(np.asarray(e, dtype=float)), axis=-1)  # (P, F)
     counts: Array = frames.sum(-1)
     kept: Array = counts > 0
     if kept.sum() < 2:
