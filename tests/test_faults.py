@@ -22,7 +22,6 @@ from vs_lines.errors import OutputError, ScenarioError
 from vs_lines.io import write_json
 from vs_lines.servo import cell_run
 from vs_lines.servo.cell_plant import Camera, CellPlant
-from vs_lines.servo.cell_run import TEACH_FRAMES
 from vs_lines.servo.scenario import SCHEMA, load_scenario
 from vs_lines.servo.simulate import simulate
 
@@ -213,15 +212,19 @@ def test_a_non_finite_screw_ends_as_diverged_with_its_step(taught):
 
 def test_ctrl_c_in_the_cell_writes_the_summary_and_closes_the_recording(tmp_path, monkeypatch, capsys):
     """Ctrl-C during `vs-lines run`: exit 130, summary status interrupted, a readable recording."""
-    frame, count = Camera.frame, [0]
-    teaching_frames = TEACH_FRAMES  # taught, motion, turns, detection, still
+    frame, servo, count = Camera.frame, cell_run.servo, [0]
+
+    def servoing(*args, **kwargs):  # teaching is over: count the servo's frames
+        count[0] = 1
+        return servo(*args, **kwargs)
 
     def frame_then_interrupt(camera):
-        count[0] += 1
-        if count[0] == 20 + teaching_frames:
+        count[0] += count[0] > 0
+        if count[0] == 20:
             raise KeyboardInterrupt
         return frame(camera)
 
+    monkeypatch.setattr(cell_run, "servo", servoing)
     monkeypatch.setattr(Camera, "frame", frame_then_interrupt)
     summary_path, record_path = tmp_path / "s.json", tmp_path / "r.rrd"
     assert main(["run", "--scenario", "translation", "--render", "fast", "--summary", str(summary_path),

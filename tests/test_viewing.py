@@ -201,15 +201,17 @@ def test_a_served_recording_reaches_a_late_viewer_until_ctrl_c(tmp_path):
 
 
 def test_a_cell_run_reports_its_phases_and_teaching_frames():
-    """The cell run announces building, teaching and servoing in that order; teaching counts its frames to
-    their known total."""
+    """The cell run announces building, teaching and servoing in that order; teaching counts its frames one by
+    one to their known total, which grows only where teaching finds it needs more (still frames, the probe)."""
     heard: list[object] = []
     run_in_cell(load_scenario("translation"), max_steps=2, render="fast", progress=lambda *n: heard.append(n),
                 on_phase=heard.append)
     phases = [event for event in heard if event in (BUILDING, TEACHING, SERVOING)]
     assert phases == [BUILDING, TEACHING, SERVOING]
     teaching = heard[heard.index(TEACHING) + 1:heard.index(SERVOING)]
-    assert teaching == [(i, TEACH_FRAMES) for i in range(1, TEACH_FRAMES + 1)]
+    assert [done for done, _ in teaching] == list(range(1, len(teaching) + 1))
+    totals = [total for _, total in teaching]
+    assert totals[0] == TEACH_FRAMES and totals == sorted(totals) and teaching[-1][0] == totals[-1]
     assert heard[heard.index(SERVOING) + 1:] == [(1, 2), (2, 2)]
 
 
