@@ -17,6 +17,7 @@ import time
 from datetime import date
 from pathlib import Path
 
+from vs_lines.io.write import write_text
 from vs_lines.servo.coverage import Condition, coverage_table, run_condition
 
 KINEMATIC = (
@@ -67,31 +68,50 @@ def stamp() -> str:
     return f"commit {commit or 'unknown'}{' (with uncommitted changes)' if dirty else ''}, {date.today().isoformat()}"
 
 
+def kept_records(raw: Path) -> dict[str, list[dict]]:
+    """The records an earlier (cut-off) study wrote, by condition; a torn last line is dropped."""
+    kept: dict[str, list[dict]] = {}
+    if raw.exists():
+        for line in raw.read_text(encoding="utf-8").splitlines():
+            try:
+                record = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            kept.setdefault(record["condition"], []).append(record)
+    return kept
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--kinematic", type=int, default=100, help="runs per kinematic condition")
     parser.add_argument("--cell", type=int, default=6, help="runs per cell condition (0: none)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=Path("docs/accuracy"))
+    parser.add_argument("--resume", action="store_true",
+                        help="keep the conditions coverage.jsonl already holds in full (a study cut off goes on)")
     args = parser.parse_args()
     os.environ.setdefault("MUJOCO_GL", "egl")
     plan = [(c, args.kinematic) for c in (*KINEMATIC, *OUTSIDE)] + [(c, args.cell) for c in CELL if args.cell]
     records: list[dict] = []
     started = time.time()
-    for condition, runs in plan:
-        records += run_condition(condition, runs, args.seed)
+    args.out.mkdir(parents=True, exist_ok=True)
+    raw = args.out / "coverage.jsonl"
+    kept = kept_records(raw) if args.resume else {}
+    for condition, runs in plan:  # each condition's records kept as soon as it ends
+        batch = kept.get(condition.name, [])
+        batch = batch if len(batch) == runs else run_condition(condition, runs, args.seed)
+        records += batch
+        write_text(raw, "".join(json.dumps(r) + "\n" for r in records))
         print(f"{condition.name}: {runs} runs ({time.time() - started:.0f} s)", file=sys.stderr, flush=True)
     inside = {c.name for c, _ in plan if c.inside}
     rows, pooled = coverage_table(records, inside)
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "coverage.jsonl").write_text("".join(json.dumps(r) + "\n" for r in records), encoding="utf-8")
     text = (f"# Stated accuracy: coverage\n\nWritten by `scripts/accuracy_coverage.py --kinematic {args.kinematic} "
             f"--cell {args.cell} --seed {args.seed}` ({stamp()}; {time.time() - started:.0f} s), from the raw "
             "records in `coverage.jsonl` beside this page. Each run is taught afresh (its own seed). *Covered*: the "
             "true translation and rotation errors both within their stated bounds (which hold together at 95 %). "
             "The pooled row counts the conditions inside the bound's claim; the last rows are errors the images "
             "cannot see (the bound names them in `excludes`).\n\n" + markdown(rows, pooled) + "\n")
-    (args.out / "coverage.md").write_text(text, encoding="utf-8")
+    write_text(args.out / "coverage.md", text)
     print(text)
     return 0
 

@@ -108,7 +108,7 @@ def _cell_run(condition: Condition, scenario: Scenario, seed: int) -> dict[str, 
 
 
 def _ratios(records: list[dict[str, Any]], truth: str, bound: str) -> tuple[Array, Array]:
-    true = np.array([r[truth] if r[truth] is not None else np.nan for r in records], dtype=float)
+    true = np.array([r.get(truth) if r.get(truth) is not None else np.nan for r in records], dtype=float)
     stated = np.array([(r["accuracy"] or {}).get(bound) or np.nan for r in records], dtype=float)
     return true, stated
 
