@@ -252,7 +252,7 @@ def _run(args: argparse.Namespace) -> int:
             _deliver(error.summary, summary_path, viewing)
         raise
     except KeyboardInterrupt:  # building or teaching (the loop itself ends as interrupted): say so, then exit
-        _deliver(_interrupted_summary(args, scenario, bar.current.name), summary_path, viewing)
+        _deliver(_interrupted_summary(args, args.sim, scenario, bar.current.name), summary_path, viewing)
         raise
     finally:
         bar.close()
@@ -277,13 +277,13 @@ def _run_status(status: str) -> int:
     return EXIT_CONVERGED if status == "converged" else EXIT_NOT_CONVERGED
 
 
-def _interrupted_summary(args: argparse.Namespace, scenario: Scenario, phase: str) -> dict[str, Any]:
+def _interrupted_summary(args: argparse.Namespace, sim: str, scenario: Scenario, phase: str) -> dict[str, Any]:
     """The summary of a run interrupted before its first cycle (while ``phase``): status interrupted, no
     figures."""
     activation = args.activation or scenario.values["control"]["activation"]
     final = final_errors(*[float("nan")] * 5)
     message = f"interrupted ({signal_name()}) before the first servo cycle (while {phase})"
-    return build_summary(scenario.name, args.sim, args.controller, activation, args.seed, "interrupted", 0, 0.0,
+    return build_summary(scenario.name, sim, args.controller, activation, args.seed, "interrupted", 0, 0.0,
                          final, {}, 0, message=message)
 
 
@@ -345,7 +345,14 @@ def _weld(args: argparse.Namespace) -> int:
     scenario.check_plant("mujoco")
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
     loop = scenario.cell_loop(args.activation, args.max_steps, args.render, args.controller, args.seed)
-    run = run_weld(scenario, settings, loop)
+    try:
+        run = run_weld(scenario, settings, loop)
+    except KeyboardInterrupt:  # outside the servo loops (which end as interrupted): building, teaching, moving
+        summary = _interrupted_summary(args, "mujoco", scenario, "building the cell, teaching or moving to a seam")
+        summary.update(seams=[{"seam": name, "status": "not_welded", "message": "interrupted"}
+                              for name in settings.seams], welded=False)
+        _deliver(summary, summary_path, viewing)
+        raise
     summary = run.summary
     write_json(summary_path, summary)  # first: a recording that fails must not lose the weld's figures
     if viewing is not None:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from faults.harness import KINEMATIC, TIMEOUT_S, fingerprint
+from faults.harness import KINEMATIC, TIMEOUT_S, fingerprint, full_device
 from vs_lines.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -71,6 +71,22 @@ def test_ctrl_c_before_the_first_cycle_still_writes_the_summary(tmp_path, monkey
     assert json.loads(capsys.readouterr().out) == summary
 
 
+def test_ctrl_c_while_a_weld_builds_its_cell_still_writes_the_summary(tmp_path, monkeypatch, capsys):
+    """Ctrl-C before a weld's first servo cycle: exit 130, the summary `interrupted` with every seam not welded."""
+    from vs_lines.servo import cell_run
+
+    def building_interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cell_run, "open_session", building_interrupted)
+    assert main(["weld", "--summary", str(tmp_path / "w.json"), "--record", str(tmp_path / "w.rrd")]) == 130
+    summary = json.loads((tmp_path / "w.json").read_text())
+    assert (summary["status"], summary["steps"], summary["welded"]) == ("interrupted", 0, False)
+    assert summary["seams"] and all(s["status"] == "not_welded" for s in summary["seams"])
+    assert "before the first" in summary["message"] and json.loads(capsys.readouterr().out) == summary
+    assert set(fingerprint(tmp_path)) == {"w.json"}
+
+
 def test_an_interrupted_sweep_keeps_its_finished_runs_and_resumes_without_duplicates(tmp_path):
     """SIGTERM mid-sweep: exit 143, every line a finished run (none `interrupted`), no run twice; the same
     command then completes the sweep to exactly one line per run."""
@@ -118,12 +134,40 @@ def test_a_cell_run_streaming_to_a_closed_pipe_exits_141_and_keeps_its_summary(t
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ, "MUJOCO_GL": "egl"})
     assert process.stdout is not None
     try:
-        # the recording's first frames (past the stream's header: a reader that leaves while rerun writes it
-        # hangs rerun itself, see docs/reliability.md), then the reader goes away
-        process.stdout.read(1 << 16)
+        process.stdout.read(1 << 16)  # the recording's first frames, then the reader goes away
         process.stdout.close()
         _, stderr = process.communicate(timeout=TIMEOUT_S)
     finally:
         process.kill()  # nothing left running, whatever happened
     assert process.returncode == 141 and b"Traceback" not in stderr
     assert json.loads((tmp_path / "s.json").read_text())["steps"] == 60
+
+
+@pytest.mark.parametrize("taken", [0, 10, 1 << 12])
+def test_a_reader_that_leaves_at_any_byte_of_the_stream_ends_the_run_141(tmp_path, taken):
+    """`run --stdout | head -c N`, the reader gone before, inside or past the stream's header: the run ends,
+    exit 141, quietly (rerun's own stdout sink hung here in native code, deaf to Ctrl-C; vs-lines now writes the bytes).
+    The whole run's recording (about 0.6 MB) outgrows the pipe's buffer, so the writer meets the closed end."""
+    process = subprocess.Popen([sys.executable, "-m", "vs_lines", "run", "--sim", "kinematic", "--stdout"],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               env={**os.environ, "MUJOCO_GL": "egl"})
+    assert process.stdout is not None
+    try:
+        if taken:
+            process.stdout.read(taken)
+        process.stdout.close()
+        _, stderr = process.communicate(timeout=TIMEOUT_S)
+    finally:
+        process.kill()
+    assert process.returncode == 141 and b"Traceback" not in stderr, stderr
+
+
+def test_a_recording_streamed_into_a_full_disk_exits_74_naming_stdout(tmp_path):
+    """`run --stdout > /dev/full`: exit 74 saying stdout could not be written (ENOSPC), no traceback."""
+    full = full_device(tmp_path / "full")
+    with full.open("wb") as out:
+        done = subprocess.run([sys.executable, "-m", "vs_lines", *KINEMATIC, "--stdout"], cwd=tmp_path, stdout=out,
+                              stderr=subprocess.PIPE, text=True, timeout=TIMEOUT_S,
+                              env={**os.environ, "MUJOCO_GL": "egl"}, check=False)
+    assert done.returncode == 74 and "stdout: the recording could not be written" in done.stderr, done.stderr
+    assert "No space left" in done.stderr and "Traceback" not in done.stderr

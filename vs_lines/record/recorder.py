@@ -16,6 +16,7 @@ from vs_lines.geometry.vectors import Array
 from vs_lines.io.write import put_in_place, staged
 from vs_lines.record import paths
 from vs_lines.record.blueprint import servo_blueprint
+from vs_lines.record.relay import StdoutRelay
 from vs_lines.record.viewing import Viewing
 
 WEB_PORT = 9090  #: rerun's default port of the web viewer
@@ -23,8 +24,8 @@ WEB_PORT = 9090  #: rerun's default port of the web viewer
 _SERVED: list[tuple[rr.RecordingStream, str]] = []
 #: Streams saved to a file: the temporary file rerun writes and the .rrd it becomes once complete (by id).
 _STAGED: dict[int, tuple[Path, Path]] = {}
-#: Streams sent to stdout (by id): a failed flush there is a reader that went away.
-_STDOUT: set[int] = set()
+#: Streams sent to stdout (by id), through a relay that tells when the reader went away.
+_STDOUT: dict[int, StdoutRelay] = {}
 
 
 def open_recording(target: Path | Viewing, application_id: str = "vs-lines",
@@ -54,8 +55,8 @@ def _connect(stream: rr.RecordingStream, viewing: Viewing) -> None:
     elif viewing.mode == "connect":
         stream.connect_grpc(viewing.url)
     elif viewing.mode == "stdout":
+        _STDOUT[id(stream)] = StdoutRelay()
         stream.stdout()
-        _STDOUT.add(id(stream))
     else:
         url = stream.serve_grpc(grpc_port=viewing.grpc_port)
         rr.serve_web_viewer(web_port=viewing.web_port, open_browser=viewing.open_browser, connect_to=url)
@@ -73,16 +74,13 @@ def close_recording(stream: rr.RecordingStream) -> None:
         RecordingError: the file could not be written (a full disk): no partial .rrd is left.
     """
     temporary, target = _STAGED.pop(id(stream), (None, None))
-    to_stdout = id(stream) in _STDOUT
-    _STDOUT.discard(id(stream))
+    relay = _STDOUT.pop(id(stream), None)
+    if relay is not None:
+        _close_stdout(stream, relay)
+        return
     try:
         stream.flush()
     except RuntimeError as error:  # rerun reports an unreachable gRPC sink, or a failed file, so
-        if to_stdout:
-            stream.disconnect()  # else rerun waits at exit for the writer that died with the pipe
-            closed = RecordingError(f"the recording streamed to stdout could not be delivered: {error}")
-            closed.closed_pipe = True
-            raise closed from None
         if temporary is not None and target is not None:
             stream.disconnect()
             if temporary != target:
@@ -93,6 +91,21 @@ def close_recording(stream: rr.RecordingStream) -> None:
         stream.disconnect()
     if temporary is not None and target is not None:
         put_in_place(temporary, target)
+
+
+def _close_stdout(stream: rr.RecordingStream, relay: StdoutRelay) -> None:
+    """Flush a stream sent to stdout through its relay, and say whether it arrived."""
+    try:
+        stream.flush()
+    finally:
+        stream.disconnect()
+        relay.close()
+    if relay.reader_gone:
+        closed = RecordingError("the recording streamed to stdout could not be delivered: its reader went away")
+        closed.closed_pipe = True
+        raise closed
+    if relay.error is not None:
+        raise RecordingError(f"stdout: the recording could not be written: {relay.error.strerror or relay.error}")
 
 
 def keep_serving(notice: Callable[[str], None], sleep: Callable[[float], None] = time.sleep) -> None:
