@@ -81,6 +81,13 @@ def kept_records(raw: Path) -> dict[str, list[dict]]:
     return kept
 
 
+def resumed(kept: list[dict], runs: int, seed: int) -> list[dict]:
+    """The kept runs of a condition that a study of ``runs`` from ``seed`` can go on from: its first seeds in
+    order (each run is taught with its own seed), at most ``runs`` of them; none if they are other seeds."""
+    ordered = [r["seed"] for r in kept[:runs]] == list(range(seed, seed + min(len(kept), runs)))
+    return kept[:runs] if ordered else []
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--kinematic", type=int, default=100, help="runs per kinematic condition")
@@ -88,7 +95,8 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=Path("docs/accuracy"))
     parser.add_argument("--resume", action="store_true",
-                        help="keep the conditions coverage.jsonl already holds in full (a study cut off goes on)")
+                        help="keep the runs coverage.jsonl already holds and run only the rest (a study cut off, "
+                             "or one asked for more runs, goes on)")
     args = parser.parse_args()
     os.environ.setdefault("MUJOCO_GL", "egl")
     plan = [(c, args.kinematic) for c in (*KINEMATIC, *OUTSIDE)] + [(c, args.cell) for c in CELL if args.cell]
@@ -98,8 +106,8 @@ def main() -> int:
     raw = args.out / "coverage.jsonl"
     kept = kept_records(raw) if args.resume else {}
     for condition, runs in plan:  # each condition's records kept as soon as it ends
-        batch = kept.get(condition.name, [])
-        batch = batch if len(batch) == runs else run_condition(condition, runs, args.seed)
+        batch = resumed(kept.get(condition.name, []), runs, args.seed)
+        batch += run_condition(condition, runs - len(batch), args.seed + len(batch)) if len(batch) < runs else []
         records += batch
         write_text(raw, "".join(json.dumps(r) + "\n" for r in records))
         print(f"{condition.name}: {runs} runs ({time.time() - started:.0f} s)", file=sys.stderr, flush=True)
