@@ -60,11 +60,11 @@ def markdown(rows: list[dict], pooled: dict) -> str:
     return "\n".join(lines)
 
 
-def stamp() -> str:
-    """The commit and date the tables were made from."""
+def stamp(out: Path) -> str:
+    """The commit and date the tables were made from (the study's own output folder, ``out``, aside)."""
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
-                           text=True).stdout.strip()
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".", f":!{out}"],
+                           capture_output=True, text=True).stdout.strip()
     return f"commit {commit or 'unknown'}{' (with uncommitted changes)' if dirty else ''}, {date.today().isoformat()}"
 
 
@@ -114,7 +114,7 @@ def main() -> int:
     inside = {c.name for c, _ in plan if c.inside}
     rows, pooled = coverage_table(records, inside)
     text = (f"# Stated accuracy: coverage\n\nWritten by `scripts/accuracy_coverage.py --kinematic {args.kinematic} "
-            f"--cell {args.cell} --seed {args.seed}` ({stamp()}; {time.time() - started:.0f} s), from the raw "
+            f"--cell {args.cell} --seed {args.seed}` ({stamp(args.out)}; {time.time() - started:.0f} s), from the raw "
             "records in `coverage.jsonl` beside this page. Each run is taught afresh (its own seed). *Covered*: the "
             "true translation and rotation errors both within their stated bounds (which hold together at 95 %). "
             "The pooled row counts the conditions inside the bound's claim; the last rows are errors the images "
