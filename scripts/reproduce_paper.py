@@ -5,26 +5,41 @@ the ideal-camera simulator as the paper's own simulation. Experiments (§4.6, Fi
 `rotation`, `complex` and `complex_equal_gains`, from rendered images in the MuJoCo cell (``--sim mujoco``, the
 default; ``--sim kinematic`` runs them ideally). Each run gives three PNG figures — the controls (Ω and V), the
 errors (orientation, image lines, laser) and the trajectories (the trihedron in the image, the camera in 3D) —
-and a row of ``results.md``. Needs matplotlib (``pip install ".[figures]"``).
+and a row of the results table. The runs' figures are kept raw in ``results.jsonl`` (with the commit and date
+they were measured at); the table in ``results.md`` and in the README's *Reproducing the paper* section is made
+from them alone, so that ``--check`` (run by the tests) can tell whether the committed tables are the script's.
+Needs matplotlib (``pip install ".[figures]"``) to run; ``--tables`` and ``--check`` do not.
+
+    python scripts/reproduce_paper.py            # run everything: figures, results.jsonl, the tables
+    python scripts/reproduce_paper.py --tables   # the tables again from results.jsonl
+    python scripts/reproduce_paper.py --check    # exit 1 if a committed table is not what results.jsonl gives
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import subprocess
+import sys
+from datetime import date
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from vs_lines.geometry.se3 import inverse
+from vs_lines.io.write import write_text
+from vs_lines.kinematic import orthogonal_trihedron
+from vs_lines.kinematic.observe import image_segments, junction_pixels
+from vs_lines.servo.scenario import Scenario, load_scenario
+from vs_lines.servo.simulate import simulate
 
-from vs_lines.geometry.se3 import inverse  # noqa: E402
-from vs_lines.kinematic import orthogonal_trihedron  # noqa: E402
-from vs_lines.kinematic.observe import image_segments, junction_pixels  # noqa: E402
-from vs_lines.servo.scenario import Scenario, load_scenario  # noqa: E402
-from vs_lines.servo.simulate import simulate  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+#: The README's table lies between these lines.
+BEGIN, END = "<!-- results: written by scripts/reproduce_paper.py -->", "<!-- /results -->"
+HEADER = ("| scenario | simulator | activation | paper | status | steps | sim time [s] | translation error [m] | "
+          "rotation error [°] | laser error [px] | max ‖ω‖∞ [rad/s] |")
 
 SIMULATION = [("simulation", "sequential", "Figures 8, 9, 10"), ("simulation", "simultaneous", "Figures 11, 12, 13")]
 EXPERIMENTS = [("translation", None, "Figures 15, 16, 17"), ("rotation", None, "Figures 18, 19"),
@@ -64,7 +79,9 @@ def kinematic_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, 
     setup = scenario.kinematic_setup(activation=activation)
     desired = scenario.desired_pose()
     result = simulate(setup, desired, scenario.initial_pose())
-    h, T = result.history, result.history.T_part_camera[:, 0]
+    h = result.history
+    assert h is not None, "simulate keeps the history by default"
+    T = h.T_part_camera[:, 0]
     trace = Trace(h.time, h.Omega[:, 0], h.V_h[:, 0] + h.V_l[:, 0], h.errors.orientation[:, 0],
                   h.errors.image[:, 0], h.errors.laser_px[:, 0], junction_pixels(T, setup.lines, setup.camera),
                   T[:, :3, 3], image_segments(T[0], setup.lines, setup.camera),
@@ -102,6 +119,7 @@ def cell_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, Row]:
 
 def plot_controls(trace: Trace, title: str, path: Path) -> None:
     """Ω (eq 43) and V = V_h + V_l (eqs 49, 53) over time, as Figures 8, 11, 16, 18, 21."""
+    plt = pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.6), constrained_layout=True)
     for i, axis in enumerate(AXES):
         left.plot(trace.time, trace.Omega[:, i], label=f"Ω_{axis}")
@@ -117,6 +135,7 @@ def plot_controls(trace: Trace, title: str, path: Path) -> None:
 
 def plot_errors(trace: Trace, title: str, path: Path) -> None:
     """Σ‖u−u*‖ (solid), Σ‖h−h*‖ (dotted) and |s−s*| (dashed, px), as Figures 9, 12, 17, 19, 22."""
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
     ax.semilogy(trace.time, trace.orientation, "-", label="orientation Σ‖u−u*‖")
     ax.semilogy(trace.time, trace.image, ":", label="image Σ‖h−h*‖")
@@ -132,6 +151,7 @@ def plot_errors(trace: Trace, title: str, path: Path) -> None:
 def plot_trajectories(trace: Trace, title: str, path: Path) -> None:
     """The trihedron in the image (start, taught, junction path) and the camera in 3D, as Figures 10, 13, 17,
     19, 22."""
+    plt = pyplot()
     fig = plt.figure(figsize=(10, 4.2), constrained_layout=True)
     image = fig.add_subplot(1, 2, 1)
     for segments, style, label in ((trace.start_segments, ":", "start"), (trace.taught_segments, "-", "taught")):
@@ -154,32 +174,94 @@ def plot_trajectories(trace: Trace, title: str, path: Path) -> None:
     plt.close(fig)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("docs/figures"), help="output folder")
+def pyplot() -> Any:
+    """matplotlib's pyplot, without a display (imported only to draw: the tables need no matplotlib)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def stamp() -> str:
+    """The commit and date of the runs."""
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                            cwd=ROOT).stdout.strip()
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".", ":!docs/figures",
+                            ":!README.md"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
+    return f"commit {commit or 'unknown'}{' (with uncommitted changes)' if dirty else ''}, {date.today().isoformat()}"
+
+
+def table(records: list[dict[str, Any]]) -> str:
+    """The results table (Markdown) of the raw records, stamped with where they came from."""
+    rows = [HEADER, "|" + "---|" * 11]
+    for r in records:
+        rows.append(f"| {r['scenario']} | {r['sim']} | {r['activation']} | {r['paper']} | {r['status']} | "
+                    f"{r['steps']} | {r['sim_time_s']:.2f} | {r['translation_error_m']:.1e} | "
+                    f"{r['rotation_error_deg']:.1e} | {r['laser_error_px']:.1e} | {r['max_omega']:.3g} |")
+    stamps = sorted({r["stamp"] for r in records})
+    return "\n".join(rows) + f"\n\nMeasured by `scripts/reproduce_paper.py` ({'; '.join(stamps)}).\n"
+
+
+def with_table(readme: str, text: str) -> str:
+    """The README with ``text`` between its results markers."""
+    if BEGIN not in readme or END not in readme:
+        raise SystemExit(f"{README}: no {BEGIN} ... {END} block for the results table")
+    head, rest = readme.split(BEGIN, 1)
+    return head + BEGIN + "\n" + text + rest[rest.index(END):]
+
+
+def tables(out: Path) -> dict[Path, str]:
+    """Each file a table goes into and its text, from ``out``/results.jsonl."""
+    records = [json.loads(line) for line in (out / "results.jsonl").read_text(encoding="utf-8").splitlines()]
+    text = table(records)
+    return {out / "results.md": text, README: with_table(README.read_text(encoding="utf-8"), text)}
+
+
+def run(out: Path, sim: str) -> None:
+    """Every run: its figures and its raw record."""
+    runs: list[tuple[str, str | None, str, str]] = [(name, act, figs, "kinematic") for name, act, figs in SIMULATION]
+    runs += [(name, act, figs, sim) for name, act, figs in EXPERIMENTS]
+    records = []
+    when = stamp()
+    for name, activation, figures, plant in runs:
+        scenario = load_scenario(name)
+        trace, row = (cell_trace if plant == "mujoco" else kinematic_trace)(scenario, activation)
+        mode = activation or scenario.values["control"]["activation"]
+        label = f"{name}-{mode}-{plant}"
+        title = f"{name}, {mode} activation ({plant}) — cf. the paper's {figures}"
+        plot_controls(trace, title, out / f"{label}-controls.png")
+        plot_errors(trace, title, out / f"{label}-errors.png")
+        plot_trajectories(trace, title, out / f"{label}-trajectories.png")
+        records.append({"scenario": name, "sim": plant, "activation": mode, "paper": figures, **row._asdict(),
+                        "stamp": when})
+        write_text(out / "results.jsonl", "".join(json.dumps(r) + "\n" for r in records))
+        print(table(records[-1:]).splitlines()[2], flush=True)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures", help="output folder")
     parser.add_argument("--sim", choices=("mujoco", "kinematic"), default="mujoco",
                         help="simulator of the experiments (the simulation figures are always kinematic)")
+    action = parser.add_mutually_exclusive_group()
+    action.add_argument("--tables", action="store_true", help="only write the tables from results.jsonl")
+    action.add_argument("--check", action="store_true", help="exit 1 if a committed table differs from results.jsonl's")
     args = parser.parse_args()
-    args.out.mkdir(parents=True, exist_ok=True)
-    rows = ["| scenario | simulator | activation | paper | status | steps | sim time [s] | translation error [m] | "
-            "rotation error [°] | laser error [px] | max ‖ω‖∞ [rad/s] |", "|" + "---|" * 11]
-    runs = [(name, act, figs, "kinematic") for name, act, figs in SIMULATION]
-    runs += [(name, act, figs, args.sim) for name, act, figs in EXPERIMENTS]
-    for name, activation, figures, sim in runs:
-        scenario = load_scenario(name)
-        trace, row = (cell_trace if sim == "mujoco" else kinematic_trace)(scenario, activation)
-        mode = activation or scenario.values["control"]["activation"]
-        label = f"{name}-{mode}-{sim}"
-        title = f"{name}, {mode} activation ({sim}) — cf. the paper's {figures}"
-        plot_controls(trace, title, args.out / f"{label}-controls.png")
-        plot_errors(trace, title, args.out / f"{label}-errors.png")
-        plot_trajectories(trace, title, args.out / f"{label}-trajectories.png")
-        rows.append(f"| {name} | {sim} | {mode} | {figures} | {row.status} | {row.steps} | {row.sim_time_s:.2f} | "
-                    f"{row.translation_error_m:.1e} | {row.rotation_error_deg:.1e} | {row.laser_error_px:.1e} | "
-                    f"{row.max_omega:.3g} |")
-        print(rows[-1], flush=True)
-    (args.out / "results.md").write_text("\n".join(rows) + "\n", encoding="utf-8")
+    if args.check:
+        stale = [str(file) for file, text in tables(args.out).items() if file.read_text(encoding="utf-8") != text]
+        for name in stale:
+            print(f"{name}: not what scripts/reproduce_paper.py makes of results.jsonl; run it with --tables",
+                  file=sys.stderr)
+        return 1 if stale else 0
+    if not args.tables:
+        args.out.mkdir(parents=True, exist_ok=True)
+        run(args.out, args.sim)
+    for path, text in tables(args.out).items():
+        write_text(path, text)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
