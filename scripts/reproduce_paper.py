@@ -38,8 +38,8 @@ ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 #: The README's table lies between these lines.
 BEGIN, END = "<!-- results: written by scripts/reproduce_paper.py -->", "<!-- /results -->"
-HEADER = ("| scenario | simulator | activation | paper | status | steps | sim time [s] | translation error [m] | "
-          "rotation error [°] | laser error [px] | max ‖ω‖∞ [rad/s] |")
+HEADER = ("| scenario | simulator | activation | paper | status | steps | sim time [s] | translation error [m] "
+          "(stated bound) | rotation error [°] (stated bound) | laser error [px] | max ‖ω‖∞ [rad/s] |")
 
 SIMULATION = [("simulation", "sequential", "Figures 8, 9, 10"), ("simulation", "simultaneous", "Figures 11, 12, 13")]
 EXPERIMENTS = [("translation", None, "Figures 15, 16, 17"), ("rotation", None, "Figures 18, 19"),
@@ -72,6 +72,16 @@ class Row(NamedTuple):
     rotation_error_deg: float
     laser_error_px: float
     max_omega: float
+    bound_translation_m: float  #: the run's stated 95 % bound on its translation error (NaN: none stated)
+    bound_rotation_deg: float  #: ... on its rotation error
+
+
+def bounds(accuracy: Any) -> tuple[float, float]:
+    """The stated bounds (translation [m], rotation [°]) of the first run of ``accuracy`` (NaN: none)."""
+    if accuracy is None:
+        return float("nan"), float("nan")
+    return (float(np.asarray(accuracy.translation_m, dtype=float).ravel()[0]),
+            float(np.asarray(accuracy.rotation_deg, dtype=float).ravel()[0]))
 
 
 def kinematic_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, Row]:
@@ -88,7 +98,7 @@ def kinematic_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, 
                   image_segments(desired, setup.lines, setup.camera), setup.camera.width, setup.camera.height)
     row = Row(str(result.status[0]), int(result.steps[0]), int(result.steps[0]) * setup.dt,
               float(result.translation_error_m[0]), float(np.degrees(result.rotation_error_rad[0])),
-              float(result.errors.laser_px[0]), float(np.abs(h.screw[:, 0, 3:]).max()))
+              float(result.errors.laser_px[0]), float(np.abs(h.screw[:, 0, 3:]).max()), *bounds(result.accuracy))
     return trace, row
 
 
@@ -113,7 +123,8 @@ def cell_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, Row]:
         vision_segments(taught.lines_px, taught.junction_px, taught.lengths_px),
         config.camera.width, config.camera.height)
     row = Row(result.status, result.steps, result.steps * loop.dt, result.translation_error_m,
-              float(np.degrees(result.rotation_error_rad)), float(result.errors.laser_px), result.max_abs_omega)
+              float(np.degrees(result.rotation_error_rad)), float(result.errors.laser_px), result.max_abs_omega,
+              *bounds(result.accuracy))
     return trace, row
 
 
@@ -198,10 +209,13 @@ def table(records: list[dict[str, Any]]) -> str:
     rows = [HEADER, "|" + "---|" * 11]
     for r in records:
         rows.append(f"| {r['scenario']} | {r['sim']} | {r['activation']} | {r['paper']} | {r['status']} | "
-                    f"{r['steps']} | {r['sim_time_s']:.2f} | {r['translation_error_m']:.1e} | "
-                    f"{r['rotation_error_deg']:.1e} | {r['laser_error_px']:.1e} | {r['max_omega']:.3g} |")
+                    f"{r['steps']} | {r['sim_time_s']:.2f} | {r['translation_error_m']:.1e} "
+                    f"({r['bound_translation_m']:.1e}) | {r['rotation_error_deg']:.1e} "
+                    f"({r['bound_rotation_deg']:.1e}) | {r['laser_error_px']:.1e} | {r['max_omega']:.3g} |")
     stamps = sorted({r["stamp"] for r in records})
-    return "\n".join(rows) + f"\n\nMeasured by `scripts/reproduce_paper.py` ({'; '.join(stamps)}).\n"
+    return "\n".join(rows) + (f"\n\nMeasured by `scripts/reproduce_paper.py` ({'; '.join(stamps)}). The stated "
+                               "bound is each run's own 95 % bound on its error, from what it measured "
+                               "([docs/accuracy.md](docs/accuracy.md)).\n")
 
 
 def with_table(readme: str, text: str) -> str:
