@@ -215,7 +215,7 @@ def table(records: list[dict[str, Any]]) -> str:
     stamps = sorted({r["stamp"] for r in records})
     return "\n".join(rows) + (f"\n\nMeasured by `scripts/reproduce_paper.py` ({'; '.join(stamps)}). The stated "
                                "bound is each run's own 95 % bound on its error, from what it measured "
-                               "([docs/accuracy.md](docs/accuracy.md)).\n")
+                               "(`docs/accuracy.md`).\n")
 
 
 def with_table(readme: str, text: str) -> str:
