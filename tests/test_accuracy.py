@@ -16,13 +16,17 @@ from vs_lines.kinematic.teach import teach
 from vs_lines.servo.accuracy import (
     CONFIDENCE,
     PROBE_AMPLITUDES,
+    PROBE_DOUBLINGS,
     PROBE_FRAMES,
     Requirement,
     accuracy_model,
     error_vector,
+    further_probes,
     norm_percentile,
     pose_sensitivity,
     probe_displacements,
+    probe_groups,
+    probe_readings,
     tangent_basis,
     unresolved_covariance,
 )
@@ -114,28 +118,86 @@ def _probe_errors(J, displacements, response, sigma, frames, rng):
     return seen[:, None, :] + sigma * rng.standard_normal((len(displacements), frames, J.shape[0]))
 
 
-@pytest.mark.parametrize("dead_zone", [0.0, 1.0])
-def test_the_probe_finds_motion_the_imaging_does_not_resolve(rng, dead_zone):
-    """Features that miss a displacement smaller than ``dead_zone`` (in the probe's σ) along the weakest
-    direction make the unresolved covariance that size there; features that follow every displacement (none)
-    leave it zero."""
-    J = rng.normal(size=(7, 6))
-    sigma = 0.01
-    still = sigma * rng.standard_normal((200, 7))
-    model = accuracy_model(J, still, np.zeros((0, 7)), tuple(f"c{i}" for i in range(7)))
-    steps = probe_displacements(model, 0.5)
-    assert steps.shape == (len(PROBE_AMPLITUDES), 6)
-    unit = steps[-1] / np.linalg.norm(steps[-1])
-    width = dead_zone * np.linalg.norm(steps[-1]) / max(PROBE_AMPLITUDES)
-
-    def response(d):  # the part along the weakest direction shrunk by the dead zone
+def _dead_zone(unit, width):
+    """The features' response to a displacement d: its part along ``unit`` shrunk by ``width`` (a dead zone)."""
+    def response(d):
         along = unit @ d
         return d - unit * np.sign(along) * min(abs(along), width)
+    return response
 
-    e = _probe_errors(J, steps, response, sigma, PROBE_FRAMES, rng)
+
+def _model(rng, sigma=0.01):
+    J = rng.normal(size=(7, 6))
+    return J, accuracy_model(J, sigma * rng.standard_normal((200, 7)), np.zeros((0, 7)),
+                             tuple(f"c{i}" for i in range(7)))
+
+
+def test_the_probe_covers_every_direction_of_the_estimate(rng):
+    """The probes go along each of the six principal directions of a frame's estimate, the noisiest first, at
+    PROBE_AMPLITUDES of its σ there."""
+    _, model = _model(rng)
+    steps = probe_displacements(model, 1.0)
+    groups = probe_groups(steps)
+    assert steps.shape == (6 * len(PROBE_AMPLITUDES), 6) and list(np.unique(groups)) == list(range(6))
+    assert all((groups[6 * 0 + i] == groups[0]) for i in range(len(PROBE_AMPLITUDES)))
+    scale = np.eye(6)  # a junction 1 m away: a turn weighs as the motion it gives there
+    sigma = [math.sqrt(steps[g * len(PROBE_AMPLITUDES) + len(PROBE_AMPLITUDES) - 1] @ scale
+                       @ np.linalg.pinv(scale @ model.frame_cov @ scale) @ scale
+                       @ steps[g * len(PROBE_AMPLITUDES) + len(PROBE_AMPLITUDES) - 1]) for g in range(6)]
+    assert np.allclose(sigma, max(PROBE_AMPLITUDES), rtol=1e-6)  # each at 4 σ of its own direction
+    noise = [np.linalg.norm(scale @ steps[g * len(PROBE_AMPLITUDES)]) for g in range(6)]
+    assert noise == sorted(noise, reverse=True)
+
+
+@pytest.mark.parametrize(("dead_zone", "direction"), [(0.0, 0), (1.0, 0), (1.0, 4)])
+def test_the_probe_finds_motion_the_imaging_does_not_resolve(rng, dead_zone, direction):
+    """Features that miss a displacement smaller than ``dead_zone`` (in the largest probe's size) along one of
+    the estimate's directions, the noisiest or another, make the unresolved covariance that size there;
+    features that follow every displacement leave it zero."""
+    J, model = _model(rng)
+    steps = probe_displacements(model, 1.0)
+    first = steps[direction * len(PROBE_AMPLITUDES):(direction + 1) * len(PROBE_AMPLITUDES)]
+    unit = first[-1] / np.linalg.norm(first[-1])
+    response = _dead_zone(unit, dead_zone * np.linalg.norm(first[-1]))
+    e = _probe_errors(J, steps, response, 0.01, PROBE_FRAMES, rng)
     unresolved = unresolved_covariance(model, steps, e)
     missed = np.array([d - response(d) for d in steps])
-    expected = float(np.mean(np.sum(missed**2, axis=1)))
-    assert float(np.trace(unresolved)) == pytest.approx(expected, rel=0.35, abs=1e-12)
-    if dead_zone:
-        assert abs(unit @ unresolved @ unit) > 0.8 * float(np.trace(unresolved))
+    groups = probe_groups(steps)
+    if not dead_zone:  # noise alone: nothing kept
+        assert float(np.trace(unresolved)) == 0.0
+    else:  # along the dead zone: at least what its own direction's probes missed there, at most what
+        # every direction's did (a small miss of a direction at an angle to it is below the significance kept)
+        along = [float(np.mean((missed[groups == g] @ unit) ** 2)) for g in np.unique(groups)]
+        assert 0.5 * along[direction] <= abs(unit @ unresolved @ unit) <= 1.35 * sum(along)
+
+
+@pytest.mark.parametrize("dead_zone", [0.0, 2.5, 12.0])
+def test_probes_reach_past_a_dead_zone_wider_than_they_are(rng, dead_zone):
+    """Probing doubles its reach along a direction while its largest probes there read under half their motion:
+    a dead zone (in units of that direction's largest first probe) is probed past its edge, so the unresolved
+    covariance covers its extent (the first probes alone, all inside it, made it too small); features that
+    follow every motion need no more probes."""
+    J, model = _model(rng)
+    steps = probe_displacements(model, 1.0)
+    unit = steps[len(PROBE_AMPLITUDES) - 1] / np.linalg.norm(steps[len(PROBE_AMPLITUDES) - 1])
+    width = dead_zone * np.linalg.norm(steps[len(PROBE_AMPLITUDES) - 1])
+    response = _dead_zone(unit, width)
+    probes = steps
+    for doubling in range(PROBE_DOUBLINGS + 1):  # as the cell's teaching probes
+        e = _probe_errors(J, probes, response, 0.01, PROBE_FRAMES, rng)
+        more = further_probes(probes, probe_readings(model, probes, e))
+        if not len(more) or doubling == PROBE_DOUBLINGS:
+            break
+        probes = np.concatenate([probes, more])
+    along = np.abs(probes[probe_groups(probes) == 0] @ unit)  # the probes of the dead zone's direction
+    if dead_zone == 0.0:
+        assert len(probes) == len(steps)  # every direction read its motion at once
+        return
+    unresolved = unresolved_covariance(model, probes, e)
+    if 2**PROBE_DOUBLINGS * np.linalg.norm(steps[len(PROBE_AMPLITUDES) - 1]) >= 2 * width:  # within reach
+        assert along.max() > width and not len(more)
+        assert math.sqrt(abs(unit @ unresolved @ unit)) > 0.5 * width  # the dead zone's extent, not the probes'
+        first = unresolved_covariance(model, steps, e[: len(steps)])
+        assert abs(unit @ unresolved @ unit) > 1.5 * abs(unit @ first @ unit)
+    else:  # beyond reach: every doubling spent, that direction's last probes still reading under half
+        assert len(more) and along.max() < 2 * width

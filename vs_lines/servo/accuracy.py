@@ -36,6 +36,7 @@ and only the torch is off), the part model's error. A DoF the law leaves free ha
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -533,13 +534,19 @@ def still_frames_needed(frames: TeachingFrames, laser: bool) -> int:
     return int(np.clip(math.ceil(ratio), taken, MAX_STILL_FRAMES)) if math.isfinite(ratio) else MAX_STILL_FRAMES
 
 
-#: The small-motion probe: teaching moves the camera by these multiples of one frame's σ along the direction
-#: its estimate resolves worst, so that an imaging that does not resolve small motions there (a render's or a
-#: codec's quantisation: the response of the features to a motion that stays smaller than the motion) is
-#: measured, not assumed away.
-PROBE_AMPLITUDES = (-4.0, -1.5, -0.5, 0.5, 1.5, 4.0)
-#: Frames averaged at each probed displacement.
-PROBE_FRAMES = 15
+#: The small-motion probe: teaching moves the camera by these multiples of one frame's σ along each principal
+#: direction of its estimate, so that an imaging that does not resolve small motions in some direction (a
+#: render's or a codec's quantisation: the response of the features to a motion that stays smaller than the
+#: motion) is measured, not assumed away. Every direction: a run's final error may lie along any of them.
+PROBE_AMPLITUDES = (-4.0, -1.5, 1.5, 4.0)
+#: Frames averaged at each probed displacement (their mean's noise: a share 1/(4√6) ≈ 0.1 of the largest probe).
+PROBE_FRAMES = 6
+#: A probe reads its motion when its frames' estimate gives at least this share of it along it. While the
+#: largest probes of a direction read less, teaching probes twice as far that way, both signs (at most
+#: :data:`PROBE_DOUBLINGS` times): probes that all stay inside the motion the imaging does not resolve show
+#: that it exists, not how far it reaches, and the bound must cover its whole extent.
+PROBE_RESOLVED = 0.5
+PROBE_DOUBLINGS = 4
 
 
 @dataclass(frozen=True)
@@ -552,36 +559,125 @@ class Probes:
 
 
 def probe_displacements(model: AccuracyModel, distance_m: float) -> Array:
-    """(P, 6) the displacements to probe: :data:`PROBE_AMPLITUDES` times one frame's σ along the direction of
-    largest variance of its estimate (rotations weighed by the junction's ``distance_m``, so that a turn and
-    the motion it gives at the part compare); none (0, 6) where a frame's estimate has no variance at all."""
+    """(P, 6) the displacements to probe: :data:`PROBE_AMPLITUDES` times one frame's σ along each principal
+    direction of its estimate's covariance (rotations weighed by the junction's ``distance_m``, so that a turn
+    and the motion it gives at the part compare), the direction of largest variance first; a direction
+    without variance is not probed (none at all: (0, 6))."""
     scale = np.diag([1.0, 1.0, 1.0, distance_m, distance_m, distance_m])
     values, vectors = np.linalg.eigh(scale @ (model.frame_cov + model.resolution_cov) @ scale)
-    if not values[-1] > 0.0:
-        return np.zeros((0, 6))
-    step = np.linalg.solve(scale, vectors[:, -1]) * math.sqrt(values[-1])
-    return np.outer(PROBE_AMPLITUDES, step)
+    order = np.argsort(values)[::-1]
+    order = order[values[order] > 1e-12 * max(float(values.max()), 0.0)] if values.max() > 0.0 else order[:0]
+    steps = np.linalg.solve(scale, vectors[:, order] * np.sqrt(values[order])).T  # (K, 6), one σ each
+    return (steps[:, None, :] * np.asarray(PROBE_AMPLITUDES)[None, :, None]).reshape(-1, 6)
+
+
+def probe_groups(displacements: Array) -> Array:
+    """(P,) the index of each probe's direction: probes along one line through the taught pose (any amplitude,
+    either sign) share it, in the order the directions first appear."""
+    d = np.asarray(displacements, dtype=float)
+    units = d / np.maximum(np.linalg.norm(d, axis=-1, keepdims=True), 1e-300)
+    lines: list[Array] = []
+    ids = np.empty(len(d), dtype=int)
+    for j, unit in enumerate(units):
+        match = [i for i, line in enumerate(lines) if abs(float(line @ unit)) > 1.0 - 1e-9]
+        if not match:
+            lines.append(unit)
+        ids[j] = match[0] if match else len(lines) - 1
+    return ids
+
+
+def probe_readings(model: AccuracyModel, displacements: Array, e: Array) -> Array:
+    """(P,) the share of each probe's known displacement d_j (P, 6) that the mean of its frames' estimates
+    G e (``e`` (P, F, m), NaN where a frame saw nothing) reads along d_j; NaN for a probe without a frame."""
+    frames: Array = np.all(np.isfinite(np.asarray(e, dtype=float)), axis=-1)
+    counts: Array = frames.sum(-1)
+    y = (np.nan_to_num(e) @ model.G.T * frames[..., None]).sum(1) / np.maximum(counts, 1)[:, None]
+    d = np.asarray(displacements, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        share = np.einsum("pi,pi->p", y, d) / np.einsum("pi,pi->p", d, d)
+    return np.where(counts > 0, share, np.nan)
+
+
+def further_probes(displacements: Array, readings: Array) -> Array:
+    """(2k, 6) the next probes: for each direction whose largest probes read on average less than
+    :data:`PROBE_RESOLVED` of their motion, twice the largest, both signs; (0, 6) once every direction reads
+    its motion (or saw nothing)."""
+    d = np.asarray(displacements, dtype=float)
+    groups = probe_groups(d)
+    more: list[Array] = []
+    for group in np.unique(groups):
+        members = d[groups == group]
+        norms = np.linalg.norm(members, axis=-1)
+        read = readings[groups == group][norms >= (1.0 - 1e-9) * norms.max()]
+        if np.isfinite(read).any() and np.nanmean(read) < PROBE_RESOLVED:
+            step = 2.0 * members[int(np.argmax(norms))]
+            more += [step, -step]
+    return np.array(more).reshape(-1, 6)
+
+
+def probe_errors(setup: AccuracySetup, features: LineFeatures) -> Array:
+    """The probes' error vectors (P, F, m) against the taught reference, on its tangent basis."""
+    r = setup.reference
+    one = LineFeatures(r.h[0], r.u[0], r.junction[0], r.laser[0])
+    return error_vector(features, one, setup.basis, setup.laser)
+
+
+#: The chance that noise alone makes the probes report some unresolved motion (over every direction tested).
+PROBE_FALSE_ALARM = 0.05
+
+
+#: Draws of pure noise that set :func:`_noise_alone_quantile` (its 1 − 0.05/6 quantile to about 1 %).
+NULL_SAMPLES = 20_000
+
+
+@functools.lru_cache(maxsize=64)
+def _noise_alone_quantile(draws: int, share: float) -> float:
+    """The ``share`` quantile of the largest eigenvalue of the second moment of ``draws`` whitened noise
+    vectors (6 standard normals each): what noise alone makes of a probe direction's misses, simulated once
+    (a fixed seed, so the threshold is the same on every run)."""
+    z = np.random.default_rng(0).standard_normal((NULL_SAMPLES, draws, 6))
+    largest = np.linalg.eigvalsh(np.einsum("sni,snj->sij", z, z) / draws)[:, -1]
+    return float(np.quantile(largest, share))
 
 
 def unresolved_covariance(model: AccuracyModel, displacements: Array, e: Array) -> Array:
-    """(6, 6) the second moment of what the probes' estimates G ē_j miss of their known ``displacements`` d_j
-    (P, 6), from their frames' error vectors ``e`` (P, F, m; NaN where a frame saw nothing), beyond what their
-    frames' noise and the reference's explain, kept in the directions where it is significantly so
-    (:data:`SYSTEMATIC_SIGNIFICANCE` standard errors of a second moment of P noise draws): the motion this
-    imaging does not resolve, which no averaging removes."""
+    """(6, 6) what the probes' estimates G ē_j miss of their known ``displacements`` d_j (P, 6), from their
+    frames' error vectors ``e`` (P, F, m; NaN where a frame saw nothing): direction by direction
+    (:func:`probe_groups`), the second moment of the misses beyond what their frames' noise and the
+    reference's explain, summed over the directions: the motion this imaging does not resolve, which no
+    averaging removes. A group's excess is kept only in the directions where, in the coordinates that whiten
+    the noise, it exceeds what noise alone makes of the largest direction with a chance under
+    :data:`PROBE_FALSE_ALARM` shared among the groups (:func:`_noise_alone_quantile`)."""
     frames: Array = np.all(np.isfinite(np.asarray(e, dtype=float)), axis=-1)  # (P, F)
     counts: Array = frames.sum(-1)
-    kept: Array = counts > 0
-    if kept.sum() < 2:
-        return np.zeros((6, 6))
     y = np.nan_to_num(e) @ model.G.T * frames[..., None]
-    missed = (y.sum(1)[kept] / counts[kept, None]) - np.asarray(displacements)[kept]
-    noise = model.frame_cov * np.mean(1.0 / counts[kept]) + model.reference_cov
-    second = missed.T @ missed / len(missed)
-    excess, directions = np.linalg.eigh(0.5 * (second + second.T) - noise)
-    scatter = SYSTEMATIC_SIGNIFICANCE * math.sqrt(2.0 / len(missed)) * np.einsum("ji,jk,ki->i", directions, noise,
-                                                                                 directions)
-    return (directions * np.where(excess > scatter, excess, 0.0)) @ directions.T
+    missed = y.sum(1) / np.maximum(counts, 1)[:, None] - np.asarray(displacements, dtype=float)
+    groups = probe_groups(displacements)
+    tested = len(np.unique(groups))
+    total = np.zeros((6, 6))
+    for group in np.unique(groups):
+        kept = (groups == group) & (counts > 0)
+        n = int(kept.sum())
+        if n < 2:
+            continue
+        noise = model.frame_cov * np.mean(1.0 / counts[kept]) + model.reference_cov
+        second = missed[kept].T @ missed[kept] / n
+        alarm = _noise_alone_quantile(n, 1.0 - PROBE_FALSE_ALARM / tested) - 1.0
+        total += _excess_over_noise(second, noise, alarm)
+    return total
+
+
+def _excess_over_noise(second: Array, noise: Array, alarm: float) -> Array:
+    """(6, 6) the part of a second moment ``second`` beyond ``noise`` in the directions where it exceeds it by
+    more than ``alarm`` noise variances: in the coordinates that whiten the noise (so that a small excess in a
+    quiet direction is not drowned by the noise of a loud one), mapped back."""
+    values, vectors = np.linalg.eigh(0.5 * (noise + noise.T))
+    values = np.maximum(values, 1e-12 * max(float(values.max()), 1e-300))
+    root = (vectors * np.sqrt(values)) @ vectors.T  # noise^½
+    whiten = (vectors / np.sqrt(values)) @ vectors.T  # noise^-½
+    ratio, directions = np.linalg.eigh(whiten @ (0.5 * (second + second.T)) @ whiten)
+    kept = np.where(ratio - 1.0 > alarm, ratio - 1.0, 0.0)
+    return root @ (directions * kept) @ directions.T @ root
 
 
 @dataclass(frozen=True)

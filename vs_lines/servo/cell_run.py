@@ -40,6 +40,7 @@ from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.kinematic.teach import DITHER_FRAMES, STILL_FRAMES, TEACH_STEPS_M, teaching_poses
 from vs_lines.servo.accuracy import (
+    PROBE_DOUBLINGS,
     PROBE_FRAMES,
     Accuracy,
     AccuracySetup,
@@ -47,7 +48,10 @@ from vs_lines.servo.accuracy import (
     Requirement,
     TeachingFrames,
     accuracy_setup,
+    further_probes,
     probe_displacements,
+    probe_errors,
+    probe_readings,
     still_frames_needed,
 )
 from vs_lines.servo.cell_camera import Camera
@@ -234,13 +238,33 @@ def teach(session: CellSession, T_world_desired: Array,
     setup = cell_accuracy(session, taught, law_spec("plucker"), None, Requirement())
     if setup is None:
         return taught
+    probes = _probe_teaching(session, taught, setup, q, take, total)
+    if probes is None:
+        return taught
+    go_to(session, taught.T_world_camera, q)
+    return taught._replace(frames=dataclasses.replace(frames, probes=probes))
+
+
+def _probe_teaching(session: CellSession, taught: CellTeaching, setup: AccuracySetup, q: Array,
+                    take: Callable[[], tuple[np.ndarray, VisionResult]], total: list[int]) -> Probes | None:
+    """The small-motion probe's frames along the estimate's weakest direction, probing twice as far while the
+    largest probes do not read their motion (:func:`~vs_lines.servo.accuracy.further_probes`); None where a
+    frame's estimate has no variance (nothing to probe). ``total`` counts the frames for the progress bar."""
     steps = probe_displacements(setup.model, float(np.linalg.norm(taught.reference.T_camera_part[0, :3, 3])))
     if not len(steps):
-        return taught
-    total[0] += len(steps) * (PROBE_FRAMES + 1)
-    probed = [_probe(session, taught.T_world_camera @ se3_exp(step), q, take) for step in steps]
-    go_to(session, taught.T_world_camera, q)
-    return taught._replace(frames=dataclasses.replace(frames, probes=Probes(steps, _stack(probed))))
+        return None
+    displacements: list[Array] = []
+    probed: list[LineFeatures] = []
+    for _ in range(PROBE_DOUBLINGS + 1):
+        total[0] += len(steps) * (PROBE_FRAMES + 1)
+        displacements += list(steps)
+        probed += [_probe(session, taught.T_world_camera @ se3_exp(step), q, take) for step in steps]
+        probes = Probes(np.array(displacements), _stack(probed))
+        readings = probe_readings(setup.model, probes.displacements, probe_errors(setup, probes.features))
+        steps = further_probes(probes.displacements, readings)
+        if not len(steps):
+            break
+    return probes
 
 
 def _probe(session: CellSession, T_world_camera: Array, q: Array,
