@@ -11,12 +11,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 import time
-from datetime import date
 from pathlib import Path
 
+from vs_lines.io.provenance import stamp
 from vs_lines.io.write import write_text
 from vs_lines.servo.coverage import Condition, coverage_table, run_condition
 
@@ -58,14 +57,6 @@ def markdown(rows: list[dict], pooled: dict) -> str:
     for row in [*rows, pooled]:
         lines.append("| " + " | ".join(cell(row, key, form) for _, key, form in COLUMNS) + " |")
     return "\n".join(lines)
-
-
-def stamp(out: Path) -> str:
-    """The commit and date the tables were made from (the study's own output folder, ``out``, aside)."""
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".", f":!{out}"],
-                           capture_output=True, text=True).stdout.strip()
-    return f"commit {commit or 'unknown'}{' (with uncommitted changes)' if dirty else ''}, {date.today().isoformat()}"
 
 
 def kept_records(raw: Path) -> dict[str, list[dict]]:
@@ -114,7 +105,7 @@ def main() -> int:
     inside = {c.name for c, _ in plan if c.inside}
     rows, pooled = coverage_table(records, inside)
     text = (f"# Stated accuracy: coverage\n\nWritten by `scripts/accuracy_coverage.py --kinematic {args.kinematic} "
-            f"--cell {args.cell} --seed {args.seed}` ({stamp(args.out)}; {time.time() - started:.0f} s), from the raw "
+            f"--cell {args.cell} --seed {args.seed}` ({stamp()}; {time.time() - started:.0f} s), from the raw "
             "records in `coverage.jsonl` beside this page. Each run is taught afresh (its own seed). *Covered*: the "
             "true translation and rotation errors both within their stated bounds (which hold together at 95 %). "
             "The pooled row counts the conditions inside the bound's claim; the last rows are errors the images "

@@ -19,15 +19,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import sys
-from datetime import date
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from vs_lines.geometry.se3 import inverse
+from vs_lines.io.provenance import stamp
 from vs_lines.io.write import write_text
 from vs_lines.kinematic import orthogonal_trihedron
 from vs_lines.kinematic.observe import image_segments, junction_pixels
@@ -193,15 +192,6 @@ def pyplot() -> Any:
     import matplotlib.pyplot as plt
 
     return plt
-
-
-def stamp() -> str:
-    """The commit and date of the runs."""
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                            cwd=ROOT).stdout.strip()
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".", ":!docs/figures",
-                            ":!README.md"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
-    return f"commit {commit or 'unknown'}{' (with uncommitted changes)' if dirty else ''}, {date.today().isoformat()}"
 
 
 def table(records: list[dict[str, Any]]) -> str:

@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import subprocess
-import time
 from collections.abc import Iterable
 from pathlib import Path
 from typing import NamedTuple
@@ -28,6 +26,7 @@ import numpy as np
 
 from vs_lines.control.laws import LawSpec, visible_law
 from vs_lines.control.rotation import CENTRING_GATE_DEG, CENTRING_WEIGHT
+from vs_lines.io.provenance import stamp
 from vs_lines.servo.linearisation import linearise
 from vs_lines.servo.scenario import load_scenario, scenario_from_dict
 from vs_lines.servo.simulate import simulate
@@ -97,15 +96,6 @@ def choose(table: dict[tuple[float, float], tuple[Outcome, Outcome]]) -> tuple[f
         worst = min(bordered.converged / bordered.runs, unbounded.converged / unbounded.runs)
         return (-worst, kappa, bordered.median_steps)
     return min(((k, v) for k, v in table.items() if k[1] > 0), key=key)[0]
-
-
-def stamp() -> str:
-    """The commit the study runs on (``+ uncommitted changes`` when the tree differs) and the UTC date."""
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
-                           text=True).stdout.strip()
-    return f"commit {commit or 'unknown'}{' + uncommitted changes' if dirty else ''}, " \
-           f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
 
 
 def tuning_lines(table: dict[tuple[float, float], tuple[Outcome, Outcome]], chosen: tuple[float, float]) -> list[str]:
