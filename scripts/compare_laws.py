@@ -89,17 +89,21 @@ def _noise_text(scenario: Scenario, seed: int, runs: int, records: list[dict[str
 
 
 def _filtered_text(records: list[dict[str, Any]], smoothed: list[dict[str, Any]]) -> str:
-    """How the paper's law filtered compares under `noise-1px` with the baselines unfiltered and filtered."""
-    paper = _median_mm(smoothed, "plucker", "noise-1px")
-    unfiltered = {c: _median_mm(records, c, "noise-1px") for c in BASELINES}
-    best = min(unfiltered, key=unfiltered.__getitem__)
-    same = {c: _median_mm(smoothed, c, "noise-1px") for c in ("plucker", *BASELINES)}
-    leader = min(same, key=same.__getitem__)
-    ranking = "nearer than every" if paper < unfiltered[best] else "not nearer than every"
-    ahead = "" if leader == "plucker" else f", ahead of the paper's law's {paper:.1f} mm"
-    return (f"Under `noise-1px` the paper's law filtered ends at a median {paper:.1f} mm, {ranking} 6-DoF baseline "
-            f"unfiltered (the nearest: {best}, {unfiltered[best]:.1f} mm); with the same filter for every law, "
-            f"{leader} ends nearest, at {same[leader]:.1f} mm{ahead}.")
+    """How the laws compare under `noise-1px`, like against like: every law as it stands, then every law with the
+    same filter (never one law filtered against the others unfiltered)."""
+    def ranking(of: list[dict[str, Any]]) -> tuple[str, dict[str, float]]:
+        medians = {c: _median_mm(of, c, "noise-1px") for c in ("plucker", *BASELINES)}
+        return min(medians, key=medians.__getitem__), medians
+
+    def sentence(leader: str, medians: dict[str, float]) -> str:
+        behind = "" if leader == "plucker" else f", ahead of the paper's law's {medians['plucker']:.1f} mm"
+        return f"{leader} ends nearest, at {medians[leader]:.1f} mm{behind}"
+
+    raw, filtered = ranking(records), ranking(smoothed)
+    gain = raw[1]["plucker"] / filtered[1]["plucker"]
+    return (f"Under `noise-1px`, every law as it stands: {sentence(*raw)}; every law with the same filter: "
+            f"{sentence(*filtered)}. The filter takes the paper's law from {raw[1]['plucker']:.1f} to "
+            f"{filtered[1]['plucker']:.1f} mm ({gain:.1f}× nearer).")
 
 
 def along_view_line(scenario: Scenario, seed: int, runs: int, records: list[dict[str, Any]], controller: str,

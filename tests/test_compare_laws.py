@@ -21,16 +21,18 @@ def records(errors_mm: dict[str, float], condition: str = "noise-1px") -> list[d
             for law, mm in errors_mm.items() for scale in (0.5, 1.0, 3.0)]
 
 
-def test_the_filtered_sentence_follows_the_medians_of_the_runs():
-    """Whether the paper's law filtered ends nearer than every baseline, and which law leads, come from the data."""
-    unfiltered = records({"line-ibvs-laser": 6.5, "point-ibvs": 3.1, "pbvs": 3.6})
+def test_the_filtered_sentence_compares_like_with_like():
+    """Which law leads, unfiltered and with the same filter for every law, comes from the data; the paper's law
+    filtered is never ranked against the baselines unfiltered."""
+    unfiltered = records({"plucker": 7.5, "line-ibvs-laser": 6.5, "point-ibvs": 3.1, "pbvs": 3.6})
     ahead = compare._filtered_text(unfiltered, records({"plucker": 1.8, "line-ibvs-laser": 1.9, "point-ibvs": 1.1,
                                                         "pbvs": 2.1}))
-    assert "1.8 mm, nearer than every" in ahead and "point-ibvs, 3.1 mm" in ahead
-    assert "point-ibvs ends nearest, at 1.1 mm, ahead of the paper's law's 1.8 mm" in ahead
-    behind = compare._filtered_text(unfiltered, records({"plucker": 4.0, "line-ibvs-laser": 5.0, "point-ibvs": 4.5,
-                                                         "pbvs": 6.0}))
-    assert "4.0 mm, not nearer than every" in behind and "plucker ends nearest, at 4.0 mm." in behind
+    assert "as it stands: point-ibvs ends nearest, at 3.1 mm, ahead of the paper's law's 7.5 mm" in ahead
+    assert "same filter: point-ibvs ends nearest, at 1.1 mm, ahead of the paper's law's 1.8 mm" in ahead
+    assert "from 7.5 to 1.8 mm (4.2× nearer)" in ahead and "nearer than every" not in ahead
+    leading = compare._filtered_text(unfiltered, records({"plucker": 1.0, "line-ibvs-laser": 5.0,
+                                                          "point-ibvs": 4.5, "pbvs": 6.0}))
+    assert "same filter: plucker ends nearest, at 1.0 mm." in leading
 
 
 def test_the_share_along_the_view_line_is_measured_on_the_recorded_runs(tmp_path):
