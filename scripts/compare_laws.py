@@ -21,6 +21,8 @@ import numpy as np
 
 from vs_lines.control.laws import LAWS
 from vs_lines.geometry.se3 import inverse
+from vs_lines.io.provenance import stamp
+from vs_lines.io.write import write_text
 from vs_lines.kinematic.sensors import LaserPointer
 from vs_lines.kinematic.teach import teach
 from vs_lines.servo.conditions import CONDITIONS
@@ -161,6 +163,7 @@ def main() -> None:
     else:
         gains = "the scenario's own gains (the paper's law and the baselines' λ are not equalised)"
     lines = [f"# Control laws compared ({args.runs} seeded runs per set, scenario `{scenario.name}`, kinematic)", "",
+             f"Written by `python scripts/compare_laws.py --runs {args.runs} --seed {args.seed}` ({stamp()}).", "",
              f"Gains: {gains}. What each law is given: the paper's law the image lines, the laser spot and the "
              "learned laser line with its k (no calibration); `line-ibvs` the image lines and the true line depths; "
              "`line-ibvs-laser` those and the laser coordinate s with k; `point-ibvs` the junction and edge ends "
@@ -181,7 +184,7 @@ def main() -> None:
     lines += conditions_section(scenario, args.seed, args.out, min(args.runs, CONDITION_RUNS))
     plot_comparison(results, args.out / "comparison.png", CONTROLLERS)
     lines += ["![comparison](comparison.png)", ""]
-    (args.out / "report.md").write_text("\n".join(lines), encoding="utf-8")
+    write_text(args.out / "report.md", "\n".join(lines))
 
 
 if __name__ == "__main__":

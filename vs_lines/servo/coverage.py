@@ -102,7 +102,8 @@ def _cell_run(condition: Condition, scenario: Scenario, seed: int) -> dict[str, 
     scenario = dataclasses.replace(scenario, values={**scenario.values, "initial": moved})
     summary = run_in_cell(scenario, seed=seed)
     final = summary["final"]
-    return {"status": summary["status"], "converged": summary["converged"], "steps": summary["steps"],
+    return {"status": summary["status"], "message": summary["message"], "converged": summary["converged"],
+            "steps": summary["steps"],
             "translation_error_m": final["translation_error_m"], "rotation_error_deg": final["rotation_error_deg"],
             "tcp_translation_error_m": final.get("tcp_translation_error_m"), "accuracy": summary["accuracy"]}
 
