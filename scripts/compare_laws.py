@@ -33,6 +33,9 @@ from vs_lines.servo.simulate import simulate
 from vs_lines.servo.sweep import SweepSpec, initial_offset, read_results, sweep
 
 CASE_SETS = {"nominal": (0.3, 60.0), "hard": (0.3, 170.0)}
+README = Path(__file__).resolve().parents[1] / "README.md"
+#: The README's copy of the nominal set's table lies between these lines (written here, never by hand).
+BEGIN, END = "<!-- comparison: written by scripts/compare_laws.py -->", "<!-- /comparison -->"
 CONDITION_RUNS = 50  #: runs per controller and robustness condition
 FEATURE_FILTER_S = 0.4  #: the filtered rows' [control] feature_filter [s]
 NOISE = ("noise-0.3px", "noise-0.5px", "noise-1px")
@@ -120,6 +123,7 @@ def along_view_line(scenario: Scenario, seed: int, runs: int, records: list[dict
         offsets = np.stack([initial_offset(spec, setup, desired, run)[0]
                             for run in range(start, min(start + spec.chunk, runs))])
         result = simulate(setup, desired, desired @ offsets)
+        assert result.history is not None, "simulate keeps the history by default"
         errors.append((inverse(desired) @ result.history.T_part_camera[-1])[:, :3, 3])  # taught camera frame [m]
         junction = np.reshape(result.teaching.desired.junction, 3)
     error = np.concatenate(errors)
@@ -162,8 +166,9 @@ def main() -> None:
                  "(`[control] time_constant`: the paper's μ_u, μ_h, μ_l and the baselines' λ derived from it)")
     else:
         gains = "the scenario's own gains (the paper's law and the baselines' λ are not equalised)"
+    written = f"Written by `python scripts/compare_laws.py --runs {args.runs} --seed {args.seed}` ({stamp()})."
     lines = [f"# Control laws compared ({args.runs} seeded runs per set, scenario `{scenario.name}`, kinematic)", "",
-             f"Written by `python scripts/compare_laws.py --runs {args.runs} --seed {args.seed}` ({stamp()}).", "",
+             written, "",
              f"Gains: {gains}. What each law is given: the paper's law the image lines, the laser spot and the "
              "learned laser line with its k (no calibration); `line-ibvs` the image lines and the true line depths; "
              "`line-ibvs-laser` those and the laser coordinate s with k; `point-ibvs` the junction and edge ends "
@@ -185,6 +190,17 @@ def main() -> None:
     plot_comparison(results, args.out / "comparison.png", CONTROLLERS)
     lines += ["![comparison](comparison.png)", ""]
     write_text(args.out / "report.md", "\n".join(lines))
+    if args.out.resolve() == (README.parent / "docs" / "comparison").resolve():
+        write_text(README, readme_with(README.read_text(encoding="utf-8"), results["nominal"], written))
+
+
+def readme_with(readme: str, nominal: list[dict[str, Any]], written: str) -> str:
+    """The README with the nominal set's table (and the line saying what wrote it) between its markers."""
+    if BEGIN not in readme or END not in readme:
+        raise SystemExit(f"{README}: no {BEGIN} ... {END} block for the comparison table")
+    head, rest = readme.split(BEGIN, 1)
+    block = "\n".join([*controller_table(nominal, CONTROLLERS), "", written])
+    return head + BEGIN + "\n" + block + "\n" + rest[rest.index(END):]
 
 
 if __name__ == "__main__":
