@@ -73,7 +73,7 @@ class Spec:
         if self.kind == "bool":
             return "true or false"
         if self.kind == "str":
-            return "a string"
+            return "a string without NUL characters"
         low = "" if self.low is None else f"{'>' if self.open_low else '≥'} {self.low:g}"
         high = "" if self.high is None else f"{'<' if self.open_high else '≤'} {self.high:g}"
         bounds = " and ".join(b for b in (low, high) if b)
@@ -99,8 +99,8 @@ class Spec:
     def _valid(self, value: Any) -> bool:
         if self.kind == "bool":
             return isinstance(value, (bool, np.bool_))
-        if self.kind == "str":
-            return isinstance(value, str)
+        if self.kind == "str":  # a NUL cannot be in a file name, nor reach the system's calls
+            return isinstance(value, str) and "\x00" not in value
         if self.kind == "choice":
             return isinstance(value, str) and value in self.choices
         if self.kind in _LENGTHS:

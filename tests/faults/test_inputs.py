@@ -4,6 +4,8 @@ without end. Each in a subprocess, the inputs unchanged, nothing written."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from faults.harness import KINEMATIC, fingerprint, scenario_file, vs_lines
@@ -81,6 +83,22 @@ def test_a_scenario_nested_without_end_exits_2(tmp_path, text):
     (tmp_path / "deep.toml").write_text(text + "\n")
     done = vs_lines(*KINEMATIC, "--scenario", "deep.toml", cwd=tmp_path, memory_mb=2048)
     assert done.status == 2 and "deep.toml: nested" in done.stderr
+
+
+@pytest.mark.parametrize("key", ["[camera]\ncalibration", "[robot]\nmodel", "description"])
+def test_a_string_with_a_nul_character_exits_2_naming_the_key(tmp_path, key):
+    """A NUL in a string key (`"\\u0000"` in TOML; found by the property test in `[camera] calibration`, where
+    it reached `os.stat`): exit 2 naming the key, no traceback."""
+    section, _, name = key.rpartition("\n")
+    text = Path(scenario_file(tmp_path)).read_text(encoding="utf-8")
+    if section:
+        text += f'\n{section}\n{name} = "cam\\u0000.yaml"\n'
+    else:
+        text = f'{name} = "a\\u0000b"\n' + "\n".join(line for line in text.splitlines()
+                                                    if not line.startswith(f"{name} ="))
+    (tmp_path / "mine.toml").write_text(text, encoding="utf-8")
+    done = vs_lines(*KINEMATIC, "--scenario", "mine.toml", cwd=tmp_path)
+    assert done.status == 2 and name in done.stderr and "without NUL characters" in done.stderr, done.stderr
 
 
 def test_relative_paths_in_a_scenario_resolve_from_its_folder(tmp_path):
