@@ -55,6 +55,19 @@ def free_port() -> int:
         return probe.getsockname()[1]
 
 
+def closed_within(port: int, timeout_s: float) -> bool:
+    """Whether nothing listens on ``port`` any more within ``timeout_s`` (a server's threads stop a moment after
+    it is told to, later on a loaded machine)."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
+        except OSError:
+            return True
+        time.sleep(0.2)
+    return False
+
+
 def wait_listening(port: int, timeout_s: float = 30.0) -> None:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
@@ -196,8 +209,7 @@ def test_a_served_recording_reaches_a_late_viewer_until_ctrl_c(tmp_path):
 
     keep_serving(notices.append, sleep=ctrl_c)
     assert f"rerun+http://127.0.0.1:{grpc}/proxy" in notices[0] and "Ctrl-C" in notices[0]
-    with pytest.raises(OSError):
-        socket.create_connection(("127.0.0.1", grpc), timeout=1.0).close()
+    assert closed_within(grpc, 30.0), "the served stream still listens 30 s after Ctrl-C"
 
 
 def test_a_cell_run_reports_its_phases_and_teaching_frames():
