@@ -21,7 +21,7 @@ import numpy as np
 
 from vs_lines.control.laws import LAWS
 from vs_lines.geometry.se3 import inverse
-from vs_lines.io.provenance import stamp
+from vs_lines.io.provenance import between_markers, stamp
 from vs_lines.io.write import write_text
 from vs_lines.kinematic.sensors import LaserPointer
 from vs_lines.kinematic.teach import teach
@@ -196,11 +196,8 @@ def main() -> None:
 
 def readme_with(readme: str, nominal: list[dict[str, Any]], written: str) -> str:
     """The README with the nominal set's table (and the line saying what wrote it) between its markers."""
-    if BEGIN not in readme or END not in readme:
-        raise SystemExit(f"{README}: no {BEGIN} ... {END} block for the comparison table")
-    head, rest = readme.split(BEGIN, 1)
-    block = "\n".join([*controller_table(nominal, CONTROLLERS), "", written])
-    return head + BEGIN + "\n" + block + "\n" + rest[rest.index(END):]
+    block = "\n".join([*controller_table(nominal, CONTROLLERS), "", written]) + "\n"
+    return between_markers(readme, BEGIN, END, block, str(README))
 
 
 if __name__ == "__main__":

@@ -26,7 +26,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from vs_lines.geometry.se3 import inverse
-from vs_lines.io.provenance import stamp
+from vs_lines.io.provenance import between_markers, stamp
 from vs_lines.io.write import write_text
 from vs_lines.kinematic import orthogonal_trihedron
 from vs_lines.kinematic.observe import image_segments, junction_pixels
@@ -210,10 +210,7 @@ def table(records: list[dict[str, Any]]) -> str:
 
 def with_table(readme: str, text: str) -> str:
     """The README with ``text`` between its results markers."""
-    if BEGIN not in readme or END not in readme:
-        raise SystemExit(f"{README}: no {BEGIN} ... {END} block for the results table")
-    head, rest = readme.split(BEGIN, 1)
-    return head + BEGIN + "\n" + text + rest[rest.index(END):]
+    return between_markers(readme, BEGIN, END, text, str(README))
 
 
 def tables(out: Path) -> dict[Path, str]:

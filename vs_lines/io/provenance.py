@@ -24,3 +24,12 @@ def stamp(root: Path = ROOT) -> str:
     dirty = commit and git("status", "--porcelain", "--untracked-files=no", "--", ".", ":!docs")
     when = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     return f"commit {commit or 'unknown'}{' (with uncommitted changes)' if dirty else ''}, {when}"
+
+
+def between_markers(text: str, begin: str, end: str, block: str, source: str) -> str:
+    """``text`` with ``block`` (ending in a newline) between its ``begin`` and ``end`` marker lines, which a
+    script writes there and nobody by hand; SystemExit naming ``source`` when the markers are missing."""
+    if begin not in text or end not in text:
+        raise SystemExit(f"{source}: no {begin} ... {end} block to write into")
+    head, rest = text.split(begin, 1)
+    return head + begin + "\n" + block + rest[rest.index(end):]
