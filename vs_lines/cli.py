@@ -178,7 +178,28 @@ def _parser() -> argparse.ArgumentParser:
                            help="render profile (default: %(default)s)")
     calibrate.add_argument("--seed", type=_seed, default=0, help="seed of the camera's noise (default: %(default)s)")
     calibrate.set_defaults(command=_calibrate)
+    _add_track(commands)
     return parser
+
+
+def _add_track(commands: Any) -> None:
+    track = commands.add_parser("track", help="run the vision and a law on recorded frames, without a robot (the "
+                                "first step with a real camera); one results line per frame")
+    track.add_argument("source", type=Path, metavar="SOURCE", help="a folder of images, a video file, a .rrd of "
+                       "`vs-lines run --record` or a ROS 2 bag (folder, .db3 or .mcap)")
+    track.add_argument("--results", type=Path, required=True, metavar="FRAMES.jsonl",
+                       help="one JSON line per frame: frame, status, screw, pose, accuracy (written afresh)")
+    track.add_argument("--summary", type=Path, metavar="TRACK.json", help="also write the JSON summary here")
+    track.add_argument("--record", type=Path, metavar="OUT.rrd", help="record the replay (rerun)")
+    track.add_argument("--taught", type=Path, metavar="IMAGE", help="the taught image (default: the one a .rrd "
+                       "carries, else the first frame)")
+    track.add_argument("--calibration", type=Path, metavar="FILE.yaml", help="the camera: an OpenCV FileStorage "
+                       "or ROS CameraInfo YAML (default: a .rrd's own, else the scenario's [camera])")
+    track.add_argument("--scenario", default=DEFAULT_SCENARIO, help="the part, the laser and the law's gains "
+                       "(default: %(default)s)")
+    track.add_argument("--controller", choices=CONTROLLERS, default="plucker", help="law (default: %(default)s)")
+    track.add_argument("--topic", help="a ROS 2 bag's image topic (needed when it has several)")
+    track.set_defaults(command=_track)
 
 
 def _laws_help() -> str:
@@ -433,6 +454,31 @@ def _calibrate(args: argparse.Namespace) -> int:
     print(dumps({"out": str(args.out), "views": outcome.views, "poses_tried": outcome.tried,
                       "rms_px": outcome.rms_px, "fx": fx, "fy": fy, "cx": cx, "cy": cy, **outcome.errors}))
     return EXIT_CONVERGED
+
+
+def _track(args: argparse.Namespace) -> int:
+    from vs_lines.servo.track_run import TrackRequest, run_track  # OpenCV: only here
+    from vs_lines.vision.calibration_file import read_calibration
+
+    scenario = load_scenario(args.scenario)
+    inputs = {"SOURCE": args.source, "--taught": args.taught, "--calibration": args.calibration}
+    outputs = {"--results": args.results, "--summary": args.summary, "--record": args.record}
+    for option, path in outputs.items():
+        check_output(path, option)
+    check_distinct(outputs, {**inputs, **scenario.input_files()})
+    calibration = read_calibration(args.calibration) if args.calibration is not None else None
+    request = TrackRequest(args.source, scenario, args.controller, calibration, args.taught, args.topic,
+                           args.results, args.record)
+    bar = ProgressBar(f"track {args.source.name}")
+    try:
+        summary = run_track(request, progress=lambda done, total: bar(done, total or done))
+    finally:
+        bar.close()
+    _deliver(summary, args.summary, None)
+    _say_what_was_written(args.summary, None)
+    if summary["status"] == "interrupted":
+        return exit_status()
+    return EXIT_CONVERGED if summary["status"] == "tracked" else EXIT_NOT_CONVERGED
 
 
 if __name__ == "__main__":

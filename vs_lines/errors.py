@@ -28,6 +28,11 @@ class CalibrationError(VsLinesError, ValueError):
     and the node or value at fault."""
 
 
+class ReplayError(VsLinesError, ValueError):
+    """A replay's source (a folder of images, a video, a recording, a bag), its taught image or what it needs to
+    read them is unusable; the message names the file and the fix (exit 2)."""
+
+
 class OutputPathError(VsLinesError, ValueError):
     """An output path the program will not write: a folder, a block device, a socket, one of the run's inputs,
     or the same path as another output (exit 2, before anything runs)."""

@@ -11,6 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from vs_lines.control.measurement import Measurement, unmeasured
+from vs_lines.control.pbvs import estimate_pose
+from vs_lines.geometry.camera import view_line
+from vs_lines.geometry.features import LineFeatures
 from vs_lines.geometry.vectors import Array, cross, norm
 
 
@@ -29,3 +33,20 @@ def trihedron_line_depths(T_camera_part: Array) -> Array:
     line through the junction t along part axis i, ‖t × u_i‖."""
     R, t = T_camera_part[..., :3, :3], T_camera_part[..., :3, 3]
     return norm(cross(t[..., None, :], np.swapaxes(R, -1, -2)))
+
+
+def vision_measurement(K: Array, features: LineFeatures, spot_px: Array, needs: frozenset[str],
+                       laser: tuple[Array, Array], plate_size_m: float) -> Measurement:
+    """A batch of one: one frame's features (h̲_i, u̲_i, junction, s) and, where ``needs`` asks, the baselines'
+    estimates from them: the part's pose (§4.4's directions, the junction at the distance the spot at
+    ``spot_px`` (2,) [px] gives on the ``laser`` beam (origin [m], unit direction, camera frame), with the
+    vision's intrinsics K (3, 3) [px]), the junction and edge ends as points, the line depths."""
+    batched = LineFeatures(features.h[None], features.u[None], features.junction[None],
+                           np.asarray(features.laser)[None])
+    extra = unmeasured(1, 3, 4)
+    if needs:
+        ray = view_line(np.linalg.inv(K), spot_px)
+        T = estimate_pose(batched.u, batched.junction, ray[None], *laser)
+        xy, depth = trihedron_points(T, plate_size_m)
+        extra = {"points_xy": xy, "points_depth": depth, "line_depth": trihedron_line_depths(T), "T_camera_part": T}
+    return Measurement(batched, np.asarray(spot_px, dtype=float)[None], **extra)

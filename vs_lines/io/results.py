@@ -74,6 +74,10 @@ class ResultsFile:
             lines.append(last)
         return parse_records([line.decode("utf-8", "replace") for line in lines], f"{self.option} {self.path}")
 
+    def clear(self) -> None:
+        """Empty the file: a run that writes its records afresh rather than resuming."""
+        self._truncate(0)
+
     def append(self, records: list[Record]) -> None:
         """Append ``records`` (one strict-JSON line each, ending a last line cut short) and flush them to disk.
 

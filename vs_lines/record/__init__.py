@@ -14,12 +14,12 @@ _HOMES = {
     "servo_blueprint": "blueprint",
     **dict.fromkeys(("log_weld_seam", "open_weld_recording"), "weld"),
     **dict.fromkeys(("close_recording", "keep_serving", "log_camera_path", "log_cycle", "log_desired_lines",
-                     "log_scene", "log_series_styles", "log_trajectory", "open_recording"), "recorder"),
+                     "log_scene", "log_series_styles", "log_teaching", "log_trajectory", "open_recording"), "recorder"),
 }
 
 __all__ = ["close_recording", "keep_serving", "log_camera_path", "log_cycle", "log_desired_lines", "log_scene",
-           "log_series_styles", "log_trajectory", "log_weld_seam", "open_recording", "open_weld_recording",
-           "servo_blueprint"]
+           "log_series_styles", "log_teaching", "log_trajectory", "log_weld_seam", "open_recording",
+           "open_weld_recording", "servo_blueprint"]
 
 
 def __getattr__(name: str) -> Any:

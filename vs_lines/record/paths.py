@@ -14,6 +14,8 @@
     plots/...                  Scalars over time: the paper's plots (see the constants below)
     world/weld/<seam>/true, .../bead, .../measured   the weld: the true seam, the bead, the measured seam
     plots/weld/<seam>/lateral, .../standoff          Scalars over the weld's time [mm]
+    teaching/record            TextDocument, static: what teaching found (JSON: intrinsics, laser line, k, part)
+    teaching/image             EncodedImage, static: the taught frame
 """
 
 TIMELINE = "sim_time"  #: duration timeline [s]
@@ -29,6 +31,8 @@ LASER_SPOT = "world/camera/image/laser"
 CAMERA_PATH = "world/camera_path"
 LASER_BEAM = "world/laser"
 WELD = "world/weld"
+TEACHING_RECORD = "teaching/record"  #: what teaching found, JSON (the replay plant reads it back)
+TEACHING_IMAGE = "teaching/image"  #: the taught frame
 WELD_PLOTS = "plots/weld"
 
 ROTATION_CONTROL = "plots/control/rotation"  #: Ω [rad/s], eq (43)
@@ -36,6 +40,8 @@ TRANSLATION_CONTROL = "plots/control/translation"  #: V = V_h + V_l [m/s], eqs (
 ORIENTATION_ERROR = "plots/errors/orientation"  #: Σ‖u − u*‖
 IMAGE_ERROR = "plots/errors/image"  #: Σ‖h − h*‖
 LASER_ERROR = "plots/errors/laser_px"  #: |s − s*| [px]
+ACCURACY_TRANSLATION = "plots/accuracy/translation_mm"  #: a replay's stated bound on the pose [mm]
+ACCURACY_ROTATION = "plots/accuracy/rotation_deg"  #: a replay's stated bound on the rotation [deg]
 LYAPUNOV_U = "plots/lyapunov/L_u"
 LYAPUNOV_H = "plots/lyapunov/L_h"
 

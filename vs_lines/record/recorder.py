@@ -3,6 +3,7 @@ trajectory (columnar) or one servo cycle. Inputs are plain arrays in the frames 
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -138,6 +139,14 @@ def log_scene(stream: rr.RecordingStream, starts: Array, ends: Array, faces: Arr
                                             radii=0.004), static=True)
     stream.log(paths.IMAGE, rr.Pinhole(image_from_camera=K, resolution=[width, height],
                                        camera_xyz=rr.ViewCoordinates.RDF, image_plane_distance=0.1), static=True)
+
+
+def log_teaching(stream: rr.RecordingStream, record: dict[str, object], taught_jpeg: bytes | None) -> None:
+    """What teaching found (a JSON document a replay reads back: :mod:`vs_lines.record.reader`) and the taught
+    frame (JPEG), static."""
+    stream.log(paths.TEACHING_RECORD, rr.TextDocument(json.dumps(record), media_type="text/plain"), static=True)
+    if taught_jpeg is not None:
+        stream.log(paths.TEACHING_IMAGE, rr.EncodedImage(contents=taught_jpeg, media_type="image/jpeg"), static=True)
 
 
 def log_desired_lines(stream: rr.RecordingStream, segments_px: Array) -> None:

@@ -9,15 +9,14 @@ What the baselines need beyond the lines comes from the same frame and the cell'
 from __future__ import annotations
 
 import time
+from collections import deque
 
 import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.control.estimates import trihedron_line_depths, trihedron_points
-from vs_lines.control.measurement import Measurement, unmeasured
-from vs_lines.control.pbvs import estimate_pose
-from vs_lines.geometry.camera import view_line
+from vs_lines.control import estimates
+from vs_lines.control.measurement import Measurement
 from vs_lines.geometry.features import LineFeatures
 from vs_lines.geometry.laser import laser_beam
 from vs_lines.geometry.motion import propagate_directions
@@ -30,20 +29,10 @@ from vs_lines.vision import Tracker, VisionResult
 
 def vision_measurement(cell: vc.Cell, K: Array, features: LineFeatures, spot_px: Array,
                        needs: frozenset[str]) -> Measurement:
-    """A batch of one: the tracked features and, where ``needs`` asks, the estimates from them, the vision's
-    intrinsics K (3, 3) [px] and the cell's calibrated laser (pose, the junction and edge ends as points, the
-    line depths)."""
-    batched = LineFeatures(features.h[None], features.u[None], features.junction[None],
-                           np.asarray(features.laser)[None])
-    extra = unmeasured(1, 3, 4)
-    if needs:
-        laser = cell.config.laser
-        origin, direction = laser_beam(laser.baseline_m, laser.tilt_deg)
-        ray = view_line(np.linalg.inv(K), spot_px)
-        T = estimate_pose(batched.u, batched.junction, ray[None], origin, direction)
-        xy, depth = trihedron_points(T, cell.config.part.plate_size)
-        extra = {"points_xy": xy, "points_depth": depth, "line_depth": trihedron_line_depths(T), "T_camera_part": T}
-    return Measurement(batched, np.asarray(spot_px, dtype=float)[None], **extra)
+    """:func:`vs_lines.control.estimates.vision_measurement` with the cell's calibrated laser and part."""
+    laser = cell.config.laser
+    return estimates.vision_measurement(K, features, spot_px, needs, laser_beam(laser.baseline_m, laser.tilt_deg),
+                                        cell.config.part.plate_size)
 
 
 def _orientation_failure(vision: VisionResult | None) -> str:
@@ -75,6 +64,14 @@ class CellPlant:
         self.self_occlusion = ""
         self._previous: tuple[Array, Array] | None = None  # (u̲ used, screw applied) of the last cycle
         self.latency = camera.delay  #: cycles from a frame being taken to its measurement
+        #: the camera's true poses (T_world_camera) at the last cycles' frames, the oldest the one measured now
+        self._poses: deque[Array] = deque(maxlen=self.latency + 1)
+
+    @property
+    def taken_pose(self) -> Array:
+        """T_world_camera (4, 4) where the frame measured this cycle was taken (the simulator's truth, for
+        recordings and reports only)."""
+        return self._poses[0] if self._poses else vc.camera_pose(self.cell)
 
     def odometry(self) -> Array:
         """(1, 4, 4) the camera's pose as the robot knows it: its joint encoders through its kinematics (with
@@ -84,6 +81,7 @@ class CellPlant:
     def measure(self, needs: frozenset[str]) -> tuple[Measurement, Array]:
         """Render, track, and the features for the law (NaN and incomplete when lost)."""
         t0 = time.perf_counter()
+        self._poses.append(vc.camera_pose(self.cell))
         self.image = self.camera.frame()
         t1 = time.perf_counter()
         self.vision = self.tracker.track(self.image)

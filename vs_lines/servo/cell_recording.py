@@ -18,20 +18,36 @@ from vs_lines.record import (
     log_desired_lines,
     log_scene,
     log_series_styles,
+    log_teaching,
     open_recording,
     paths,
 )
 from vs_lines.record.viewing import Viewing
 from vs_lines.servo.cell_run import CellSession, CellStep, CellTeaching
 from vs_lines.vision.image import encode_jpeg
+from vs_lines.vision.result import vision_segments
+
+#: The teaching record's format (a replay refuses another).
+TEACHING_FORMAT = "vs-lines teaching 1"
 
 
-def vision_segments(lines_px: Array, junction_px: Array, lengths_px: Array) -> Array:
-    """The edges as the vision sees them: from the junction outward along each line's direction (−b, a) by its
-    visible length; (n, 2, 2) [px], NaN for lost edges."""
-    directions = np.stack([-lines_px[:, 1], lines_px[:, 0]], axis=-1)
-    ends = junction_px + lengths_px[:, None] * directions
-    return np.stack([np.broadcast_to(junction_px, ends.shape), ends], axis=1)
+def teaching_record(session: CellSession, teaching: CellTeaching, T_part_world: Array) -> dict[str, object]:
+    """What teaching found, as the recording keeps it for a replay (:mod:`vs_lines.plants.replay`): the camera as
+    the vision knows it (K, distortion, size), the learned laser line and k (eq 51), the laser's mount, the part,
+    and the taught pose's truth (T_part_camera, for reports only)."""
+    config, tracker = session.cell.config, session.tracker
+    distortion = tracker.lens.coefficients.tolist() if tracker.lens is not None else [0.0] * 5
+    return {
+        "format": TEACHING_FORMAT,
+        "camera": {"K": tracker.K.tolist(), "distortion": distortion, "width": config.camera.width,
+                   "height": config.camera.height},
+        "laser_line": {"origin_px": np.asarray(teaching.laser_line.origin, dtype=float).tolist(),
+                       "direction": np.asarray(teaching.laser_line.direction, dtype=float).tolist()},
+        "k_px_per_m": float(teaching.k),
+        "laser": {"baseline_m": config.laser.baseline_m, "tilt_deg": config.laser.tilt_deg},
+        "part": {"plate_size_m": config.part.plate_size},
+        "taught_T_part_camera": (T_part_world @ teaching.T_world_camera).tolist(),
+    }
 
 
 class CellRecorder:
@@ -49,6 +65,8 @@ class CellRecorder:
         log_series_styles(self.stream)
         taught = teaching.vision
         log_desired_lines(self.stream, vision_segments(taught.lines_px, taught.junction_px, taught.lengths_px))
+        log_teaching(self.stream, teaching_record(session, teaching, self.T_part_world),
+                     encode_jpeg(teaching.image, jpeg_quality) if teaching.image is not None else None)
         self.positions: list[Array] = []
 
     def __call__(self, step: CellStep) -> None:

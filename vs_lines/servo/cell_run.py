@@ -103,6 +103,7 @@ class CellTeaching(NamedTuple):
     reference: Measurement  #: the taught measurement every law servoes to (a batch of one)
     floor: NoiseFloor
     frames: TeachingFrames | None = None  #: teaching's frames, for the stated accuracy
+    image: np.ndarray | None = None  #: a still frame at the taught pose (RGB), as a recording keeps it
 
 
 class CellStep(NamedTuple):
@@ -186,9 +187,11 @@ def teach(session: CellSession, T_world_desired: Array,
     """Measure the desired features at the taught pose, learn the laser line, identify k (§4.2) and measure
     the noise floor; ``progress`` hears (frames taken, TEACH_FRAMES)."""
     taken, total = itertools.count(1), [TEACH_FRAMES]
+    latest: list[np.ndarray] = []
 
     def take() -> tuple[np.ndarray, VisionResult]:
         frame = measure(session)
+        latest[:] = [frame[0]]
         if progress is not None:
             progress(next(taken), total[0])
         return frame
@@ -226,6 +229,7 @@ def teach(session: CellSession, T_world_desired: Array,
     more = still_frames_needed(frames, True) - STILL_FRAMES
     total[0] += more
     still += _still_frames(take, more)
+    still_image = latest[0]
     frames = dataclasses.replace(frames, still=_stack([f.features for f in still]))
     desired = mean_features(frames.still)
     first = LineFeatures(*(getattr(frames.still, name)[:STILL_FRAMES] for name in ("h", "u", "junction", "laser")))
@@ -234,7 +238,7 @@ def teach(session: CellSession, T_world_desired: Array,
     reference = vision_measurement(session.cell, session.tracker.K, desired, spot, frozenset(NEEDS))
     # the taught pose as the cell has it: the camera where the arm put it (the robot knows it by its calibration)
     taught = CellTeaching(desired, laser_line, k, q, vc.camera_pose(session.cell), still[-1], reference, floor,
-                          frames)
+                          frames, still_image)
     setup = cell_accuracy(session, taught, law_spec("plucker"), None, Requirement())
     if setup is None:
         return taught
@@ -349,7 +353,7 @@ def servo(session: CellSession, config: CellLoopConfig, teaching: CellTeaching, 
         if step.command is not None and on_step is not None and step.screw.any():
             command = PluckerCommand(*(np.asarray(part)[0] for part in step.command))
             errors = FeatureErrors(*(np.asarray(e)[0] for e in step.errors))
-            on_step(CellStep(step.time, vc.camera_pose(session.cell), plant.image, plant.vision, errors, command))
+            on_step(CellStep(step.time, plant.taken_pose, plant.image, plant.vision, errors, command))
 
     result = run_loop(plant, law, teaching.reference, settings, on_step=log if on_step else None, progress=progress)
     T_world_camera = vc.camera_pose(session.cell)

@@ -62,3 +62,11 @@ def failure(status: Status, message: str, missing: tuple[str, ...], spot_px: Arr
         features = LineFeatures(h=nan3, u=nan3, junction=np.full(3, np.nan), laser=np.array(np.nan))
     spot = np.full(2, np.nan) if spot_px is None else spot_px
     return VisionResult(status, message, missing, features, nan3, np.full(2, np.nan), spot, np.full(3, np.nan))
+
+
+def vision_segments(lines_px: Array, junction_px: Array, lengths_px: Array) -> Array:
+    """The edges as the vision sees them: from the junction outward along each line's direction (−b, a) by its
+    visible length; (n, 2, 2) [px], NaN for lost edges."""
+    directions = np.stack([-lines_px[:, 1], lines_px[:, 0]], axis=-1)
+    ends = junction_px + lengths_px[:, None] * directions
+    return np.stack([np.broadcast_to(junction_px, ends.shape), ends], axis=1)
