@@ -132,7 +132,7 @@ def _video(path: Path) -> Source:
     try:
         import av
     except ImportError:  # pragma: no cover - a declared dependency of the replay
-        raise ReplayError("reading a video needs PyAV: pip install av") from None
+        raise ReplayError('reading a video needs PyAV: pip install "vs-lines[replay]"') from None
     try:
         container = av.open(str(path))
         stream = container.streams.video[0]
@@ -175,8 +175,11 @@ def _recording(path: Path) -> Source:
 
 
 def _bag(path: Path, topic: str | None) -> Source:
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
+    try:
+        from rosbags.highlevel import AnyReader
+        from rosbags.typesys import Stores, get_typestore
+    except ImportError:  # pragma: no cover - a declared dependency of the replay
+        raise ReplayError('reading a ROS 2 bag needs rosbags: pip install "vs-lines[replay]"') from None
 
     bag = path.parent if path.suffix.lower() in BAG_SUFFIXES and (path.parent / "metadata.yaml").exists() else path
     try:

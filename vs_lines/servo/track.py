@@ -281,28 +281,27 @@ class Replay:
             state.previous = None
             return FrameOutcome({**record, "status": LOST_FEATURES, "message": vision.message or "edge orientations "
                                  "not computable (§4.4)", "accuracy": self._unknown("the lines are not seen")}, vision)
-        spot = bool(np.isfinite(vision.spot_px).all()) and self.laser is not None
-        status = TRACKED if spot or self.laser is None else NO_SPOT
-        if spot:
-            state.errors.append(error_vector(vision.features, self.taught.features, self.basis, True))
+        laser = self.view.laser
+        lines_only = laser and not np.isfinite(vision.spot_px).all()  # the spot not seen: the lines alone
+        status = NO_SPOT if lines_only else TRACKED
+        if not lines_only:
+            state.errors.append(error_vector(vision.features, self.taught.features, self.basis, laser))
             state.consecutive.append(consecutive)
-            variance, differences = sequence_noise(np.array(state.errors), np.array(state.consecutive))
-        else:
-            variance, differences = np.full(len(self.variance), math.nan), 0
+        variance, differences = sequence_noise(np.array(state.errors).reshape(-1, len(self.variance)),
+                                               np.array(state.consecutive, dtype=bool))
         measured = bool(np.isfinite(variance).all())
         weights = np.maximum(variance, 1e-12 * variance.max()) if measured else self.variance
         if measured:  # the taught pose with the same weights: a model's mismatch then cancels in the relative pose
             self._reestimate_taught(weights)
-        view = self.view if spot else PartView(self.view.lines, self.view.camera, None, None)
+        rows = slice(0, -1) if lines_only else slice(None)
+        view = PartView(self.view.lines, self.view.camera, None, None) if lines_only else self.view
         start = state.previous if state.previous is not None else start_pose(
             vision.features, vision.spot_px, self.camera, self.laser, self.taught.estimate.T_part_camera)
-        weights = weights if spot else weights[:-1]
-        current = estimate_pose(view, vision.features, start, weights)
+        current = estimate_pose(view, vision.features, start, weights[rows])
         t2 = time.perf_counter()
         state.timing["pose"].append((t2 - t1) * 1e3)
-        record.update(status=status, message="" if spot or self.laser is None else "laser spot not seen",
-                      **self._pose(current, np.concatenate([weights, [math.nan]]) if not spot else weights,
-                                   measured, differences, spot, frame))
+        record.update(status=status, message="laser spot not seen" if lines_only else "",
+                      **self._pose(current, weights, rows, measured, differences, laser and not lines_only, frame))
         if current.converged:
             state.previous = current.T_part_camera
         record["screw"] = self._screw(vision, frame, dt)
@@ -317,10 +316,10 @@ class Replay:
         if estimate.converged:
             self.taught = self.taught._replace(estimate=estimate, J=_jacobian(self.view, estimate.T_part_camera))
 
-    def _pose(self, current: PoseEstimate, variance: Array, measured: bool, differences: int, spot: bool,
-              frame: Frame) -> dict[str, Any]:
-        """The results' ``pose`` and ``accuracy`` of a frame (``variance`` (m,) the weights it was estimated
-        with), and its check against the truth where known."""
+    def _pose(self, current: PoseEstimate, variance: Array, rows: slice, measured: bool, differences: int,
+              spot: bool, frame: Frame) -> dict[str, Any]:
+        """The results' ``pose`` and ``accuracy`` of a frame (``variance`` (m,) the weights, ``rows`` those it
+        was estimated with; ``spot``: the depth is measured), and its check against the truth where known."""
         translation, rotation = relative_pose(self.taught.estimate.T_part_camera, current.T_part_camera)
         pose = {"translation_m": translation.tolist() if spot else None, "rotation_vector": rotation.tolist()}
         if not current.converged:
@@ -328,7 +327,6 @@ class Replay:
         if not measured:
             return {"pose": pose, "accuracy": self._unknown(f"the noise is measured on {differences} windows of "
                                                             "frames so far, too few")}
-        rows = slice(None) if spot else slice(0, -1)  # without the spot: the lines' components only
         taught_G = weighted_inverse(self.taught.J[rows], variance[rows])
         self.state.chi2.append(current.chi2)
         scale = inconsistency_scale(self.state.chi2[-CHI2_WINDOW:], 1)

@@ -53,9 +53,11 @@ def taught_image(request: TrackRequest, source: Source) -> tuple[np.ndarray, Sou
         raise ReplayError(f"{source.path}: its first frame cannot be read, and a taught frame is needed: give "
                           "--taught IMAGE")
 
+    rest = source.frames
+
     def again() -> Any:
         yield first
-        yield from source.frames
+        yield from rest
 
     source.frames = again()
     return first.image, source
