@@ -14,12 +14,13 @@ from vs_lines import __version__
 from vs_lines.errors import OutputError, RecordingError, VsLinesError
 from vs_lines.interrupt import exit_status, signal_name, signals_as_exceptions
 from vs_lines.io import check_distinct, check_folder, check_output, dumps, write_json
+from vs_lines.plants import check_serves, choices, default, plant, plants_help
 from vs_lines.progress import SERVOING, SWEEPING, ProgressBar
 from vs_lines.record.viewing import Viewing, add_viewing_args, viewing_from_args
 from vs_lines.scenery import PRESETS, scene_preset
 from vs_lines.servo.conditions import CONDITIONS
 from vs_lines.servo.imaging import PRESET
-from vs_lines.servo.run import CONTROLLERS, SIMULATORS, RunOutcome, run_in_cell, run_scenario
+from vs_lines.servo.run import CONTROLLERS, RunOutcome, run_in_cell, run_scenario
 from vs_lines.servo.scenario import Scenario, builtin_scenarios, load_scenario
 from vs_lines.servo.summary import build_summary, final_errors
 from vs_lines.settings import RENDER
@@ -85,7 +86,7 @@ def _parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(required=True, metavar="COMMAND")
     run = commands.add_parser("run", help="servo one scenario and print its JSON summary")
     run.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
-    run.add_argument("--sim", choices=SIMULATORS, default="mujoco", help="simulator (default: %(default)s)")
+    _add_sim(run, "run")
     run.add_argument("--render", choices=RENDER.choices, help="render profile in the cell (default: the "
                      "scenario's [cell] render)")
     run.add_argument("--controller", choices=CONTROLLERS, default="plucker",
@@ -107,7 +108,7 @@ def _parser() -> argparse.ArgumentParser:
     weld = commands.add_parser("weld", help="reach the junction, then weld the seams from the images; prints the "
                                "JSON summary with its `seams`")
     weld.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
-    weld.add_argument("--sim", choices=("mujoco",), default="mujoco", help="simulator (the cell only)")
+    _add_sim(weld, "weld")
     weld.add_argument("--render", choices=("quality", "fast"), help="render profile (default: the scenario's)")
     weld.add_argument("--controller", choices=CONTROLLERS, default="plucker", help="law of the reach phase")
     weld.add_argument("--activation", choices=("sequential", "simultaneous", "smooth"),
@@ -143,7 +144,7 @@ def _parser() -> argparse.ArgumentParser:
                        "and the taught image put it, unknown to the robot (default: 0,0)")
     sweep.add_argument("--controller", action="append", choices=CONTROLLERS,
                        help="law to sweep; repeat for several (default: plucker)")
-    sweep.add_argument("--sim", choices=SIMULATORS, default="kinematic", help="simulator (default: %(default)s)")
+    _add_sim(sweep, "sweep")
     sweep.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (--sim mujoco)")
     _add_requirement_args(sweep)
     sweep.add_argument("--unbounded", action="store_true", help="no image borders (for very large rotations)")
@@ -179,6 +180,20 @@ def _parser() -> argparse.ArgumentParser:
     calibrate.add_argument("--seed", type=_seed, default=0, help="seed of the camera's noise (default: %(default)s)")
     calibrate.set_defaults(command=_calibrate)
     return parser
+
+
+def _add_sim(parser: argparse.ArgumentParser, command: str) -> None:
+    """``--sim``: the plants of the registry (:mod:`vs_lines.plants`) that serve ``command``, its default first;
+    a registered plant that does not serve it exits 2 with the registry's reason, an unknown one naming the
+    choices."""
+    def sim(name: str) -> str:
+        try:
+            return check_serves(name, command).name
+        except VsLinesError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    parser.add_argument("--sim", type=sim, default=default(command), metavar="{" + ",".join(choices(command)) + "}",
+                        help=plants_help(command))
 
 
 def _laws_help() -> str:
@@ -232,21 +247,24 @@ def _metres_degrees(text: str) -> tuple[float, float]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    in_cell = args.sim == "mujoco"
-    if args.scene is not None and not in_cell:
-        raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; use --sim mujoco")
-    if args.robot is not None and not in_cell:
-        raise VsLinesError(f"--robot {args.robot}: the arm is the cell's; use --sim mujoco")
-    summary_path = args.summary or (CELL_SUMMARY if in_cell else None)
-    viewing = viewing_from_args(args, CELL_RECORDING if in_cell else None)
+    entry = plant(args.sim)
+    if args.scene is not None and not entry.renders:
+        raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; use --sim "
+                           + " or ".join(choices("run", renders=True)))
+    if args.robot is not None and not entry.has_arm:
+        raise VsLinesError(f"--robot {args.robot}: the arm is the cell's; use --sim "
+                           + " or ".join(choices("run", has_arm=True)))
+    summary_path = args.summary or (CELL_SUMMARY if entry.keeps_outputs else None)
+    viewing = viewing_from_args(args, CELL_RECORDING if entry.keeps_outputs else None)
     scenario = load_scenario(args.scenario).with_requirement(args.require_mm, args.require_deg)
-    scenario = scenario.with_scene(args.scene).with_robot(args.robot) if in_cell else scenario
+    scenario = scenario.with_scene(args.scene).with_robot(args.robot)
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
     if viewing is not None:
         viewing.check_reachable()
     bar = ProgressBar(f"{scenario.name} ({args.sim})")
     try:
-        outcome = _servo_in_cell(args, scenario, viewing, bar) if in_cell else _servo_kinematic(args, scenario, bar)
+        outcome = (_servo_kinematic(args, scenario, bar) if entry.batched
+                   else _servo_in_cell(args, scenario, viewing, bar))
     except RecordingError as error:  # the run ended but its recording failed: the summary still goes out
         if error.summary is not None:
             _deliver(error.summary, summary_path, viewing)
@@ -342,13 +360,13 @@ def _weld(args: argparse.Namespace) -> int:
     settings = WeldSettings(speed_m_s=args.speed / 1e3, seams=tuple(args.seams.split(",")), playback=args.playback,
                             part_offset=args.part_offset)
     scenario = load_scenario(args.scenario).with_scene(args.scene).with_requirement(args.require_mm, args.require_deg)
-    scenario.check_plant("mujoco")
+    scenario.check_plant(args.sim)
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
     loop = scenario.cell_loop(args.activation, args.max_steps, args.render, args.controller, args.seed)
     try:
         run = run_weld(scenario, settings, loop)
     except KeyboardInterrupt:  # outside the servo loops (which end as interrupted): building, teaching, moving
-        summary = _interrupted_summary(args, "mujoco", scenario, "building the cell, teaching or moving to a seam")
+        summary = _interrupted_summary(args, args.sim, scenario, "building the cell, teaching or moving to a seam")
         summary.update(seams=[{"seam": name, "status": "not_welded", "message": "interrupted"}
                               for name in settings.seams], welded=False)
         _deliver(summary, summary_path, viewing)
@@ -377,15 +395,16 @@ def _scenarios(args: argparse.Namespace) -> int:
 def _sweep(args: argparse.Namespace) -> int:
     from vs_lines.servo.sweep import SweepSpec, balanced_chunk, sweep
 
-    if args.scene is not None and args.sim != "mujoco":
-        raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; add --sim mujoco")
+    if args.scene is not None and not plant(args.sim).renders:
+        raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; add --sim "
+                           + " or ".join(choices("sweep", renders=True)))
     scenario = load_scenario(args.scenario).with_scene(args.scene).with_requirement(args.require_mm, args.require_deg)
     check_output(args.results, "--results", regular=True)
     check_distinct({"--results": args.results}, scenario.input_files())
     workers = args.workers or os.cpu_count() or 1
     spec = SweepSpec(scenario, tuple(args.controller or ("plucker",)), args.runs, args.seed,
                      args.max_translation, args.max_rotation_deg, args.unbounded,
-                     chunk=50 if args.sim == "kinematic" else balanced_chunk(args.runs, workers),
+                     chunk=plant(args.sim).sweep_batch or balanced_chunk(args.runs, workers),
                      sim=args.sim, condition=args.condition,
                      imaging=args.imaging, min_rotation_deg=args.min_rotation_deg,
                      part_placement_error=args.part_placement_error)

@@ -18,6 +18,7 @@ import numpy as np
 
 from vs_lines.geometry.se3 import make_pose, so3_exp, so3_log
 from vs_lines.geometry.vectors import Array
+from vs_lines.plants import KINEMATIC, plant
 from vs_lines.servo.accuracy import accuracy_block
 from vs_lines.servo.scenario import Scenario, load_scenario
 from vs_lines.servo.simulate import simulate
@@ -34,7 +35,7 @@ class Condition:
 
     name: str
     scenario: str = "complex"
-    sim: str = "kinematic"
+    sim: str = KINEMATIC  #: a plant of :mod:`vs_lines.plants`
     condition: str = "nominal"
     imaging: str | None = None
     scene: str | None = None
@@ -63,7 +64,7 @@ def run_condition(condition: Condition, runs: int, seed: int = 0, per_teaching: 
     records: list[dict[str, Any]] = []
     for i in range(math.ceil(runs / per_teaching)):
         count = min(per_teaching, runs - i * per_teaching)
-        if condition.sim == "kinematic":
+        if plant(condition.sim).batched:
             batch = _kinematic_runs(condition, scenario, seed + i, count)
         else:
             batch = [_cell_run(condition, scenario, seed + i) for _ in range(count)]
@@ -75,7 +76,7 @@ def run_condition(condition: Condition, runs: int, seed: int = 0, per_teaching: 
 
 def _kinematic_runs(condition: Condition, scenario: Scenario, seed: int, count: int) -> list[dict[str, Any]]:
     """``count`` kinematic runs from a sweep's starts (seeded) under the condition, taught once."""
-    spec = SweepSpec(scenario, ("plucker",), count, seed, condition=condition.condition)
+    spec = SweepSpec(scenario, ("plucker",), count, seed, sim=condition.sim, condition=condition.condition)
     setup = spec.setup("plucker")
     desired = scenario.desired_pose()
     starts = np.stack([desired @ initial_offset(spec, setup, desired, run)[0] for run in range(count)])

@@ -18,6 +18,7 @@ import numpy as np
 from vs_lines.control.laws import LAWS
 from vs_lines.errors import VsLinesError
 from vs_lines.io import write_bytes
+from vs_lines.plants import KINEMATIC
 
 Record = dict[str, Any]
 REQUIRED = ("controller", "converged", "status")  #: keys every results line carries
@@ -76,7 +77,7 @@ def case_sets(records: Sequence[Record]) -> dict[str, list[Record]]:
 
 
 def _title(record: Record) -> str:
-    parts = [f"`{record.get('scenario', '?')}`", str(record.get("sim", "kinematic")),
+    parts = [f"`{record.get('scenario', '?')}`", str(record.get("sim", KINEMATIC)),
              str(record.get("condition", "nominal"))]
     if "max_translation_m" in record:
         parts.append(f"translation ≤ {record['max_translation_m']} m")

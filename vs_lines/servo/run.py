@@ -14,6 +14,7 @@ from vs_lines.control.laws import LAWS, LawSpec, law_spec
 from vs_lines.errors import RecordingError, ScenarioError
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.teach import TEACH_STEPS_M
+from vs_lines.plants import KINEMATIC, MUJOCO, check_serves, choices
 from vs_lines.progress import BUILDING, SERVOING, TEACHING, Phase
 from vs_lines.record.viewing import Viewing
 from vs_lines.servo.accuracy import accuracy_block
@@ -23,7 +24,8 @@ from vs_lines.servo.simulate import KinematicSetup, SimulationResult, simulate
 from vs_lines.servo.summary import build_summary, final_errors, laser_summary, stop_rule_summary
 from vs_lines.settings import Profile
 
-SIMULATORS = ("kinematic", "mujoco")
+#: The plants ``run`` takes (the registry's, :mod:`vs_lines.plants`), its default first.
+SIMULATORS = choices("run")
 #: The teaching motion along u̲_l the summary reports the spot's spread over [m].
 TEACHING_MOTION_M = float(np.ptp(TEACH_STEPS_M))
 #: The laws ``--controller`` offers (registered by :mod:`vs_lines.control.laws`).
@@ -41,7 +43,7 @@ class RunOutcome(NamedTuple):
 
 def run_scenario(
     scenario: Scenario,
-    sim: str = "kinematic",
+    sim: str = KINEMATIC,
     controller: str | LawSpec = "plucker",
     activation: str | None = None,
     max_steps: int | None = None,
@@ -51,12 +53,14 @@ def run_scenario(
     """Servo ``scenario`` in the chosen simulator and return its summary.
 
     Raises:
-        ScenarioError: an unknown simulator or controller, or one not available yet.
+        ScenarioError: an unknown plant or controller, a plant ``run`` does not take, or one not batched (use
+            :func:`run_in_cell` for the cell).
     """
-    if sim != "kinematic":
-        raise ScenarioError(f"--sim {sim!r}: run_scenario runs the kinematic simulator; use run_in_cell for "
-                            "the MuJoCo cell")
-    scenario.check_plant("kinematic")
+    if not check_serves(sim, "run").batched:
+        batched = ", ".join(choices("run", batched=True))
+        raise ScenarioError(f"--sim {sim!r}: run_scenario runs the batched simulator (--sim {batched}); use "
+                            "run_in_cell for the cell")
+    scenario.check_plant(sim)
     law = law_spec(controller)
     setup = scenario.kinematic_setup(activation=activation, max_steps=max_steps, controller=controller)
     desired = scenario.desired_pose()
@@ -87,7 +91,7 @@ def run_in_cell(
 ) -> dict[str, Any]:
     """Servo ``scenario`` in the MuJoCo cell from rendered images; return the summary (docs/architecture.md).
     ``record`` is a .rrd path or a live viewer; ``on_phase`` hears each phase start, ``progress`` its counts."""
-    scenario.check_plant("mujoco")
+    scenario.check_plant(MUJOCO)
     law = law_spec(controller)
     loop = scenario.cell_loop(activation, max_steps, render, law, seed)
     try:
@@ -108,7 +112,7 @@ def cell_summary(scenario: Scenario, loop: CellLoopConfig, run: Any) -> dict[str
     accuracy = accuracy_block(result.accuracy, 0, result.message, tcp=True, free=law.free)
     schedule = dataclasses.replace(loop.schedule, translation_threshold=result.thresholds[0],
                                    depth_threshold=result.thresholds[1])
-    return build_summary(scenario.name, "mujoco", law.name, loop.schedule.mode.value, loop.imaging.seed,
+    return build_summary(scenario.name, MUJOCO, law.name, loop.schedule.mode.value, loop.imaging.seed,
                          result.status, result.steps, loop.dt, final, result.timing_ms, result.lines_lost,
                          render=loop.profile, render_ahead=loop.render_ahead, max_abs_omega_rad_s=result.max_abs_omega,
                          orientation_predicted_cycles=result.orientation_held, lost_cycles=result.lost_cycles,

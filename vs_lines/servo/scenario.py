@@ -28,6 +28,8 @@ from vs_lines.geometry.se3 import inverse, look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array, unit
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
+from vs_lines.plants import KINEMATIC, MUJOCO
+from vs_lines.plants import plant as plant_entry
 from vs_lines.resources import data_dir
 from vs_lines.scenery import PRESET as SCENE_PRESET
 from vs_lines.scenery import SCENE, SCENE_DOCS, SceneConfig, scene_preset
@@ -194,13 +196,14 @@ SCHEMA: dict[str, dict[str, Key]] = {
         **{name: Key.of(SCENE[name], doc, default=None, optional=True) for name, doc in SCENE_DOCS.items()},
     },
 }
-#: The keys one simulator alone honours ("*": the whole section); the other refuses them (given at a value
-#: other than the default) instead of ignoring them.
+#: The keys one plant alone honours ("*": the whole section), keyed by the registry's names
+#: (:mod:`vs_lines.plants`); the others refuse them (given at a value other than the default) instead of
+#: ignoring them.
 ONLY_IN: dict[str, dict[str, tuple[str, ...]]] = {
-    "mujoco": {"cell": ("*",), "part": ("position", "rotation_vector", "thickness", "seam_sag_mm"), "robot": ("*",),
-               "imaging": ("*",), "scene": ("*",), "camera": ("distortion", "mount_translation",
-                                                              "mount_rotation_vector")},
-    "kinematic": {"control": ("translation_law",), "laser": ("enabled",)},  # the cell: eq (49), its laser on
+    MUJOCO: {"cell": ("*",), "part": ("position", "rotation_vector", "thickness", "seam_sag_mm"), "robot": ("*",),
+             "imaging": ("*",), "scene": ("*",), "camera": ("distortion", "mount_translation",
+                                                            "mount_rotation_vector")},
+    KINEMATIC: {"control": ("translation_law",), "laser": ("enabled",)},  # the cell: eq (49), its laser on
 }
 
 #: A taught view direction's smallest component (unit vector): below it a plate is seen nearly edge-on.
@@ -208,8 +211,9 @@ EDGE_ON = 0.05
 
 
 def _honoured_only(schema: dict[str, dict[str, Key]], only_in: dict[str, dict[str, tuple[str, ...]]]) -> None:
-    """Set each key of ``only_in`` as honoured by its one simulator."""
+    """Set each key of ``only_in`` as honoured by its one plant (a registered one)."""
     for plant, sections in only_in.items():
+        plant_entry(plant)
         for section, keys in sections.items():
             for key in schema[section] if keys == ("*",) else keys:
                 schema[section][key] = dataclasses.replace(schema[section][key], plants=(plant,))
@@ -232,8 +236,9 @@ class Scenario:
         """Refuse the keys this scenario sets that the simulator ``plant`` would ignore.
 
         Raises:
-            ScenarioError: naming each key and the simulators that honour it.
+            ScenarioError: an unknown plant, or naming each key and the plants that honour it.
         """
+        plant_entry(plant)
         check_plant(SCHEMA, self.values, self.given, plant, self.source)
 
     def desired_pose(self) -> Array:

@@ -13,10 +13,11 @@ from typing import Any
 import numpy as np
 
 from vs_lines.errors import ScenarioError, VsLinesError
+from vs_lines.plants import names
 from vs_lines.validation import Spec
 
-#: The simulators (``--sim``) a key may be honoured by.
-PLANTS = ("kinematic", "mujoco")
+#: The plants (``--sim``) a key may be honoured by: every registered one, unless the key says otherwise.
+PLANTS = names()
 
 
 @dataclass(frozen=True)
@@ -26,7 +27,7 @@ class Key(Spec):
 
     doc: str = ""
     optional: bool = False  #: may be absent with no default: the value is None and the code derives it
-    plants: tuple[str, ...] = PLANTS  #: the simulators that honour the key (--sim kinematic, mujoco)
+    plants: tuple[str, ...] = PLANTS  #: the plants that honour the key (--sim)
 
     @classmethod
     def of(cls, spec: Spec, doc: str = "", **changes: Any) -> Key:

@@ -34,6 +34,7 @@ from vs_lines.geometry.vectors import Array
 from vs_lines.io import ResultsFile
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.sensors import LaserPointer
+from vs_lines.plants import KINEMATIC, PlantEntry, check_serves, choices, plant
 from vs_lines.servo import pool
 from vs_lines.servo.accuracy import accuracy_block
 from vs_lines.servo.conditions import CONDITIONS, apply_condition
@@ -55,8 +56,9 @@ class SweepSpec:
     max_translation_m: float = 0.3
     max_rotation_deg: float = 60.0
     unbounded: bool = False  #: an infinite image plane (for starts from which the part cannot be seen)
-    chunk: int = 50  #: runs simulated together in one batch (kinematic) or by one worker in turn (mujoco)
-    sim: str = "kinematic"  #: or "mujoco": from rendered images in the cell
+    #: runs simulated together in one batch (a batched plant: its ``sweep_batch``) or by one worker in turn
+    chunk: int = 50
+    sim: str = KINEMATIC  #: a plant of :mod:`vs_lines.plants` that serves ``sweep`` (the cell: rendered images)
     condition: str = "nominal"  #: a robustness condition of :data:`vs_lines.servo.conditions.CONDITIONS`
     imaging: str | None = None  #: in the cell: the camera preset replacing the scenario's [imaging] preset
     min_rotation_deg: float = 0.0  #: the start's rotation angle is uniform in [min, max] (hard sets: 60–170°)
@@ -77,22 +79,27 @@ class SweepSpec:
         metres, degrees = self.part_placement_error
         if not (math.isfinite(metres) and math.isfinite(degrees) and metres >= 0 and 0 <= degrees <= 180):
             raise ScenarioError(f"--part-placement-error {metres},{degrees}: needs M ≥ 0 [m] and DEG in [0, 180]")
-        if (metres or degrees) and self.sim != "mujoco":
-            raise ScenarioError("--part-placement-error moves the part in the cell: add --sim mujoco")
+        entry = check_serves(self.sim, "sweep")
+        if (metres or degrees) and not entry.renders:
+            raise ScenarioError(f"--part-placement-error moves the part in the cell: add --sim {_with(renders=True)}")
         if not 0 <= self.min_rotation_deg <= self.max_rotation_deg:
             raise ScenarioError(f"--min-rotation-deg {self.min_rotation_deg}: must be in [0, --max-rotation-deg "
                                 f"{self.max_rotation_deg}] [deg]")
-        if self.sim not in ("kinematic", "mujoco"):
-            raise ScenarioError(f"--sim {self.sim!r}: choose kinematic or mujoco")
         self.scenario.check_plant(self.sim)
         if self.condition not in CONDITIONS:
             raise ScenarioError(f"--condition {self.condition!r}: choose one of {', '.join(CONDITIONS)}")
-        if self.imaging is not None and self.sim != "mujoco":
-            raise ScenarioError(f"--imaging {self.imaging}: camera presets form the rendered images of --sim mujoco; "
-                                "the kinematic simulator's conditions are --condition")
-        if self.sim == "mujoco" and (self.unbounded or self.condition != "nominal"):
-            raise ScenarioError("--sim mujoco sweeps run with the camera's image borders and its own imaging "
-                                "([imaging] in the scenario): --unbounded and --condition are for --sim kinematic")
+        if self.imaging is not None and not entry.renders:
+            raise ScenarioError(f"--imaging {self.imaging}: camera presets form the rendered images of --sim "
+                                f"{_with(renders=True)}; the {self.sim} plant's conditions are --condition")
+        if not entry.feature_conditions and (self.unbounded or self.condition != "nominal"):
+            raise ScenarioError(f"--sim {self.sim} sweeps run with the camera's image borders and its own imaging "
+                                "([imaging] in the scenario): --unbounded and --condition are for --sim "
+                                f"{_with(feature_conditions=True)}")
+
+    @property
+    def plant(self) -> PlantEntry:
+        """The registry's entry of the plant swept (:mod:`vs_lines.plants`)."""
+        return plant(self.sim)
 
     def cell_scenario(self) -> Scenario:
         """The scenario the cell runs: with the ``imaging`` preset where one is given."""
@@ -104,6 +111,11 @@ class SweepSpec:
         if self.unbounded:
             setup = dataclasses.replace(setup, camera=dataclasses.replace(setup.camera, unbounded=True))
         return setup
+
+
+def _with(**properties: bool) -> str:
+    """The plants ``sweep`` takes that have ``properties``, for a message's fix (``mujoco``)."""
+    return " or ".join(choices("sweep", **properties))
 
 
 def initial_offset(spec: SweepSpec, setup: KinematicSetup, T_part_desired: Array, run: int,
@@ -154,7 +166,7 @@ def balanced_chunk(runs: int, workers: int, most: int = CELL_CHUNK) -> int:
 
 def run_chunk(spec: SweepSpec, controller: str, runs: list[int]) -> list[dict[str, Any]]:
     """Simulate ``runs`` of ``controller`` as one batch; one result record per run."""
-    if spec.sim == "mujoco":
+    if not spec.plant.batched:
         return run_chunk_in_cell(spec, controller, runs)
     setup = spec.setup(controller)
     desired = spec.scenario.desired_pose()
@@ -242,7 +254,7 @@ def _identity(spec: SweepSpec, controller: str, run: int) -> dict[str, Any]:
     required = spec.scenario.requirement()
     if required.given:  # only when set, so that results files from before the option still resume
         identity["required_accuracy"] = [required.translation_m, required.rotation_deg]
-    if spec.sim == "mujoco":
+    if spec.plant.renders:
         part = spec.scenario.cell_config().part
         identity |= {"part_position": part.position.tolist(), "part_rotation_vector": part.rotation_vector.tolist(),
                      "scene": spec.scenario.values["scene"]["preset"]}
@@ -336,13 +348,15 @@ def summarise(records: list[dict[str, Any]], spec: SweepSpec, runs_per_s: float,
         "failures": dict(sorted(Counter(r["status"] for r in failed).items())),
         "runs_per_s": round(runs_per_s, 1), "by_controller": by_controller, "results": str(path),
     }
-    if spec.sim == "mujoco":
+    if spec.plant.renders:
         summary["imaging"] = spec.cell_scenario().imaging().as_dict()
+    if spec.plant.has_arm:  # starts the arm cannot reach or hides the part from; failures it occluded
         summary["self_occluded_failures"] = sum(1 for r in failed if r.get("self_occlusion"))
         rejected: Counter[str] = Counter()
         for record in records:
             rejected.update(record.get("rejected_starts", {}))
         summary["rejected_starts"] = dict(sorted(rejected.items()))
+    if spec.plant.renders:
         summary["scene"] = spec.scenario.values["scene"]["preset"]
     return summary
 
