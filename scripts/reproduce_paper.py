@@ -25,6 +25,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from vs_lines import plants
 from vs_lines.geometry.se3 import inverse
 from vs_lines.io.provenance import between_markers, stamp
 from vs_lines.io.write import write_text
@@ -222,13 +223,14 @@ def tables(out: Path) -> dict[Path, str]:
 
 def run(out: Path, sim: str) -> None:
     """Every run: its figures and its raw record."""
-    runs: list[tuple[str, str | None, str, str]] = [(name, act, figs, "kinematic") for name, act, figs in SIMULATION]
+    runs: list[tuple[str, str | None, str, str]] = [(name, act, figs, plants.KINEMATIC)
+                                                     for name, act, figs in SIMULATION]
     runs += [(name, act, figs, sim) for name, act, figs in EXPERIMENTS]
     records = []
     when = stamp()
     for name, activation, figures, plant in runs:
         scenario = load_scenario(name)
-        trace, row = (cell_trace if plant == "mujoco" else kinematic_trace)(scenario, activation)
+        trace, row = (kinematic_trace if plants.plant(plant).batched else cell_trace)(scenario, activation)
         mode = activation or scenario.values["control"]["activation"]
         label = f"{name}-{mode}-{plant}"
         title = f"{name}, {mode} activation ({plant}) — cf. the paper's {figures}"
@@ -244,8 +246,8 @@ def run(out: Path, sim: str) -> None:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures", help="output folder")
-    parser.add_argument("--sim", choices=("mujoco", "kinematic"), default="mujoco",
-                        help="simulator of the experiments (the simulation figures are always kinematic)")
+    parser.add_argument("--sim", choices=plants.choices("run"), default=plants.default("run"),
+                        help="plant of the experiments (the simulation figures are always kinematic)")
     action = parser.add_mutually_exclusive_group()
     action.add_argument("--tables", action="store_true", help="only write the tables from results.jsonl")
     action.add_argument("--check", action="store_true", help="exit 1 if a committed table differs from results.jsonl's")
