@@ -20,12 +20,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import cv2
 import numpy as np
 
 from vs_lines.errors import ReplayError
 from vs_lines.record import paths
 from vs_lines.record.reader import read_recording
+from vs_lines.vision.decode import bag_image, decode, read_image
 
 #: Image files a folder source reads (by suffix, case-insensitive), in the order of their names.
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm", ".webp")
@@ -63,34 +63,6 @@ class Source:
     count: int | None = None  #: the frames it holds, where known before reading them
     taught_image: np.ndarray | None = None  #: the taught frame a vs-lines recording carries
     teaching: dict[str, Any] = field(default_factory=dict)  #: what teaching found (a vs-lines recording)
-
-
-def to_rgb(image: np.ndarray) -> np.ndarray:
-    """An 8-bit grey, BGR(A) → RGB (H, W, 3) uint8 image as OpenCV reads it (16-bit scaled down)."""
-    if image.dtype == np.uint16:
-        image = (image >> 8).astype(np.uint8)
-    if image.ndim == 2:
-        return cv2.cvtColor(image, cv2.COLOR_GRAY2RGB)
-    if image.shape[2] == 4:
-        return cv2.cvtColor(image, cv2.COLOR_BGRA2RGB)
-    return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
-
-
-def decode(data: bytes | np.ndarray) -> np.ndarray | None:
-    """An encoded image (PNG, JPEG, ...) → RGB, or None when OpenCV cannot decode it."""
-    buffer = np.frombuffer(bytes(data), np.uint8) if not isinstance(data, np.ndarray) else data.astype(np.uint8)
-    if buffer.size == 0:
-        return None
-    image = cv2.imdecode(buffer, cv2.IMREAD_UNCHANGED)
-    return None if image is None else to_rgb(image)
-
-
-def read_image(path: Path) -> np.ndarray | None:
-    """An image file → RGB, or None when it cannot be read or decoded."""
-    try:
-        return decode(path.read_bytes())
-    except OSError:
-        return None
 
 
 def open_source(path: str | Path, topic: str | None = None) -> Source:
@@ -205,7 +177,7 @@ def _bag(path: Path, topic: str | None) -> Source:
             for index, (connection, stamp, raw) in enumerate(reader.messages(connections=connections)):
                 try:
                     message = reader.deserialize(raw, connection.msgtype)
-                    image, problem = _bag_image(message, connection.msgtype)
+                    image, problem = bag_image(message, connection.msgtype)
                 except Exception as exc:  # a damaged message is one unreadable frame, not the end
                     image, problem = None, f"message {index} cannot be read ({exc})"
                 yield Frame(index, stamp * 1e-9, image, problem)
@@ -213,29 +185,3 @@ def _bag(path: Path, topic: str | None) -> Source:
             reader.close()
 
     return Source(path, "bag", frames(), count)
-
-
-#: sensor_msgs/Image encodings the replay decodes: channels and the OpenCV conversion to RGB (None: as is).
-_ENCODINGS: dict[str, tuple[int, int | None]] = {
-    "rgb8": (3, None), "bgr8": (3, cv2.COLOR_BGR2RGB), "rgba8": (4, cv2.COLOR_RGBA2RGB),
-    "bgra8": (4, cv2.COLOR_BGRA2RGB), "mono8": (1, cv2.COLOR_GRAY2RGB), "8UC1": (1, cv2.COLOR_GRAY2RGB),
-    "8UC3": (3, cv2.COLOR_BGR2RGB),
-}
-
-
-def _bag_image(message: Any, msgtype: str) -> tuple[np.ndarray | None, str]:
-    """A sensor_msgs Image or CompressedImage → (RGB, "") or (None, why not)."""
-    if msgtype.endswith("CompressedImage"):
-        image = decode(np.asarray(message.data))
-        return image, "" if image is not None else f"a {message.format} image that cannot be decoded"
-    encoding = str(message.encoding)
-    if encoding not in _ENCODINGS:
-        return None, f"encoding {encoding!r} is not one the replay reads ({', '.join(_ENCODINGS)})"
-    channels, conversion = _ENCODINGS[encoding]
-    height, width, step = int(message.height), int(message.width), int(message.step)
-    data = np.asarray(message.data, dtype=np.uint8)
-    if step < width * channels or data.size < step * height:
-        return None, f"{data.size} bytes for a {width}×{height} {encoding} image of step {step}"
-    rows = data[:step * height].reshape(height, step)[:, :width * channels]
-    image = rows.reshape(height, width, channels) if channels > 1 else rows.reshape(height, width)
-    return (np.ascontiguousarray(image) if conversion is None else cv2.cvtColor(image, conversion)), ""

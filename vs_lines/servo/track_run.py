@@ -16,9 +16,10 @@ from vs_lines.control.laws import law_spec
 from vs_lines.errors import ReplayError
 from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.io.results import ResultsFile
-from vs_lines.plants.replay_sources import Frame, Source, open_source, read_image
+from vs_lines.plants.replay_sources import Frame, Source, open_source
 from vs_lines.servo.scenario import Scenario
 from vs_lines.servo.track import FrameOutcome, Replay, camera_of, replay_frames, track_summary
+from vs_lines.vision.decode import read_image
 
 #: Results lines are flushed to disk every this many frames (and at the end, however it ends).
 FLUSH_EVERY = 25
