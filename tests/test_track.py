@@ -19,8 +19,8 @@ from vs_lines.plants.replay_sources import open_source
 from vs_lines.servo.track import FRAME_STATUSES
 from vs_lines.servo.track_pose import sequence_noise
 
-#: The taught pose in the recording's fixture is taught at the translation scenario's desired pose.
-SCENARIO = "translation"
+#: The recorded run: the paper's complex motion (50 cm and 80°, near a singular view), far views included.
+SCENARIO = "complex"
 
 
 @pytest.fixture(scope="module")
@@ -49,8 +49,8 @@ def _track(*args: str) -> tuple[int, list[dict], dict]:
 
 def test_recording_replayed_within_its_bounds(recording: Path, tmp_path: Path) -> None:
     """The recording: every frame tracked, one results line per frame with the contract's keys, the estimated
-    pose within its stated bound of the truth in ≥ 95 % of the frames for the translation (rotation: see the
-    summary's truth figures; docs/plants.md), the last pose near the taught one."""
+    pose within its stated bound of the truth in ≥ 95 % of the frames (translation and rotation each), the
+    last pose within its bound of the taught one."""
     status, lines, summary = _track(str(recording), "--results", str(tmp_path / "f.jsonl"), "--summary",
                                     str(tmp_path / "t.json"), "--record", str(tmp_path / "t.rrd"))
     assert status == 0
@@ -65,7 +65,7 @@ def test_recording_replayed_within_its_bounds(recording: Path, tmp_path: Path) -
     assert all(len(line["screw"]) == 6 and len(line["pose"]["translation_m"]) == 3 for line in tracked)
     truth = summary["truth"]
     assert truth["frames"] >= 0.9 * len(lines)
-    assert truth["translation_within_bound"] >= 0.95
+    assert truth["translation_within_bound"] >= 0.95 and truth["rotation_within_bound"] >= 0.95
     last = summary["last"]
     assert np.linalg.norm(last["pose"]["translation_m"]) <= last["accuracy"]["translation_m"]
     assert (tmp_path / "t.rrd").stat().st_size > 10_000
@@ -205,7 +205,7 @@ def test_without_laser_the_depth_is_free(frames: list, tmp_path: Path) -> None:
         cv2.imwrite(str(folder / f"{i:03d}.png"), (frame if isinstance(frame, np.ndarray) else frame.image)[..., ::-1])
     scenario = tmp_path / "nolaser.toml"
     builtin = Path(__file__).resolve().parents[1] / "scenes" / f"{SCENARIO}.toml"
-    scenario.write_text(builtin.read_text().replace('name = "translation"', 'name = "nolaser"')
+    scenario.write_text(builtin.read_text().replace('name = "complex"', 'name = "nolaser"')
                         + "\n[laser]\nenabled = false\n")
     status, lines, summary = _track(str(folder), "--scenario", str(scenario), "--results", str(tmp_path / "f.jsonl"),
                                     "--summary", str(tmp_path / "t.json"))

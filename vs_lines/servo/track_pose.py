@@ -8,13 +8,13 @@ orthogonal to h̲_i(T), eq 16, and s − s(T), eq 51), each weighted by its meas
 δx = G e, T ← T exp(δx), with G the weighted least-squares inverse of J = ∂e/∂δx (central differences,
 :func:`~vs_lines.servo.accuracy.pose_sensitivity`). Lines through one point fix the rotation and the view line
 of the junction but not the distance along it (scaling the scene about the optical centre keeps every
-interpretation plane): without the laser that DoF is free, G's row for it is zero and its bound is None.
+interpretation plane): without the laser that DoF is free, G leaves it out and its bound is None.
 
 Accuracy: the estimate's covariance G Σ Gᵀ, Σ the features' per-frame noise (diagonal, from the sequence
-itself, about a local quadratic fit: :func:`sequence_noise`), propagated with the taught frame's own to the
-pose relative to the taught one
-(first order, by central differences), and read as 95 % bounds on the translation's and the rotation's norms
-that hold together (:func:`~vs_lines.servo.accuracy.norm_percentile`).
+itself, about local quadratic fits at several time scales: :func:`sequence_noise`), propagated with the taught
+frame's own to the pose relative to the taught one (first order, by central differences), and read as 95 %
+bounds on the translation's and the rotation's norms that hold together
+(:func:`~vs_lines.servo.accuracy.norm_percentile`).
 """
 
 from __future__ import annotations
@@ -41,9 +41,10 @@ CONVERGED_STEP = 1e-10
 FREE_RCOND = 1e-6
 #: A frame's noise is measured on at least this many windows of frames (else its bound is None).
 MIN_DIFFERENCES = 5
-#: Half the window of frames whose quadratic fit the noise is measured against (17 frames: twice the 8 of a
-#: progressive renderer's jitter cycle).
-HALF_WINDOW = 8
+#: Half-widths of the windows of frames whose quadratic fits the noise is measured against, one per time
+#: scale (the shortest, 17 frames, is twice a progressive renderer's 8-frame jitter cycle; the longest 129
+#: frames, 2.6 s at 50 Hz).
+HALF_WINDOWS = (8, 16, 32, 64)
 #: MAD → standard deviation for a normal variable.
 MAD_TO_SIGMA = 1.4826
 #: Step of the central differences propagating the two poses' errors to the relative pose [m, rad].
@@ -150,17 +151,29 @@ def pose_bounds(cov: Array) -> tuple[float, float]:
     return float(translation[0]), float(rotation[0])
 
 
-def sequence_noise(errors: Array, consecutive: Array, half_window: int = HALF_WINDOW) -> tuple[Array, int]:
+def sequence_noise(errors: Array, consecutive: Array) -> tuple[Array, int]:
     """Each error component's per-frame noise variance (m,) from a sequence of frames' error vectors (N, m),
-    and the number of frames it is measured on.
+    and the number of windows it is measured on: at each time scale of :data:`HALF_WINDOWS` that has
+    :data:`MIN_DIFFERENCES` windows (:func:`noise_at_scale`), the largest. A vision's error need not be white:
+    a rendered edge's or spot's quantisation drifts over tens of frames as the view moves, and only a fit over
+    a longer window than that drift separates it from the motion. NaN variances before the shortest scale has
+    enough windows."""
+    best, count = np.full(np.shape(errors)[-1], math.nan), 0
+    for half_window in HALF_WINDOWS:
+        variance, windows = noise_at_scale(errors, consecutive, half_window)
+        if np.isfinite(variance).all():
+            best = variance if count == 0 else np.maximum(best, variance)
+            count = max(count, windows)
+    return best, count
 
-    The residual r_k = e_k − ê_k of each frame from the quadratic fitted to its 2H + 1 neighbours (a
-    Savitzky–Golay filter: ê_k = Σ_j c_j e_{k+j}, H = ``half_window``) takes out a smooth motion and keeps what
-    varies over fewer frames: the sensor's noise and the quantisation a moving view samples (a renderer's
-    sub-pixel jitter repeats over 8 frames, which differences of neighbours alone would miss). For noise of
-    variance σ², var r = σ² Σ_j (δ_j − c_j)²; σ² is read from the residuals' robust spread (MAD).
-    Only windows of ``consecutive`` (N,) finite frames count (True: frame k follows k − 1 with no gap or loss).
-    NaN variances when fewer than :data:`MIN_DIFFERENCES` windows."""
+
+def noise_at_scale(errors: Array, consecutive: Array, half_window: int) -> tuple[Array, int]:
+    """Each error component's noise variance (m,) about a local quadratic: the residual r_k = e_k − ê_k of
+    each frame from the quadratic fitted to its 2H + 1 neighbours (a Savitzky–Golay filter: ê_k = Σ_j c_j e_{k+j},
+    H = ``half_window``) takes out a smooth motion and keeps what varies over fewer frames. For noise of
+    variance σ², var r = σ² Σ_j (δ_j − c_j)²; σ² is read from the residuals' robust spread (MAD). Only windows
+    of ``consecutive`` (N,) finite frames count (True: frame k follows k − 1 with no gap or loss); NaN
+    variances when fewer than :data:`MIN_DIFFERENCES` windows. Also returns the number of windows."""
     e = np.asarray(errors, dtype=float)
     n, width = len(e), 2 * half_window + 1
     ok = np.asarray(consecutive, dtype=bool) & np.isfinite(e).all(-1)
