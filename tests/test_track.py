@@ -15,7 +15,10 @@ import numpy as np
 import pytest
 
 from vs_lines.cli import main
+from vs_lines.geometry.screw import camera_screw
 from vs_lines.plants.replay_sources import open_source
+from vs_lines.record import paths
+from vs_lines.record.reader import read_recording
 from vs_lines.servo.track import FRAME_STATUSES
 from vs_lines.servo.track_pose import sequence_noise
 
@@ -68,6 +71,15 @@ def test_recording_replayed_within_its_bounds(recording: Path, tmp_path: Path) -
     assert truth["translation_within_bound"] >= 0.95 and truth["rotation_within_bound"] >= 0.95
     last = summary["last"]
     assert np.linalg.norm(last["pose"]["translation_m"]) <= last["accuracy"]["translation_m"]
+    # the screws the law computes from the recorded frames are the closed loop's within the noise: each
+    # component's difference against that of the replay's own screws (frame to frame, sequence_noise)
+    recorded = read_recording(recording)
+    omega, v = recorded.series[paths.ROTATION_CONTROL], recorded.series[paths.TRANSLATION_CONTROL]
+    replayed = np.array([line["screw"] for line in tracked])
+    run = np.array([camera_screw(v[line["time_s"]], omega[line["time_s"]]) for line in tracked])
+    variance, _ = sequence_noise(replayed, np.ones(len(replayed), bool))
+    z = np.abs(replayed - run) / np.sqrt(variance)
+    assert np.all(np.median(z, axis=0) <= 1.0) and np.all(np.percentile(z, 95, axis=0) <= 3.5)
     assert (tmp_path / "t.rrd").stat().st_size > 10_000
 
 

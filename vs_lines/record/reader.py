@@ -25,12 +25,15 @@ class Recorded:
         poses: T_part_camera (4, 4) logged at ``world/camera`` by ``sim_time`` [s] (the simulator's truth).
         taught_image: the encoded taught frame, or None.
         teaching: what teaching found (empty for a recording that does not carry it).
+        series: the plotted values by entity path (``plots/...``), each by ``sim_time`` [s] (e.g. the law's
+            Ω and V of every cycle, :data:`~vs_lines.record.paths.ROTATION_CONTROL`).
     """
 
     images: dict[float, bytes] = field(default_factory=dict)
     poses: dict[float, np.ndarray] = field(default_factory=dict)
     taught_image: bytes | None = None
     teaching: dict[str, Any] = field(default_factory=dict)
+    series: dict[str, dict[float, np.ndarray]] = field(default_factory=dict)
 
 
 def read_recording(path: Path) -> Recorded:
@@ -56,6 +59,10 @@ def read_recording(path: Path) -> Recorded:
         elif entity == paths.IMAGE and "blob" in columns and timed:
             recorded.images.update((t, bytes(blob[0])) for t, blob in zip(times, columns["blob"], strict=True)
                                    if blob)
+        elif entity.startswith("plots/") and "scalars" in columns and timed:
+            values = recorded.series.setdefault(entity, {})
+            values.update((t, np.asarray(v, dtype=float)) for t, v in zip(times, columns["scalars"], strict=True)
+                          if v is not None)
         elif entity == paths.CAMERA and "translation" in columns and "mat3x3" in columns and timed:
             for t, translation, matrix in zip(times, columns["translation"], columns["mat3x3"], strict=True):
                 if translation and matrix:

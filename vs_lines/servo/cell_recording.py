@@ -32,9 +32,10 @@ TEACHING_FORMAT = "vs-lines teaching 1"
 
 
 def teaching_record(session: CellSession, teaching: CellTeaching, T_part_world: Array) -> dict[str, object]:
-    """What teaching found, as the recording keeps it for a replay (:mod:`vs_lines.plants.replay`): the camera as
+    """What teaching found, as the recording keeps it for a replay (:mod:`vs_lines.servo.track`): the camera as
     the vision knows it (K, distortion, size), the learned laser line and k (eq 51), the laser's mount, the part,
-    and the taught pose's truth (T_part_camera, for reports only)."""
+    the noise floor (the schedule's latches come from it), and the taught pose's truth (T_part_camera, for
+    reports only)."""
     config, tracker = session.cell.config, session.tracker
     distortion = tracker.lens.coefficients.tolist() if tracker.lens is not None else [0.0] * 5
     return {
@@ -46,6 +47,7 @@ def teaching_record(session: CellSession, teaching: CellTeaching, T_part_world: 
         "k_px_per_m": float(teaching.k),
         "laser": {"baseline_m": config.laser.baseline_m, "tilt_deg": config.laser.tilt_deg},
         "part": {"plate_size_m": config.part.plate_size},
+        "noise_floor": teaching.floor.as_dict(),
         "taught_T_part_camera": (T_part_world @ teaching.T_world_camera).tolist(),
     }
 

@@ -23,7 +23,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from vs_lines.control.activation import activation_weights, initial_schedule, update_schedule
+from vs_lines.control.activation import ScheduleConfig, activation_weights, initial_schedule, update_schedule
 from vs_lines.control.estimates import vision_measurement
 from vs_lines.control.laws import LawContext, LawSpec
 from vs_lines.control.measurement import NEEDS
@@ -46,6 +46,7 @@ from vs_lines.servo.accuracy import (
     pose_sensitivity,
     tangent_basis,
 )
+from vs_lines.servo.floor import NoiseFloor, schedule_from_floor
 from vs_lines.servo.scenario import Scenario
 from vs_lines.servo.track_pose import (
     PartView,
@@ -168,6 +169,17 @@ def laser_of(scenario: Scenario, source: Source, camera: Camera, taught_spot_px:
     return Laser(origin, direction, LaserLine(np.asarray(taught_spot_px, float), along), math.nan, "[laser]")
 
 
+def schedule_of(scenario: Scenario, source: Source) -> ScheduleConfig:
+    """The activation schedule: the scenario's, its latches raised to the noise floor a vs-lines recording
+    carries as the closed loop raised them (:func:`~vs_lines.servo.floor.schedule_from_floor`); the design
+    defaults elsewhere (a replay has no teaching floor of its own)."""
+    floor = source.teaching.get("noise_floor")
+    schedule = scenario.schedule()
+    if not floor:
+        return schedule
+    return schedule_from_floor(schedule, NoiseFloor(**floor), scenario.stop_overrides())
+
+
 def part_view(plate_size_m: float, camera: Camera, laser: Laser | None) -> PartView:
     """The model the poses are estimated with: the trihedron seen by the vision's K, with the laser."""
     ideal = IdealCamera(width=camera.width, height=camera.height, unbounded=True,
@@ -239,7 +251,7 @@ class Replay:
                                             self._beam(), float(plate))
         self.plate = float(plate)
         self.context = LawContext(scenario._gains(), scenario._baseline(), self.laser.k if self.laser else 1.0)
-        self.schedule_config = scenario.schedule()
+        self.schedule_config = schedule_of(scenario, source)
         self.state = TrackState(schedule=initial_schedule(self.schedule_config, (1,)))
         self.truth_taught = (np.asarray(source.teaching["taught_T_part_camera"], float)
                              if "taught_T_part_camera" in source.teaching else None)
