@@ -30,6 +30,10 @@ DRIVING = Spec("choice", "physics", choices=("physics", "kinematic"))
 Profile = Literal["quality", "fast", "progressive"]
 RENDER = Spec("choice", "progressive", choices=("quality", "fast", "progressive"))
 RENDER_AHEAD = Spec("bool", True)
+#: The side of the trihedron's plates, the seams' length [m] (``[part] plate_size``, in both simulators;
+#: ``models/trihedron.xml``'s): at most 2 m, the arm must see and reach the part (the cell's floor is 5 m
+#: across); the kinematic simulator takes the same range.
+PLATE_SIZE_M = Spec("float", 0.4, 0.0, 2.0, open_low=True, unit="m")
 #: Physics time step of the cell [s].
 TIMESTEP_S = Spec("float", 0.002, 0.0, 0.05, open_low=True, open_high=True, unit="s")
 

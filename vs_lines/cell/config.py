@@ -33,10 +33,6 @@ PLACEMENT_SHARE = 0.7
 DRIVINGS = settings.DRIVING.choices
 
 _VECTOR = {"position": Spec("vec3", unit="m"), "rotation_vector": Spec("vec3", unit="rad")}
-#: The side of the trihedron's plates, the seams' length [m] (``[part] plate_size``; ``models/trihedron.xml``'s).
-DEFAULT_PLATE_SIZE = 0.4
-#: Its range: the arm must see and reach the part.
-PLATE_SIZE_M = Spec("float", DEFAULT_PLATE_SIZE, 0.0, 2.0, open_low=True, unit="m")
 #: The largest seam sag the bent plates model [m] (a bend, not a fold: the field of :mod:`vs_lines.cell.seams`).
 SEAM_SAG_M = Spec("float", 0.0, 0.0, 0.02, unit="m")
 _LASER = {"baseline_m": settings.LASER_BASELINE_M, "tilt_deg": settings.LASER_TILT_DEG,
@@ -97,10 +93,11 @@ class PartConfig:
     position: Array = field(default_factory=lambda: np.array([0.95, 0.50, 0.10]))
     rotation_vector: Array = field(default_factory=lambda: np.array([0.0, 0.0, math.pi]))
     seam_sag_m: float = 0.0  #: [m] the plates' bend drops each seam's far end by this (:mod:`vs_lines.cell.seams`)
-    plate_size: float = DEFAULT_PLATE_SIZE  #: [m] side of the plates, the seams' length (the thickness: [scene])
+    #: [m] side of the plates, the seams' length (the thickness: [scene])
+    plate_size: float = settings.PLATE_SIZE_M.default
 
     def __post_init__(self) -> None:
-        check_fields(self, {**_VECTOR, "seam_sag_m": SEAM_SAG_M, "plate_size": PLATE_SIZE_M}, CellError)
+        check_fields(self, {**_VECTOR, "seam_sag_m": SEAM_SAG_M, "plate_size": settings.PLATE_SIZE_M}, CellError)
 
     @property
     def T_world_part(self) -> Array:

@@ -11,14 +11,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from vs_lines.cell.config import DEFAULT_PLATE_SIZE
+from vs_lines import settings
 from vs_lines.cell.frames import Cell, camera_pose, part_pose
 from vs_lines.cell.laser import LaserHit, cast_laser
 from vs_lines.geometry import BinormalizedLine, inverse, transform_points
 from vs_lines.geometry.vectors import Array
 
 #: Length of each seam from the junction to the plate's far edge [m], by default (``PartConfig.plate_size``).
-EDGE_LENGTH = DEFAULT_PLATE_SIZE
+EDGE_LENGTH = settings.PLATE_SIZE_M.default
 
 
 class GroundTruth(NamedTuple):

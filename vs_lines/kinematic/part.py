@@ -9,6 +9,7 @@ from functools import cached_property
 
 import numpy as np
 
+from vs_lines import settings
 from vs_lines.errors import GeometryError
 from vs_lines.geometry.faces import FacePlanes, face_planes
 from vs_lines.geometry.vectors import Array
@@ -71,7 +72,7 @@ class LineSet:
         return np.vstack([self.starts, self.ends, self.points, *junction])
 
 
-def orthogonal_trihedron(plate_size: float = 0.4) -> LineSet:
+def orthogonal_trihedron(plate_size: float = settings.PLATE_SIZE_M.default) -> LineSet:
     """The welding junction of §4.1: edges along the part's +x, +y, +z from the junction at the origin, and the
     three square plates (quadrants of the planes z = 0, x = 0, y = 0) of side ``plate_size`` [m]."""
     if not np.isfinite(plate_size) or plate_size <= 0:

@@ -137,7 +137,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "lost_cycles": Key("int", 0, 0, 100_000, doc="cycles a lost edge is waited for (arm still) before stopping"),
     },
     "part": {
-        "plate_size": Key("float", 0.4, 0.0, 10.0, True, unit="m", doc="side of the trihedron's plates"),
+        "plate_size": Key.of(settings.PLATE_SIZE_M, "side of the trihedron's plates"),
         "position": Key("vec3", None, unit="m", optional=True,
                         doc="the part frame's origin (the junction) in the world, in the cell; default: the cell's"),
         "rotation_vector": Key("vec3", None, unit="rad", optional=True,

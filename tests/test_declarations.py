@@ -1,0 +1,35 @@
+"""One declaration per setting (issue 26): each value below is written once, and every other place that has a
+default, a range or a list of choices for it reads that one declaration. Each test reads the declaration and
+every reader, and fails when one of them has drifted to its own copy."""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+
+from vs_lines import settings
+from vs_lines.kinematic.part import orthogonal_trihedron
+from vs_lines.servo.scenario import SCHEMA
+from vs_lines.validation import Spec
+
+
+def _range(spec: Spec) -> tuple[object, ...]:
+    """Every field of a :class:`Spec` (a scenario key's documentation and plants left out)."""
+    return tuple(getattr(spec, f.name) for f in dataclasses.fields(Spec))
+
+
+def _default(function: object, parameter: str) -> object:
+    return inspect.signature(function).parameters[parameter].default  # type: ignore[arg-type]
+
+
+def test_the_plate_size_is_declared_once():
+    """[part] plate_size, the cell's PartConfig, its ground truth's edge length and the kinematic trihedron all
+    read settings.PLATE_SIZE_M: one default, one range (the cell's 2 m, in both simulators)."""
+    from vs_lines import cell as vc
+    from vs_lines.cell.config import PartConfig
+
+    spec = settings.PLATE_SIZE_M
+    assert _range(SCHEMA["part"]["plate_size"]) == _range(spec)
+    assert PartConfig().plate_size == spec.default == vc.EDGE_LENGTH
+    assert _default(orthogonal_trihedron, "plate_size") == spec.default
+    assert PartConfig(plate_size=spec.high).plate_size == spec.high
