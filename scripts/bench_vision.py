@@ -173,7 +173,7 @@ def imaging_rows(cell: vc.Cell, K: np.ndarray, paths: list[np.ndarray], starts: 
     rows = []
     for preset in presets:
         imaging = Imaging.from_preset(preset, seed, latency_cycles=0)
-        camera = Camera(cell, "quality", imaging)
+        camera = Camera(cell, "quality", imaging, render_ahead=False)  # each frame of the pose just set
         formed: list[tuple[np.ndarray, dict]] = []
         for q in list(views) + list(paths):
             vc.set_joint_positions(cell, q)

@@ -77,7 +77,7 @@ def former_session():
     """The complex scenario taught in the former layout (fast profile)."""
     scenario = load_scenario("complex")
     config = dataclasses.replace(scenario.cell_config(), part=FORMER_PART)
-    session = cell_run.open_session(config, "fast")
+    session = cell_run.open_session(config, "fast", render_ahead=False)  # each frame of its own cycle
     teaching = cell_run.teach(session, config.part.T_world_part @ scenario.desired_pose())
     yield session, scenario.cell_loop(render="fast", max_steps=100), teaching
     session.renderer.close()

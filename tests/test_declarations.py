@@ -33,3 +33,21 @@ def test_the_plate_size_is_declared_once():
     assert PartConfig().plate_size == spec.default == vc.EDGE_LENGTH
     assert _default(orthogonal_trihedron, "plate_size") == spec.default
     assert PartConfig(plate_size=spec.high).plate_size == spec.high
+
+
+def _field_default(cls: type, name: str) -> object:
+    return next(f.default for f in dataclasses.fields(cls) if f.name == name)
+
+
+def test_render_ahead_is_declared_once():
+    """[cell] render_ahead, the cell loop's settings and the camera and session built without the loop's say all
+    default to settings.RENDER_AHEAD (they defaulted to false while the scenario said true)."""
+    from vs_lines.servo import cell_run
+    from vs_lines.servo.cell_camera import Camera
+    from vs_lines.servo.cell_loop import CellLoopConfig
+
+    spec = settings.RENDER_AHEAD
+    assert _range(SCHEMA["cell"]["render_ahead"]) == _range(spec)
+    assert _field_default(CellLoopConfig, "render_ahead") is spec.default
+    assert _default(Camera, "render_ahead") is spec.default
+    assert _default(cell_run.open_session, "render_ahead") is spec.default

@@ -114,7 +114,7 @@ def taught():
     """A cell session taught at the translation scenario's pose (fast profile), shared by the fault tests."""
     scenario = load_scenario("translation")
     config, loop = scenario.cell_config(), scenario.cell_loop(render="fast", max_steps=600)
-    session = cell_run.open_session(config, "fast")
+    session = cell_run.open_session(config, "fast", render_ahead=False)  # painted() replaces renderer.render
     T_world_part = config.part.T_world_part
     teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())
     yield session, loop, teaching, T_world_part @ scenario.initial_pose()

@@ -148,9 +148,9 @@ def test_frames_arrive_latency_cycles_late_and_fresh_after_a_flush():
     first frames: the pose the arm stood at); after a flush the frame is of the pose now. (Each frame is
     detected afresh: a tracker's result depends a little on the frames before.)"""
     config = vc.CellConfig()
-    session = cell_run.open_session(config, "fast")
+    session = cell_run.open_session(config, "fast", render_ahead=False)  # the camera without latency
     q0 = cell_run.go_to(session, vc.default_desired_pose(config))
-    late = Camera(session.cell, "fast", Imaging(latency_cycles=2))
+    late = Camera(session.cell, "fast", Imaging(latency_cycles=2), render_ahead=False)
     now, delayed = [], []
     for k in range(6):
         vc.set_joint_positions(session.cell, q0 + k * np.array([0.0, 0.0, 0.0, 0.01, 0.01, 0.0]))
@@ -170,7 +170,7 @@ def test_a_camera_rendering_ahead_delivers_each_frame_one_cycle_later(latency):
     """Rendering ahead (the next frame drawn while this one is measured) is the FIFO with latency + 1: the
     junction in frame k is the one a camera without latency saw at k − latency − 1; fresh after a flush."""
     config = vc.CellConfig()
-    session = cell_run.open_session(config, "fast")
+    session = cell_run.open_session(config, "fast", render_ahead=False)  # the camera without latency
     q0 = cell_run.go_to(session, vc.default_desired_pose(config))
     ahead = Camera(session.cell, "fast", Imaging(latency_cycles=latency), render_ahead=True)
     assert ahead.delay == latency + 1

@@ -170,7 +170,7 @@ def test_the_servo_finds_a_part_that_is_not_where_the_cell_says():
 
     scenario = load_scenario("translation")
     config, loop = scenario.cell_config(), scenario.cell_loop()
-    session = cell_run.open_session(config, loop.profile, loop.imaging)
+    session = cell_run.open_session(config, loop.profile, loop.imaging, render_ahead=loop.render_ahead)
     try:
         T_world_part = config.part.T_world_part
         teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())

@@ -63,7 +63,7 @@ def test_the_spot_is_measured_as_the_camera_moves_along_the_junctions_view_line(
     scenario = load_scenario("complex")
     loop = scenario.cell_loop()
     config = scenario.cell_config()
-    session = cell_run.open_session(config, loop.profile, loop.imaging)
+    session = cell_run.open_session(config, loop.profile, loop.imaging, render_ahead=loop.render_ahead)
     try:
         T_desired = config.part.T_world_part @ scenario.desired_pose()
         taught = cell_run.teach(session, T_desired)

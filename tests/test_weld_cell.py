@@ -24,7 +24,7 @@ def session():
     config = W.weld_cell_config(scenario)
     config = dataclasses.replace(config, part=dataclasses.replace(config.part, seam_sag_m=SAG))
     loop = scenario.cell_loop(render="fast")
-    opened = cell_run.open_session(config, loop.profile, loop.imaging)
+    opened = cell_run.open_session(config, loop.profile, loop.imaging, render_ahead=loop.render_ahead)
     yield opened, loop
     opened.renderer.close()
 

@@ -108,7 +108,7 @@ def calibrate(scenario: Scenario, views: int = VIEWS, board: Board | None = None
     width, height = config.camera.width, config.camera.height
     K_known = told.K if told is not None else intrinsics(config.camera.fovy_deg, width, height)  # the data sheet's
     cell = vc.make_cell(config)
-    camera = Camera(cell, profile, loop.imaging)
+    camera = Camera(cell, profile, loop.imaging, loop.render_ahead)  # every frame follows a flush: a still
     try:
         flanges, found, tried = _show_board(cell, camera, robot, board, K_known, views)
     finally:

@@ -21,6 +21,7 @@ from concurrent.futures import Future
 import numpy as np
 
 from vs_lines import cell as vc
+from vs_lines import settings
 from vs_lines.cell.render import Profile
 from vs_lines.servo.cell_imaging import LensMap, form_image, lens_map
 from vs_lines.servo.imaging import Imaging
@@ -28,9 +29,10 @@ from vs_lines.servo.imaging import Imaging
 
 class Camera:
     """The eye-in-hand camera of ``cell`` with the ``imaging`` of its frames, rendered with ``profile`` (ahead
-    of the vision by one cycle with ``render_ahead``)."""
+    of the vision by one cycle with ``render_ahead``, by default as ``[cell] render_ahead``)."""
 
-    def __init__(self, cell: vc.Cell, profile: Profile, imaging: Imaging, render_ahead: bool = False) -> None:
+    def __init__(self, cell: vc.Cell, profile: Profile, imaging: Imaging,
+                 render_ahead: bool = settings.RENDER_AHEAD.default) -> None:
         camera = cell.config.camera
         self.lens: LensMap | None = None
         if imaging.distorted:

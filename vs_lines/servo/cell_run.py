@@ -69,7 +69,7 @@ from vs_lines.servo.floor import (
 from vs_lines.servo.imaging import Imaging
 from vs_lines.servo.loop import LoopSettings, LoopStep, run_loop
 from vs_lines.servo.smoothing import smoothing_factor
-from vs_lines.settings import Profile
+from vs_lines.settings import RENDER_AHEAD, Profile
 from vs_lines.vision import LaserLineLearner, Tracker, VisionResult
 
 #: The cell resolves what its vision measures: its floor is measured, never assumed (this only keeps a
@@ -147,11 +147,12 @@ class CellRun(NamedTuple):
 
 
 def open_session(config: vc.CellConfig, profile: Profile, imaging: Imaging | None = None,
-                 calibration: CameraCalibration | None = None, render_ahead: bool = False) -> CellSession:
+                 calibration: CameraCalibration | None = None,
+                 render_ahead: bool = RENDER_AHEAD.default) -> CellSession:
     """Build the cell, the eye camera with its imaging (rendering each frame while the last one is measured with
-    ``render_ahead``), and what knows the camera only by its ``calibration`` (None: by the cell's truth, its K,
-    the lens's distortion and the mount): the tracker (K, distortion) and the robot model (the mount, where the
-    calibration has one)."""
+    ``render_ahead``, by default as ``[cell] render_ahead``), and what knows the camera only by its
+    ``calibration`` (None: by the cell's truth, its K, the lens's distortion and the mount): the tracker (K,
+    distortion) and the robot model (the mount, where the calibration has one)."""
     cell = vc.make_cell(config)
     imaging = imaging or Imaging()
     camera = Camera(cell, profile, imaging, render_ahead)
