@@ -45,7 +45,7 @@ def test_the_board_is_rendered_where_it_says():
     T_world_camera = calibration_views(board, K, 640, 480, 1)[0]
     vc.set_joint_positions(cell, vr.solve_ik(vr.load_robot(config.rig), T_world_camera, READY_Q))
     truth = project(K, transform_points(inverse(vc.camera_pose(cell)) @ board.T_world_board, board.corners()))
-    renderer = vc.make_renderer(cell)
+    renderer = vc.make_renderer(cell, profile="quality")  # multisampled in one render(): the bound is quality's
     try:
         corners = find_corners(renderer.render(), board.inner, truth + 3.0)  # a rough prediction orders them
     finally:

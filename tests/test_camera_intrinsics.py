@@ -32,7 +32,7 @@ def test_the_render_reproduces_the_configured_intrinsics():
     cell = vc.make_cell(config)
     q = vr.solve_ik(vr.load_robot(config.rig), vc.default_desired_pose(config), READY_Q)
     vc.set_joint_positions(cell, q)
-    renderer = vc.make_renderer(cell)
+    renderer = vc.make_renderer(cell, profile="quality")  # multisampled in one render(): the bound is quality's
     try:
         K = vc.camera_intrinsics(cell)
         result = Tracker(K).track(renderer.render())

@@ -51,3 +51,17 @@ def test_render_ahead_is_declared_once():
     assert _field_default(CellLoopConfig, "render_ahead") is spec.default
     assert _default(Camera, "render_ahead") is spec.default
     assert _default(cell_run.open_session, "render_ahead") is spec.default
+
+
+def test_the_render_profile_is_declared_once():
+    """[cell] render, the cell loop's settings, make_renderer's default and the renderer's profiles all read
+    settings.RENDER (make_renderer defaulted to quality while the scenario says progressive)."""
+    from vs_lines.cell.render import PROFILES, make_renderer
+    from vs_lines.servo.cell_loop import CellLoopConfig
+
+    spec = settings.RENDER
+    assert _range(SCHEMA["cell"]["render"]) == _range(spec)
+    assert _field_default(CellLoopConfig, "profile") == spec.default
+    assert _default(make_renderer, "profile") == spec.default
+    assert PROFILES == spec.choices
+

@@ -287,11 +287,12 @@ def _widened(cell: Cell, size: tuple[int, int]) -> dict[str, Array]:
     return {"cam_fovy": np.array(2.0 * math.degrees(math.atan(size[1] / 2.0 / focal)))}
 
 
-def make_renderer(cell: Cell, camera: str = EYE_CAMERA, profile: Profile = "quality",
+def make_renderer(cell: Cell, camera: str = EYE_CAMERA, profile: Profile = settings.RENDER.default,
                   size: tuple[int, int] | None = None, wide: bool = False) -> CellRenderer:
-    """A renderer for ``camera`` (``eye`` or ``overview``) at ``size`` = (width, height) [px] (default: the
-    eye camera's configured resolution). ``wide``: the eye camera's focal length and principal point on the
-    larger ``size``, the same margin on each side: the ideal image a distorting lens samples."""
+    """A renderer for ``camera`` (``eye`` or ``overview``) with ``profile`` (default: ``[cell] render``'s) at
+    ``size`` = (width, height) [px] (default: the eye camera's configured resolution). ``wide``: the eye
+    camera's focal length and principal point on the larger ``size``, the same margin on each side: the ideal
+    image a distorting lens samples."""
     if profile not in _SAMPLES:
         raise CellError(f"render profile must be one of {PROFILES}, got {profile!r}")
     if camera not in (EYE_CAMERA, OVERVIEW_CAMERA):

@@ -27,6 +27,8 @@ def write_snapshots(out_dir: pathlib.Path, config: CellConfig | None = None) -> 
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = {}
     for name, camera in (("camera", EYE_CAMERA), ("cell", OVERVIEW_CAMERA)):
+        # quality, not [cell] render's default: a picture for people, taken in one render, multisampled and
+        # shadowed (progressive's single render() is one sample a pixel, without shadows)
         renderer = make_renderer(cell, camera=camera, profile="quality")
         try:
             image = renderer.render()
