@@ -4,6 +4,7 @@ every reader, and fails when one of them has drifted to its own copy."""
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import inspect
 
@@ -65,3 +66,24 @@ def test_the_render_profile_is_declared_once():
     assert _default(make_renderer, "profile") == spec.default
     assert PROFILES == spec.choices
 
+
+def _render_options() -> dict[str, argparse.Action]:
+    """The ``--render`` option of every command of the CLI that has one."""
+    from vs_lines.cli import _parser
+
+    commands = next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return {name: action for name, command in commands.choices.items() for action in command._actions
+            if "--render" in action.option_strings}
+
+
+def test_every_render_option_offers_the_declared_profiles():
+    """run, weld and calibrate offer settings.RENDER's choices (weld and calibrate lacked progressive); run and
+    weld default to the scenario's [cell] render, calibrate to settings.CALIBRATION_RENDER, as calibrate()."""
+    from vs_lines.servo.calibrate import calibrate
+
+    options = _render_options()
+    assert set(options) == {"run", "weld", "calibrate"}
+    assert all(tuple(option.choices) == settings.RENDER.choices for option in options.values())
+    assert options["run"].default is None and options["weld"].default is None
+    assert options["calibrate"].default == _default(calibrate, "profile") == settings.CALIBRATION_RENDER
+    assert settings.CALIBRATION_RENDER in settings.RENDER.choices

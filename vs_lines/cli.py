@@ -22,7 +22,7 @@ from vs_lines.servo.imaging import PRESET
 from vs_lines.servo.run import CONTROLLERS, SIMULATORS, RunOutcome, run_in_cell, run_scenario
 from vs_lines.servo.scenario import Scenario, builtin_scenarios, load_scenario
 from vs_lines.servo.summary import build_summary, final_errors
-from vs_lines.settings import RENDER
+from vs_lines.settings import CALIBRATION_RENDER, RENDER
 
 EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_WRITE_FAILED = 74  #: EX_IOERR of sysexits.h: an output could not be written (the file is named)
@@ -108,7 +108,8 @@ def _parser() -> argparse.ArgumentParser:
                                "JSON summary with its `seams`")
     weld.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
     weld.add_argument("--sim", choices=("mujoco",), default="mujoco", help="simulator (the cell only)")
-    weld.add_argument("--render", choices=("quality", "fast"), help="render profile (default: the scenario's)")
+    weld.add_argument("--render", choices=RENDER.choices, help="render profile (default: the scenario's [cell] "
+                      "render)")
     weld.add_argument("--controller", choices=CONTROLLERS, default="plucker", help="law of the reach phase")
     weld.add_argument("--activation", choices=("sequential", "simultaneous", "smooth"),
                       help="override the scenario's activation schedule")
@@ -174,8 +175,8 @@ def _parser() -> argparse.ArgumentParser:
                            "[imaging] (default: %(default)s)")
     calibrate.add_argument("--views", type=_positive_int, default=20,
                            help="arm poses that must see the board, 15-30 (default: %(default)s)")
-    calibrate.add_argument("--render", choices=("quality", "fast"), default="quality",
-                           help="render profile (default: %(default)s)")
+    calibrate.add_argument("--render", choices=RENDER.choices, default=CALIBRATION_RENDER,
+                           help="render profile (default: %(default)s, whose stills give the most accurate corners)")
     calibrate.add_argument("--seed", type=_seed, default=0, help="seed of the camera's noise (default: %(default)s)")
     calibrate.set_defaults(command=_calibrate)
     return parser

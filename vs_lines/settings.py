@@ -30,6 +30,11 @@ DRIVING = Spec("choice", "physics", choices=("physics", "kinematic"))
 Profile = Literal["quality", "fast", "progressive"]
 RENDER = Spec("choice", "progressive", choices=("quality", "fast", "progressive"))
 RENDER_AHEAD = Spec("bool", True)
+#: The render profile of ``vs-lines calibrate`` by default, not ``[cell] render``'s: every frame of a calibration
+#: is a still, which quality renders once with 8-sample multisampling (progressive: 8 renders averaged, as long),
+#: and its corners gave about half the errors (the tests' odd camera and ``translation``'s: focal lengths 0.01
+#: against 0.02 %, principal point 0.05 against 0.09 px). Any of RENDER's choices may be asked for.
+CALIBRATION_RENDER: Profile = "quality"
 #: The side of the trihedron's plates, the seams' length [m] (``[part] plate_size``, in both simulators;
 #: ``models/trihedron.xml``'s): at most 2 m, the arm must see and reach the part (the cell's floor is 5 m
 #: across); the kinematic simulator takes the same range.

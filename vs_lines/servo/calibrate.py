@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, Literal, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -28,6 +28,7 @@ from vs_lines.geometry.se3 import inverse, look_at, pose_error, so3_exp, transfo
 from vs_lines.geometry.vectors import Array
 from vs_lines.servo.cell_camera import Camera
 from vs_lines.servo.scenario import Scenario
+from vs_lines.settings import CALIBRATION_RENDER, Profile
 from vs_lines.vision.chessboard import find_corners, fit_hand_eye, fit_intrinsics
 
 #: Arm poses the board is shown from, by default (the workflow asks for 15–30).
@@ -91,7 +92,7 @@ def _whole(board: Board, K: Array, width: int, height: int, T_board_camera: Arra
 
 
 def calibrate(scenario: Scenario, views: int = VIEWS, board: Board | None = None,
-              profile: Literal["quality", "fast"] = "quality", seed: int = 0) -> CalibrationOutcome:
+              profile: Profile = CALIBRATION_RENDER, seed: int = 0) -> CalibrationOutcome:
     """Calibrate the camera of ``scenario``'s cell (its [camera], [imaging] and mount) from ``views`` arm
     poses that show it ``board`` whole (default :class:`Board`), of up to 2 ``views`` planned
     (:func:`calibration_views`: what the robot cannot reach or the camera does not see whole is skipped);
