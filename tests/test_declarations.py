@@ -8,6 +8,8 @@ import argparse
 import dataclasses
 import inspect
 
+import numpy as np
+
 from vs_lines import settings
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.servo.scenario import SCHEMA
@@ -87,3 +89,48 @@ def test_every_render_option_offers_the_declared_profiles():
     assert options["run"].default is None and options["weld"].default is None
     assert options["calibrate"].default == _default(calibrate, "profile") == settings.CALIBRATION_RENDER
     assert settings.CALIBRATION_RENDER in settings.RENDER.choices
+
+
+def _with_singular_values(rng: np.random.Generator, values: np.ndarray, rows: int) -> np.ndarray:
+    """A random (rows, 6) matrix with the given singular values."""
+    U, _ = np.linalg.qr(rng.normal(size=(rows, 6)))
+    V, _ = np.linalg.qr(rng.normal(size=(6, 6)))
+    return (U * values) @ V.T
+
+
+def test_every_ibvs_law_takes_the_one_step_and_its_one_rcond(rng):
+    """Point, (ρ, θ) line and line + laser IBVS are v = −λ L⁺ e through ibvs_step, truncating at IBVS_RCOND: an
+    L whose sixth singular value is just below it gets no step along that direction, whichever law (point IBVS
+    had its own 1e-8 and inverted it); one just above it is inverted."""
+    from vs_lines.control.ibvs import IBVS_RCOND, ibvs_step
+    from vs_lines.control.line_ibvs import line_feature_error, line_ibvs_control, line_laser_ibvs_control
+    from vs_lines.control.point_ibvs import point_ibvs_control
+
+    xy, xy_star = rng.normal(size=(2, 4, 2))
+    h, h_star = (n / np.linalg.norm(n, axis=-1, keepdims=True) for n in rng.normal(size=(2, 3, 3)))
+    s, s_star = 12.0, 10.5
+    for ratio, truncated in ((0.5 * IBVS_RCOND, True), (2.0 * IBVS_RCOND, False)):
+        values = np.array([3.0, 2.0, 1.5, 1.0, 0.5, 3.0 * ratio])
+        L_points, L_lines, L_laser = (_with_singular_values(rng, values, rows) for rows in (8, 6, 7))
+        expected = {
+            "point": (point_ibvs_control(xy, xy_star, L_points, 0.7),
+                      ibvs_step(L_points, (xy - xy_star).reshape(-1), 0.7), L_points),
+            "line": (line_ibvs_control(h, h_star, L_lines, 0.7),
+                     ibvs_step(L_lines, line_feature_error(h, h_star), 0.7), L_lines),
+            "laser": (line_laser_ibvs_control(h, h_star, s, s_star, L_laser, 0.7),
+                      ibvs_step(L_laser, np.r_[line_feature_error(h, h_star), s - s_star], 0.7), L_laser),
+        }
+        for name, (law, step, L) in expected.items():
+            np.testing.assert_array_equal(law, step, err_msg=name)
+            weakest = np.linalg.svd(L)[2][-1]  # the right singular vector of the smallest singular value
+            assert (abs(weakest @ law) < 1e-12) == truncated, (name, ratio)
+
+
+
+def test_the_ibvs_algebra_is_written_once():
+    """Only control/ibvs.py takes a pseudo-inverse among the laws."""
+    from pathlib import Path
+
+    control = Path(__file__).resolve().parents[1] / "vs_lines" / "control"
+    takers = sorted(p.name for p in control.glob("*.py") if "pinv(" in p.read_text(encoding="utf-8"))
+    assert takers == ["ibvs.py"]

@@ -3,20 +3,18 @@
 An image line is x cos θ + y sin θ = ρ in normalized coordinates (θ ∈ (−π, π], which keeps the line's
 orientation, see :func:`vs_lines.geometry.image_line.rho_theta`). Its interaction matrix needs a plane
 A X + B Y + C Z + D = 0 (camera frame, D ≠ 0) containing the 3D line; the law is the pseudo-inverse one,
-v = −λ L⁺ (s − s*), with L taken at the current, the desired or the mean features.
+v = −λ L⁺ (s − s*) (:func:`vs_lines.control.ibvs.ibvs_step`), with L taken at the current, the desired or the
+mean features.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from vs_lines.control.ibvs import ibvs_step
 from vs_lines.geometry.image_line import rho_theta
 from vs_lines.geometry.vectors import Array, cross
 
-#: Relative singular value below which L⁺ truncates. Lines through one point (the trihedron's edges meet at
-#: the junction) leave the translation along that point's view line unseen: L has rank 5, and from measured
-#: lines its sixth singular value is noise (~1e-4 of the first in the cell), which must not be inverted.
-PINV_RCOND = 1e-3
 #: Where an IBVS interaction matrix is taken: at the current, the desired, or the mean of both.
 INTERACTION_AT = ("current", "desired", "mean")
 
@@ -72,9 +70,7 @@ def line_ibvs_control(h: Array, h_star: Array, L: Array, gain: float | Array) ->
         L: (..., 2n, 6) interaction matrix (current, desired or mean: see :func:`stacked_interaction`).
         gain: λ > 0 [1/s].
     """
-    error = line_feature_error(h, h_star)
-    pinv = np.linalg.pinv(L, rcond=PINV_RCOND)
-    return -np.asarray(gain)[..., None] * (pinv @ error[..., None])[..., 0]
+    return ibvs_step(L, line_feature_error(h, h_star), gain)
 
 
 def laser_interaction(u_l: Array, k: float | Array) -> Array:
@@ -93,5 +89,4 @@ def line_laser_ibvs_control(h: Array, h_star: Array, s: Array, s_star: Array, L:
     lines fix 5 DoF; s fixes the sixth, the depth along u̲_l. A spot not seen (s NaN) contributes no error."""
     laser_error = np.nan_to_num(np.asarray(s, dtype=float) - np.asarray(s_star, dtype=float), nan=0.0)
     error = np.concatenate([line_feature_error(h, h_star), laser_error[..., None]], -1)
-    pinv = np.linalg.pinv(L, rcond=PINV_RCOND)
-    return -np.asarray(gain)[..., None] * (pinv @ error[..., None])[..., 0]
+    return ibvs_step(L, error, gain)

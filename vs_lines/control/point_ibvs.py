@@ -1,13 +1,15 @@
 """Baseline: classical image-based visual servoing on points (Espiau, Chaumette & Rives 1992).
 
 A point at depth Z [m] with normalized image coordinates (x, y) moves as (ẋ, ẏ) = L (v, ω) for the camera
-screw; the law is v = −λ L⁺ (s − s*), with L at the current, the desired or the mean features.
+screw; the law is v = −λ L⁺ (s − s*) (:func:`vs_lines.control.ibvs.ibvs_step`), with L at the current, the
+desired or the mean features.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from vs_lines.control.ibvs import ibvs_step
 from vs_lines.geometry.vectors import Array
 
 
@@ -30,4 +32,4 @@ def stacked_point_interaction(xy: Array, depth: Array) -> Array:
 def point_ibvs_control(xy: Array, xy_star: Array, L: Array, gain: float | Array) -> Array:
     """v = −λ L⁺ (s − s*): the camera screw (..., 6) from m points (..., m, 2) and their (..., 2m, 6) L."""
     error = (xy - xy_star).reshape(xy.shape[:-2] + (-1,))
-    return -np.asarray(gain)[..., None] * (np.linalg.pinv(L, rcond=1e-8) @ error[..., None])[..., 0]
+    return ibvs_step(L, error, gain)
