@@ -126,11 +126,33 @@ def test_every_ibvs_law_takes_the_one_step_and_its_one_rcond(rng):
             assert (abs(weakest @ law) < 1e-12) == truncated, (name, ratio)
 
 
-
-def test_the_ibvs_algebra_is_written_once():
-    """Only control/ibvs.py takes a pseudo-inverse among the laws."""
+def test_the_ibvs_algebra_and_the_paper_sign_are_written_once():
+    """Only control/ibvs.py takes a pseudo-inverse in the laws, and only geometry/screw.py negates a screw into
+    the paper's (V, Ω): the law registry's bare screws and the direction propagation go through it."""
     from pathlib import Path
 
-    control = Path(__file__).resolve().parents[1] / "vs_lines" / "control"
-    takers = sorted(p.name for p in control.glob("*.py") if "pinv(" in p.read_text(encoding="utf-8"))
+    root = Path(__file__).resolve().parents[1] / "vs_lines"
+    takers = sorted(p.name for p in (root / "control").glob("*.py") if "pinv(" in p.read_text(encoding="utf-8"))
     assert takers == ["ibvs.py"]
+    for path in (root / "control" / "laws.py", root / "geometry" / "motion.py"):
+        assert "paper_screw(" in path.read_text(encoding="utf-8"), path
+
+
+def test_a_bare_screw_is_reported_in_the_paper_screw_of_geometry_screw(rng):
+    """LawSpec.command reports a law's bare camera screw as paper_screw's (V, Ω); the propagated directions turn
+    by that Ω (u̇ = Ω × u, eq 20)."""
+    from vs_lines.control.laws import LawSpec
+    from vs_lines.geometry.motion import propagate_directions
+    from vs_lines.geometry.screw import paper_screw
+    from vs_lines.geometry.se3 import so3_exp
+
+    screw = rng.normal(size=(2, 6))
+    command = LawSpec("bare", lambda *_: screw).command(None, None, None)  # type: ignore[arg-type]
+    V, Omega = paper_screw(screw)
+    np.testing.assert_array_equal(command.screw, screw)
+    np.testing.assert_array_equal(command.V_h, V)
+    np.testing.assert_array_equal(command.Omega, Omega)
+    assert not command.V_l.any()
+    u = rng.normal(size=(2, 3, 3))
+    turned = np.einsum("bij,bnj->bni", so3_exp(Omega[0:2] * 0.1), u)
+    np.testing.assert_allclose(propagate_directions(u, screw, 0.1), turned, atol=1e-15)

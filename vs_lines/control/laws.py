@@ -30,7 +30,7 @@ from vs_lines.control.pbvs import pbvs_control
 from vs_lines.control.point_ibvs import point_ibvs_control, stacked_point_interaction
 from vs_lines.control.rotation import CENTRING_GATE_DEG, CENTRING_WEIGHT, centred_rotation_control
 from vs_lines.errors import ScenarioError
-from vs_lines.geometry.screw import camera_screw
+from vs_lines.geometry.screw import camera_screw, paper_screw
 from vs_lines.geometry.vectors import Array
 from vs_lines.validation import Spec, check_fields
 
@@ -100,12 +100,14 @@ class LawSpec:
             raise ScenarioError(f"law {self.name!r}: needs = {sorted(self.needs)}: choose among {', '.join(NEEDS)}")
 
     def command(self, current: Measurement, desired: Measurement, context: LawContext) -> PluckerCommand:
-        """The law's output as a command; a bare screw is reported as the paper's relative screw (V_l = 0)."""
+        """The law's output as a command; a bare screw is reported as the paper's relative screw (V_h = V, Ω;
+        V_l = 0), converted where the two screws meet (:func:`~vs_lines.geometry.screw.paper_screw`)."""
         out = self.law(current, desired, context)
         if isinstance(out, PluckerCommand):
             return out
         screw = np.asarray(out, dtype=float)
-        return PluckerCommand(screw, -screw[..., 3:], -screw[..., :3], np.zeros_like(screw[..., :3]))
+        V, Omega = paper_screw(screw)
+        return PluckerCommand(screw, Omega, V, np.zeros_like(V))
 
 
 def _plucker(current: Measurement, desired: Measurement, context: LawContext) -> PluckerCommand:

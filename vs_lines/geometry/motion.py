@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vs_lines.geometry.screw import paper_screw
 from vs_lines.geometry.se3 import so3_exp
 from vs_lines.geometry.vectors import Array, cross, dot
 
@@ -37,6 +38,8 @@ def normal_rate(u: Array, h: Array, depth: Array, V: Array, Omega: Array) -> Arr
 
 def propagate_directions(u: Array, camera_screw: Array, dt: float) -> Array:
     """Eq (20) integrated over ``dt`` [s] for a static scene: the directions (..., n, 3) seen after the camera
-    turned at ω (the angular part of ``camera_screw`` (..., 6)), u(t + dt) = exp(−[ω]× dt) u(t)."""
-    R = so3_exp(-np.asarray(camera_screw)[..., 3:] * dt)  # (..., 3, 3)
+    turned at ω (the angular part of ``camera_screw`` (..., 6)): u(t + dt) = exp([Ω]× dt) u(t) with the paper's
+    Ω = −ω (:func:`~vs_lines.geometry.screw.paper_screw`)."""
+    _, Omega = paper_screw(camera_screw)
+    R = so3_exp(Omega * dt)  # (..., 3, 3)
     return u @ np.swapaxes(R, -1, -2)
