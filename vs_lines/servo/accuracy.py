@@ -69,6 +69,11 @@ JUDGE_EVERY = 5
 CORRECTION_CYCLES = 5
 #: Step of the central differences of :func:`pose_sensitivity` [m, rad].
 SENSITIVITY_STEP = 1e-6
+#: Relative eigenvalue below which the pseudo-inverse of the normal equations JᵀWJ (6, 6) truncates, in G's
+#: weighted least squares. Not the IBVS one (:data:`vs_lines.control.ibvs.IBVS_RCOND`, on a feature matrix L):
+#: the eigenvalues of JᵀWJ are the squares of the weighted J's singular values, so this truncates those below
+#: ≈ 3e-5 of the largest: a direction the features do not see (the DoF a law leaves free).
+NORMAL_RCOND = 1e-9
 #: Standard normal draws (fixed, so a bound is a deterministic function of what the run measured) from which
 #: the percentile of a norm under a Gaussian is read.
 _DRAWS = np.random.default_rng(20261219).standard_normal((4000, 6))
@@ -186,7 +191,7 @@ def accuracy_model(J: Array, still: Array, others: Array, labels: tuple[str, ...
     floor = 1e-12 * max(float(variance.max(initial=0.0)), 1e-30)  # a noise-free component still has a weight
     W = 1.0 / np.maximum(variance, floor)
     normal = J.T @ (W[:, None] * J)
-    G = np.linalg.pinv(normal, rcond=1e-9, hermitian=True) @ (J.T * W)
+    G = np.linalg.pinv(normal, rcond=NORMAL_RCOND, hermitian=True) @ (J.T * W)
     frame_cov = G @ temporal @ G.T
     return AccuracyModel(G, labels, frame_cov / len(still), G @ np.diag(systematic) @ G.T, frame_cov, len(still),
                          variance, bool(free), free, None if tcp_camera is None else np.asarray(tcp_camera, float),
