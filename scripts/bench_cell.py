@@ -23,6 +23,7 @@ import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
+from vs_lines import settings
 from vs_lines.arm import READY_Q as READY
 from vs_lines.geometry import so3_log
 
@@ -114,7 +115,7 @@ def main() -> None:
     parser.add_argument("--servo-steps", type=int, default=300, help="closed-loop cycles per render profile (0: none)")
     args = parser.parse_args()
     figures = run(args.repeats, args.render_repeats)
-    for profile in ("quality", "fast", "progressive") if args.servo_steps > 0 else ():
+    for profile in settings.RENDER.choices if args.servo_steps > 0 else ():
         figures.update(servo_figures(profile, args.servo_steps))
     if args.json:
         print(json.dumps(figures))

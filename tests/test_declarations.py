@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import inspect
+import typing
 
 import numpy as np
 
@@ -66,7 +67,7 @@ def test_the_render_profile_is_declared_once():
     assert _range(SCHEMA["cell"]["render"]) == _range(spec)
     assert _field_default(CellLoopConfig, "profile") == spec.default
     assert _default(make_renderer, "profile") == spec.default
-    assert PROFILES == spec.choices
+    assert PROFILES == spec.choices == typing.get_args(settings.Profile)  # the type's values are the choices
 
 
 def _render_options() -> dict[str, argparse.Action]:

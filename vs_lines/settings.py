@@ -7,7 +7,7 @@ Units: degrees for user-facing angles, metres, pixels. Imports numpy only (throu
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, get_args
 
 from vs_lines.validation import Spec
 
@@ -28,7 +28,7 @@ DRIVING = Spec("choice", "physics", choices=("physics", "kinematic"))
 #: pixel, or one per frame averaged over the frames of a view held still; and whether each frame is rendered
 #: while the last one is measured (one cycle more latency).
 Profile = Literal["quality", "fast", "progressive"]
-RENDER = Spec("choice", "progressive", choices=("quality", "fast", "progressive"))
+RENDER = Spec("choice", "progressive", choices=get_args(Profile))
 RENDER_AHEAD = Spec("bool", True)
 #: The render profile of ``vs-lines calibrate`` by default, not ``[cell] render``'s: every frame of a calibration
 #: is a still, which quality renders once with 8-sample multisampling (progressive: 8 renders averaged, as long),
