@@ -7,7 +7,7 @@ Units: degrees for user-facing angles, metres, pixels. Imports numpy only (throu
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, get_args
 
 from vs_lines.validation import Spec
 
@@ -28,8 +28,17 @@ DRIVING = Spec("choice", "physics", choices=("physics", "kinematic"))
 #: pixel, or one per frame averaged over the frames of a view held still; and whether each frame is rendered
 #: while the last one is measured (one cycle more latency).
 Profile = Literal["quality", "fast", "progressive"]
-RENDER = Spec("choice", "progressive", choices=("quality", "fast", "progressive"))
+RENDER = Spec("choice", "progressive", choices=get_args(Profile))
 RENDER_AHEAD = Spec("bool", True)
+#: The render profile of ``vs-lines calibrate`` by default, not ``[cell] render``'s: every frame of a calibration
+#: is a still, which quality renders once with 8-sample multisampling (progressive: 8 renders averaged, as long),
+#: and its corners gave about half the errors (the tests' odd camera and ``translation``'s: focal lengths 0.01
+#: against 0.02 %, principal point 0.05 against 0.09 px). Any of RENDER's choices may be asked for.
+CALIBRATION_RENDER: Profile = "quality"
+#: The side of the trihedron's plates, the seams' length [m] (``[part] plate_size``, in both simulators;
+#: ``models/trihedron.xml``'s): at most 2 m, the arm must see and reach the part (the cell's floor is 5 m
+#: across); the kinematic simulator takes the same range.
+PLATE_SIZE_M = Spec("float", 0.4, 0.0, 2.0, open_low=True, unit="m")
 #: Physics time step of the cell [s].
 TIMESTEP_S = Spec("float", 0.002, 0.0, 0.05, open_low=True, open_high=True, unit="s")
 
