@@ -60,3 +60,14 @@ def test_intrinsics_come_together_and_inside_the_image(tmp_path):
     with pytest.raises(ScenarioError, match="outside the 640×480 image"):
         load_scenario(_with_camera(tmp_path, "complex", "fx = 5.0\nfy = 5.0\ncx = 900.0\ncy = 10.0\n")
                       ).kinematic_setup()
+
+
+@pytest.mark.parametrize("fovy", [5e-324, 1e-320])
+def test_a_field_of_view_so_small_its_focal_length_overflows_is_refused(fovy):
+    """Found by the property test of scenario files: a fovy whose tangent rounds to zero gave a
+    ZeroDivisionError (a traceback) instead of the named error."""
+    from vs_lines.errors import GeometryError
+    from vs_lines.geometry.camera import intrinsics
+
+    with pytest.raises(GeometryError, match="finite focal length"):
+        intrinsics(fovy, 640, 480)

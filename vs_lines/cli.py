@@ -84,6 +84,14 @@ def _parser() -> argparse.ArgumentParser:
                                      epilog=EXIT_STATUS_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     commands = parser.add_subparsers(required=True, metavar="COMMAND")
+    for add in (_add_run, _add_weld, _add_scenarios, _add_sweep, _add_report, _add_snapshot, _add_calibrate,
+                _add_track):
+        add(commands)
+    return parser
+
+
+def _add_run(commands: Any) -> None:
+    """`vs-lines run`: servo one scenario."""
     run = commands.add_parser("run", help="servo one scenario and print its JSON summary")
     run.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
     _add_sim(run, "run")
@@ -105,6 +113,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--robot", metavar="NAME|PATH", help="override the scenario's [robot] model in the cell: "
                      "ur3, ur5, ur10, panda or a URDF or MJCF path (default: the scenario's, ur5)")
     run.set_defaults(command=_run)
+
+
+def _add_weld(commands: Any) -> None:
+    """`vs-lines weld`: reach the junction, then weld the seams."""
     weld = commands.add_parser("weld", help="reach the junction, then weld the seams from the images; prints the "
                                "JSON summary with its `seams`")
     weld.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
@@ -130,8 +142,16 @@ def _parser() -> argparse.ArgumentParser:
                       help="the part stands M [m] and DEG [deg] off its nominal pose, unknown to the robot "
                       "(default: 0,0)")
     weld.set_defaults(command=_weld)
+
+
+def _add_scenarios(commands: Any) -> None:
+    """`vs-lines scenarios`: list the built-in scenarios."""
     scenarios = commands.add_parser("scenarios", help="list the built-in scenarios")
     scenarios.set_defaults(command=_scenarios)
+
+
+def _add_sweep(commands: Any) -> None:
+    """`vs-lines sweep`: seeded Monte-Carlo studies."""
     sweep = commands.add_parser("sweep", help="seeded Monte-Carlo study; ends with a JSON summary line")
     sweep.add_argument("--scenario", default=DEFAULT_SCENARIO, help="taught pose and settings (default: %(default)s)")
     sweep.add_argument("--runs", type=_positive_int, default=100, help="runs per controller (default: %(default)s)")
@@ -159,15 +179,27 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--results", type=Path, default=Path("vs-lines-sweep.jsonl"),
                        help="JSON-lines results, appended; an interrupted sweep resumes (default: %(default)s)")
     sweep.set_defaults(command=_sweep)
+
+
+def _add_report(commands: Any) -> None:
+    """`vs-lines report`: a sweep's tables and plots."""
     report = commands.add_parser("report", help="markdown tables (stdout) and plots (--out) of a sweep's results")
     report.add_argument("results", type=Path, metavar="RESULTS.jsonl", help="a results file of `vs-lines sweep`")
     report.add_argument("--out", type=Path, default=None,
                         help="also draw comparison.png into this folder (needs matplotlib: vs-lines[figures])")
     report.set_defaults(command=_report)
+
+
+def _add_snapshot(commands: Any) -> None:
+    """`vs-lines snapshot`: the cell's two pictures."""
     snapshot = commands.add_parser("snapshot", help="write camera.png (eye-in-hand view) and cell.png (overview)")
     snapshot.add_argument("--out", type=Path, default=Path("."), help="output folder (default: %(default)s)")
     snapshot.add_argument("--scene", choices=PRESETS, default="clean", help="[scene] preset (default: %(default)s)")
     snapshot.set_defaults(command=_snapshot)
+
+
+def _add_calibrate(commands: Any) -> None:
+    """`vs-lines calibrate`: the cell camera's calibration."""
     calibrate = commands.add_parser("calibrate", help="calibrate the cell's camera (intrinsics, distortion, mount) "
                                     "from images of a chessboard; ends with a JSON line of its errors")
     calibrate.add_argument("--out", type=Path, required=True, metavar="FILE.yaml",
@@ -180,11 +212,10 @@ def _parser() -> argparse.ArgumentParser:
                            help="render profile (default: %(default)s, whose stills give the most accurate corners)")
     calibrate.add_argument("--seed", type=_seed, default=0, help="seed of the camera's noise (default: %(default)s)")
     calibrate.set_defaults(command=_calibrate)
-    _add_track(commands)
-    return parser
 
 
 def _add_track(commands: Any) -> None:
+    """`vs-lines track SOURCE`: the replay plant."""
     track = commands.add_parser("track", help="run the vision and a law on recorded frames, without a robot (the "
                                 "first step with a real camera); one results line per frame")
     track.add_argument("source", type=Path, metavar="SOURCE", help="a folder of images, a video file, a .rrd of "

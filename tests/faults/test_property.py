@@ -85,7 +85,10 @@ def _hang(signum, frame):
     raise TimeoutError(f"one example ran longer than {EXAMPLE_TIMEOUT_S} s")
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+# derandomize: the same 300 examples on every run, so that CI is reproducible (a random draw found the tiny
+# fovy below, now tests/test_camera_intrinsics.py); to explore further, run with derandomize=False.
+@settings(max_examples=300, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(changes)
 def test_any_scenario_file_ends_in_0_1_or_2_without_a_traceback(tmp_path, capsys, edits):
     """Random values, types and nesting in a scenario: exit 0, 1 or 2; no traceback, no RuntimeWarning, no hang;

@@ -24,7 +24,10 @@ def intrinsics(fovy_deg: float, width: int, height: int) -> Array:
         raise GeometryError(f"width and height must be positive integers [px], got {width}×{height}")
     if not math.isfinite(fovy_deg) or not 0.0 < fovy_deg < 180.0:
         raise GeometryError(f"fovy must be in (0, 180) degrees, got {fovy_deg}")
-    focal = 0.5 * height / math.tan(math.radians(fovy_deg) / 2.0)
+    half = math.tan(math.radians(fovy_deg) / 2.0)
+    if half <= 0.0 or not math.isfinite(0.5 * height / half):  # fovy so small its tangent rounds to 0
+        raise GeometryError(f"fovy must be in (0, 180) degrees and give a finite focal length, got {fovy_deg}")
+    focal = 0.5 * height / half
     return np.array([[focal, 0.0, (width - 1) / 2.0], [0.0, focal, (height - 1) / 2.0], [0.0, 0.0, 1.0]])
 
 

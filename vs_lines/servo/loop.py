@@ -17,11 +17,17 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
-from vs_lines.control.activation import ScheduleConfig, activation_weights, initial_schedule, update_schedule
+from vs_lines.control.activation import (
+    ScheduleConfig,
+    ScheduleState,
+    activation_weights,
+    initial_schedule,
+    update_schedule,
+)
 from vs_lines.control.law import PluckerCommand
 from vs_lines.control.laws import LawContext, LawSpec
 from vs_lines.control.measurement import Measurement
-from vs_lines.geometry.features import FeatureErrors, feature_errors
+from vs_lines.geometry.features import FeatureErrors, LineFeatures, feature_errors
 from vs_lines.geometry.orientation import mirrored_view
 from vs_lines.geometry.vectors import Array
 from vs_lines.servo.accuracy import Accuracy, AccuracyGate, AccuracyMeter, AccuracySetup
@@ -146,112 +152,184 @@ class LoopResult(NamedTuple):
     accuracy: Accuracy | None = None  #: each run's stated accuracy at its stop (None without a setup)
 
 
+class _Runs:
+    """Each run's bookkeeping (B,): its status code, why it stopped, its counters."""
+
+    def __init__(self, batch: int) -> None:
+        self.status = np.full(batch, _RUNNING, dtype=np.int8)
+        self.message = np.full(batch, "", dtype=object)
+        self.steps, self.lost, self.lost_total, self.struggling, self.unseen_spot = (
+            np.zeros(batch, dtype=int) for _ in range(5))
+        self.max_omega = np.zeros(batch)
+
+    @property
+    def running(self) -> Array:
+        """(B,) the runs still going."""
+        return self.status == _RUNNING
+
+    def stop(self, mask: Array, reason: int, why: str | None = None) -> None:
+        """Stop the running runs of ``mask`` with ``reason`` (and ``why``, in words)."""
+        stopping = mask & self.running
+        if why is not None:
+            self.message[stopping] = why
+        self.status[stopping] = reason
+
+
+class _Cycle(NamedTuple):
+    """What one cycle measured: the (smoothed) measurement, the raw features, the errors and which runs saw
+    every feature the law needs."""
+
+    measurement: Measurement
+    raw: LineFeatures
+    errors: FeatureErrors
+    complete: Array
+
+
 def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSettings,
              on_step: Callable[[LoopStep], None] | None = None,
              progress: Callable[[int, int], None] | None = None) -> LoopResult:
     """Servo the plant's runs towards the ``desired`` (taught) measurement with ``law``."""
     batch = plant.batch
-    status = np.full(batch, _RUNNING, dtype=np.int8)
-    message = np.full(batch, "", dtype=object)
-    steps, lost, lost_total, struggling, unseen_spot = (np.zeros(batch, dtype=int) for _ in range(5))
-    max_omega = np.zeros(batch)
+    runs = _Runs(batch)
     controls = law.controls if settings.use_laser else tuple(c for c in law.controls if c != "laser_px")
-    settling = Settling(settings.tolerances, controls, batch, free=bool(law.free))
+    rules = _StopRules(Settling(settings.tolerances, controls, batch, free=bool(law.free)),
+                       _gate(settings.accuracy, plant, settings.dt) if settings.accuracy is not None else None,
+                       "laser_px" in controls,  # a law that controls depth never settles without the spot
+                       desired.features.u)
     schedule = initial_schedule(settings.schedule, (batch,))
     timing: dict[str, list[float]] = {"control": [], "cycle": []}
-    watch_spot = "laser_px" in controls  # why a law that controls depth never settles: a spot not seen
-    errors = feature_errors(desired.features, desired.features)
-    last = errors
+    last = feature_errors(desired.features, desired.features)
     smoother = FeatureSmoother(settings.smoothing) if settings.smoothing > 0.0 else None
-    gate = _gate(settings.accuracy, plant, settings.dt) if settings.accuracy is not None else None
     i = 0
     try:
         for i in range(settings.max_steps + 1):
             t0 = time.perf_counter()
-            t = i * settings.dt
-            m, complete = plant.measure(law.needs)
-            raw = m.features
-            if smoother is not None:
-                m = smoother(m, complete)
+            cycle = _measure(plant, law, desired, smoother)
             t1 = time.perf_counter()
-            errors = feature_errors(m.features, desired.features)
-            running = status == _RUNNING
-            steps[running] = i
-            last = _where(running, errors, last)
-            no_spot = complete & ~np.isfinite(m.spot_px).all(-1) if law.needs_spot else np.zeros(batch, bool)
-            complete = complete & ~no_spot
-            lost = np.where(complete, 0, lost + 1)
-            lost_total += running & ~complete
-            if watch_spot:
-                unseen_spot = np.where(np.isfinite(errors.laser_px), 0, unseen_spot + 1)
-            for run in np.flatnonzero(running & (lost > settings.lost_cycles)):
-                status[run] = _LOST_FEATURES
-                message[run] = (f"laser spot not seen ({law.name} needs it)" if no_spot[run]
-                                else plant.why_lost(int(run)))
-            ambiguous = complete & (status == _RUNNING) & mirrored_view(m.features.u, desired.features.u)
-            _stop(status, ambiguous, _AMBIGUOUS_VIEW)
-            message[ambiguous] = AMBIGUOUS
-            settled = settling.update(errors, complete) & (status == _RUNNING)  # not one just stopped
-            if gate is not None:
-                pose = odometry(plant)
-                gate.meter.add(raw, complete, pose, running)
-                settled, failed, why = gate.judge(settled, settling.at_rest, pose)
-                _stop(status, failed, _NOT_ACCURATE)
-                message[list(why)] = list(why.values())
-            _stop(status, settled, _CONVERGED)
-            message[settled & settling.at_rest] = AT_REST
-            if i == settings.max_steps:
-                short = gate.at_budget(status == _RUNNING, odometry(plant)) if gate is not None else {}
-                status[list(short)] = _NOT_ACCURATE
-                message[list(short)] = list(short.values())
-                _stop(status, status == _RUNNING, _MAX_STEPS)
-                message[status == _MAX_STEPS] = f"not converged within {settings.max_steps} steps"
-                if watch_spot:
-                    blind = (status == _MAX_STEPS) & (unseen_spot > 0)
-                    message[blind] = [f"{message[run]}: the laser spot was not seen in the last {unseen_spot[run]} "
-                                      "cycles, so the depth along u_l was not controlled"
-                                      for run in np.flatnonzero(blind)]
-            acting = (status == _RUNNING) & complete
-            screw, command = np.zeros((batch, 6)), None
-            if acting.any():
-                schedule = update_schedule(schedule, settings.schedule, t, errors.orientation, errors.image)
-                w_h, w_l = activation_weights(schedule, settings.schedule, t)
-                context = settings.context._replace(weights=(w_h, w_l if settings.use_laser else 0.0))
-                command = law.command(m, desired, context)
-                screw = np.where(acting[:, None], command.screw, 0.0)
-                bad = acting & ~np.isfinite(screw).all(-1)
-                _stop(status, bad, _DIVERGED)
-                message[bad] = f"non-finite screw at step {i}"
-                screw = np.where((status == _RUNNING)[:, None], screw, 0.0)
-            if gate is not None:
-                screw = gate.steer(screw, status == _RUNNING)
-            max_omega = np.fmax(max_omega, np.abs(screw[:, 3:]).max(-1))
+            running = runs.running
+            runs.steps[running] = i
+            last = _where(running, cycle.errors, last)
+            complete = rules.judge(runs, plant, law, settings, cycle, i)
+            schedule, command, screw, acting = _command(runs, law, desired, settings, schedule, cycle, complete,
+                                                        i * settings.dt, i)
+            if rules.gate is not None:
+                screw = rules.gate.steer(screw, runs.running)
+            runs.max_omega = np.fmax(runs.max_omega, np.abs(screw[:, 3:]).max(-1))
             t2 = time.perf_counter()
             if on_step is not None:
-                on_step(LoopStep(i, t, m, errors, command, screw, _BY_CODE[status]))
+                on_step(LoopStep(i, i * settings.dt, cycle.measurement, cycle.errors, command, screw,
+                                 _BY_CODE[runs.status]))
                 timing.setdefault("record", []).append((time.perf_counter() - t2) * 1e3)
-            if not (status == _RUNNING).any():
+            if not runs.running.any():
                 break
-            scale, reasons = plant.apply(screw, settings.dt)
-            struggling = np.where(acting & (scale < settings.min_scale), struggling + 1, 0)
-            stuck = (status == _RUNNING) & (struggling >= settings.unreachable_steps)
-            _stop(status, stuck, _UNREACHABLE)
-            message[stuck] = "; ".join(reasons) or "the arm cannot follow the screw"
-            t3 = time.perf_counter()
+            stuck = _apply(runs, plant, settings, screw, acting)
             timing["control"].append((t2 - t1) * 1e3)
-            timing["cycle"].append((t3 - t0) * 1e3)
+            timing["cycle"].append((time.perf_counter() - t0) * 1e3)
             if progress is not None:
                 progress(i + 1, settings.max_steps)
-            if stuck.any() and not (status == _RUNNING).any():
+            if stuck.any() and not runs.running.any():
                 break
     except KeyboardInterrupt:  # Ctrl-C: the runs still going end as interrupted, with what they reached
-        running = status == _RUNNING
-        status[running] = _INTERRUPTED
-        message[running] = f"interrupted (Ctrl-C) at step {i}"
+        runs.stop(runs.running, _INTERRUPTED, f"interrupted (Ctrl-C) at step {i}")
     medians = {key: float(np.median(values)) if values else 0.0
                for key, values in {**plant.timing, **timing}.items()}
-    accuracy = gate.meter.state(odometry(plant)) if gate is not None else None
-    return LoopResult(_BY_CODE[status], steps, last, message, lost_total, max_omega, medians, accuracy)
+    accuracy = rules.gate.meter.state(odometry(plant)) if rules.gate is not None else None
+    return LoopResult(_BY_CODE[runs.status], runs.steps, last, runs.message, runs.lost_total, runs.max_omega,
+                      medians, accuracy)
+
+
+def _measure(plant: Plant, law: LawSpec, desired: Measurement, smoother: FeatureSmoother | None) -> _Cycle:
+    """The plant's measurement (filtered where a smoother is given), its errors against the taught one."""
+    m, complete = plant.measure(law.needs)
+    raw = m.features
+    if smoother is not None:
+        m = smoother(m, complete)
+    return _Cycle(m, raw, feature_errors(m.features, desired.features), complete)
+
+
+@dataclass
+class _StopRules:
+    """The stop rules but the arm's: lost features, the ambiguous view, settling (with the accuracy gate) and
+    the step budget."""
+
+    settling: Settling
+    gate: AccuracyGate | None
+    watch_spot: bool  #: the law controls depth: say so when the spot was not seen at the budget
+    desired_u: Array  #: the taught edge directions (the ambiguous view is their mirror image)
+
+    def judge(self, runs: _Runs, plant: Plant, law: LawSpec, settings: LoopSettings, cycle: _Cycle,
+              i: int) -> Array:
+        """Apply the rules to this cycle; returns (B,) the runs whose measurement is complete."""
+        m, errors = cycle.measurement, cycle.errors
+        running = runs.running
+        no_spot = (cycle.complete & ~np.isfinite(m.spot_px).all(-1) if law.needs_spot
+                   else np.zeros(len(running), bool))
+        complete = cycle.complete & ~no_spot
+        runs.lost = np.where(complete, 0, runs.lost + 1)
+        runs.lost_total += running & ~complete
+        if self.watch_spot:
+            runs.unseen_spot = np.where(np.isfinite(errors.laser_px), 0, runs.unseen_spot + 1)
+        for run in np.flatnonzero(running & (runs.lost > settings.lost_cycles)):
+            runs.status[run] = _LOST_FEATURES
+            runs.message[run] = (f"laser spot not seen ({law.name} needs it)" if no_spot[run]
+                                 else plant.why_lost(int(run)))
+        ambiguous = complete & runs.running & mirrored_view(m.features.u, self.desired_u)
+        runs.stop(ambiguous, _AMBIGUOUS_VIEW, AMBIGUOUS)
+        settled = self.settling.update(errors, complete) & runs.running  # not one just stopped
+        if self.gate is not None:
+            pose = odometry(plant)
+            self.gate.meter.add(cycle.raw, complete, pose, running)
+            settled, failed, why = self.gate.judge(settled, self.settling.at_rest, pose)
+            runs.stop(failed, _NOT_ACCURATE)
+            runs.message[list(why)] = list(why.values())
+        runs.stop(settled, _CONVERGED)
+        runs.message[settled & self.settling.at_rest] = AT_REST
+        if i == settings.max_steps:
+            self._at_budget(runs, plant, settings)
+        return complete
+
+    def _at_budget(self, runs: _Runs, plant: Plant, settings: LoopSettings) -> None:
+        """The last step: a run the accuracy gate holds is accuracy_not_reached, the others max_steps (and
+        whether the spot was missing, for a law that controls depth)."""
+        short = self.gate.at_budget(runs.running, odometry(plant)) if self.gate is not None else {}
+        runs.status[list(short)] = _NOT_ACCURATE
+        runs.message[list(short)] = list(short.values())
+        runs.stop(runs.running, _MAX_STEPS, f"not converged within {settings.max_steps} steps")
+        if self.watch_spot:
+            blind = (runs.status == _MAX_STEPS) & (runs.unseen_spot > 0)
+            runs.message[blind] = [f"{runs.message[run]}: the laser spot was not seen in the last "
+                                   f"{runs.unseen_spot[run]} cycles, so the depth along u_l was not controlled"
+                                   for run in np.flatnonzero(blind)]
+
+
+def _command(runs: _Runs, law: LawSpec, desired: Measurement, settings: LoopSettings, schedule: ScheduleState,
+             cycle: _Cycle, complete: Array, t: float, i: int
+             ) -> tuple[ScheduleState, PluckerCommand | None, Array, Array]:
+    """The law's screw (B, 6) for the running runs that measured everything (zero for the others), the
+    schedule updated; a non-finite screw stops its run as diverged. Returns the schedule, the command (None
+    when no run acts), the screw and (B,) the runs that acted."""
+    acting = runs.running & complete
+    screw, command = np.zeros((len(acting), 6)), None
+    if acting.any():
+        errors = cycle.errors
+        schedule = update_schedule(schedule, settings.schedule, t, errors.orientation, errors.image)
+        w_h, w_l = activation_weights(schedule, settings.schedule, t)
+        context = settings.context._replace(weights=(w_h, w_l if settings.use_laser else 0.0))
+        command = law.command(cycle.measurement, desired, context)
+        screw = np.where(acting[:, None], command.screw, 0.0)
+        runs.stop(acting & ~np.isfinite(screw).all(-1), _DIVERGED, f"non-finite screw at step {i}")
+        screw = np.where(runs.running[:, None], screw, 0.0)
+    return schedule, command, screw, acting
+
+
+def _apply(runs: _Runs, plant: Plant, settings: LoopSettings, screw: Array, acting: Array) -> Array:
+    """Move the plant by ``screw``; a run that follows less than ``min_scale`` of it for ``unreachable_steps``
+    cycles stops as unreachable. Returns (B,) the runs stopped so."""
+    scale, reasons = plant.apply(screw, settings.dt)
+    runs.struggling = np.where(acting & (scale < settings.min_scale), runs.struggling + 1, 0)
+    stuck = runs.running & (runs.struggling >= settings.unreachable_steps)
+    runs.stop(stuck, _UNREACHABLE, "; ".join(reasons) or "the arm cannot follow the screw")
+    return stuck
 
 
 def _gate(setup: AccuracySetup, plant: Plant, dt: float) -> AccuracyGate:
@@ -259,10 +337,6 @@ def _gate(setup: AccuracySetup, plant: Plant, dt: float) -> AccuracyGate:
     meter = AccuracyMeter(setup.model, setup.reference, setup.basis, setup.laser, plant.batch,
                           int(getattr(plant, "latency", 0)))
     return AccuracyGate(meter, setup.requirement, dt)
-
-
-def _stop(status: Array, mask: Array, reason: int) -> None:
-    status[mask & (status == _RUNNING)] = reason
 
 
 def _where(mask: Array, new: FeatureErrors, old: FeatureErrors) -> FeatureErrors:
