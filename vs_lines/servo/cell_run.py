@@ -38,7 +38,7 @@ from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
-from vs_lines.kinematic.teach import DITHER_FRAMES, STILL_FRAMES, TEACH_STEPS_M, teaching_poses
+from vs_lines.kinematic.teach import DITHER_FRAMES, STILL_FRAMES, TEACH_STEPS_M, TeachingPoses, teaching_poses
 from vs_lines.servo.accuracy import (
     PROBE_DOUBLINGS,
     PROBE_FRAMES,
@@ -203,22 +203,8 @@ def teach(session: CellSession, T_world_desired: Array,
     if not result.ok:
         raise VsLinesError(f"at the taught pose the vision does not see the trihedron: {result.message}")
     session.tracker.teach(image, result)
-    learner, spots, motion = LaserLineLearner(), [], []
     around = teaching_poses(T_world_desired, result.features.junction, float(session.tracker.K[1, 1]))
-    for T_world_camera in around.motion:
-        go_to(session, T_world_camera, q)
-        seen = take()[1]
-        spots.append(seen.spot_px)
-        motion.append(seen.features)
-        learner.add(seen.spot_px)
-    if not np.all(np.isfinite(spots)):
-        raise VsLinesError("the laser spot is not seen around the taught pose: aim the laser at the part")
-    turned = []
-    for T_world_camera in around.turned:
-        go_to(session, T_world_camera, q)
-        turned.append(take()[1].features)
-    laser_line = learner.fit(origin_px=result.spot_px)
-    s_motion = laser_line.coordinate(np.array(spots))
+    motion, turned, laser_line, s_motion = _learn_laser(session, around, q, take, result.spot_px)
     k = identify_depth_gain(-TEACH_STEPS_M, s_motion)
     go_to(session, T_world_desired, q)
     session.tracker.laser_line = laser_line
@@ -248,6 +234,29 @@ def teach(session: CellSession, T_world_desired: Array,
         return taught
     go_to(session, taught.T_world_camera, q)
     return taught._replace(frames=dataclasses.replace(frames, probes=probes))
+
+
+def _learn_laser(session: CellSession, around: TeachingPoses, q: Array,
+                 take: Callable[[], tuple[np.ndarray, VisionResult]], taught_spot_px: Array
+                 ) -> tuple[list[LineFeatures], list[LineFeatures], LaserLine, Array]:
+    """Teaching's known motions: along the junction's view line, the spots learn the laser's image line
+    (Remark 3) and their coordinates s the depth gain; the small turns sample the render's quantisation.
+    Returns the features of both, the laser line (s = 0 at the taught spot) and the motion's s [px]."""
+    learner, spots, motion = LaserLineLearner(), [], []
+    for T_world_camera in around.motion:
+        go_to(session, T_world_camera, q)
+        seen = take()[1]
+        spots.append(seen.spot_px)
+        motion.append(seen.features)
+        learner.add(seen.spot_px)
+    if not np.all(np.isfinite(spots)):
+        raise VsLinesError("the laser spot is not seen around the taught pose: aim the laser at the part")
+    turned = []
+    for T_world_camera in around.turned:
+        go_to(session, T_world_camera, q)
+        turned.append(take()[1].features)
+    laser_line = learner.fit(origin_px=taught_spot_px)
+    return motion, turned, laser_line, laser_line.coordinate(np.array(spots))
 
 
 def _probe_teaching(session: CellSession, taught: CellTeaching, setup: AccuracySetup, q: Array,
