@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from vs_lines.servo.report import controller_table, read_records
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.sweep import SweepSpec, sweep
+from vs_lines.config.scenario import load_scenario
+from vs_lines.studies.report import controller_table, read_records
+from vs_lines.studies.sweep import SweepSpec, sweep
 
 LAWS = ("plucker", "point-ibvs")
 

@@ -15,8 +15,8 @@ import argparse
 import json
 import math
 
-from vs_lines.servo.run import run_in_cell, teach_and_servo
-from vs_lines.servo.scenario import Scenario, scenario_from_dict
+from vs_lines.config.scenario import Scenario, scenario_from_dict
+from vs_lines.loop.run import run_in_cell, teach_and_servo
 
 
 def my_cell(robot: str) -> Scenario:

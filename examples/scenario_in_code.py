@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 
-from vs_lines.servo.run import run_in_cell, run_scenario
-from vs_lines.servo.scenario import Scenario, scenario_from_dict
+from vs_lines.config.scenario import Scenario, scenario_from_dict
+from vs_lines.loop.run import run_in_cell, run_scenario
 
 
 def tilted_start(rotation_deg: float) -> Scenario:

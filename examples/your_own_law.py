@@ -14,11 +14,11 @@ import argparse
 
 import numpy as np
 
+from vs_lines.config.scenario import load_scenario
 from vs_lines.control.laws import LawContext, law_spec
 from vs_lines.control.measurement import Measurement
 from vs_lines.geometry.screw import camera_screw
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.simulate import simulate
+from vs_lines.plants.kinematic_run import simulate
 
 
 def lines_only(current: Measurement, desired: Measurement, context: LawContext) -> np.ndarray:

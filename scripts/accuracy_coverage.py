@@ -17,7 +17,7 @@ from pathlib import Path
 
 from vs_lines.io.provenance import stamp
 from vs_lines.io.write import write_text
-from vs_lines.servo.coverage import Condition, coverage_table, run_condition
+from vs_lines.studies.coverage import Condition, coverage_table, run_condition
 
 KINEMATIC = (
     Condition("kinematic noise-0.3px", condition="noise-0.3px"),

@@ -24,8 +24,8 @@ import numpy as np
 from vs_lines import cell as vc
 from vs_lines import robot as vr
 from vs_lines import settings
-from vs_lines.arm import READY_Q as READY
 from vs_lines.geometry import so3_log
+from vs_lines.model.arm import READY_Q as READY
 
 XI = np.array([0.03, -0.02, 0.04, 0.10, -0.08, 0.15])  # [m/s, rad/s]
 
@@ -87,8 +87,8 @@ def run(repeats: int, render_repeats: int) -> dict[str, float]:
 
 def servo_figures(profile: str, max_steps: int) -> dict[str, float]:
     """Median stage times [ms] of ``max_steps`` cycles of the ``translation`` scenario, and the non-render share."""
-    from vs_lines.servo import cell_run
-    from vs_lines.servo.scenario import load_scenario
+    from vs_lines.config.scenario import load_scenario
+    from vs_lines.plants import cell_run
 
     scenario = load_scenario("translation")
     loop = scenario.cell_loop(max_steps=max_steps, render=profile)  # type: ignore[arg-type]

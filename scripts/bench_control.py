@@ -15,11 +15,11 @@ from collections.abc import Callable
 
 import numpy as np
 
+from vs_lines.config.scenario import load_scenario
 from vs_lines.control import Gains, plucker_law
 from vs_lines.geometry import LineFeatures, make_pose, so3_exp
 from vs_lines.kinematic import observe
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.simulate import simulate
+from vs_lines.plants.kinematic_run import simulate
 
 
 def median_seconds(function: Callable[[], object], calls: int, rounds: int = 15) -> float:

@@ -32,9 +32,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: it picks
 
 import numpy as np
 
-from vs_lines.progress import SERVOING, Phase
-from vs_lines.servo.run import teach_and_servo
-from vs_lines.servo.scenario import builtin_scenarios, load_scenario
+from vs_lines.config.scenario import builtin_scenarios, load_scenario
+from vs_lines.io.progress import SERVOING, Phase
+from vs_lines.loop.run import teach_and_servo
 
 #: name: (render profile, render ahead)
 VARIANTS = {"progressive": ("progressive", True), "quality": ("quality", True), "fast": ("fast", True),

@@ -24,12 +24,12 @@ import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.arm import READY_Q
+from vs_lines.config.imaging import PRESET, Imaging
 from vs_lines.geometry import project
-from vs_lines.scenery import PRESETS, scene_preset
-from vs_lines.servo.cell_camera import Camera
-from vs_lines.servo.cell_imaging import form_image
-from vs_lines.servo.imaging import PRESET, Imaging
+from vs_lines.model.arm import READY_Q
+from vs_lines.model.scenery import PRESETS, scene_preset
+from vs_lines.plants.cell_camera import Camera
+from vs_lines.plants.cell_imaging import form_image
 from vs_lines.vision import Status, Tracker, VisionResult
 
 NOISE = [(0.0, 1.0), (2.0, 1.0), (5.0, 1.0), (0.0, 0.8), (0.0, 1.2), (5.0, 0.8), (5.0, 1.2)]  # (σ, gain)

@@ -5,7 +5,7 @@ runs ``vs-lines sweep`` for every controller (results kept as JSON lines next to
 resumes), then tabulates per controller: converged fraction, steps and sim time to converge, final pose error,
 image-space excursion of the junction, lost-visibility count, 3D path length and closest approach to a
 singular view (a trihedron plane through the optical centre, §3.4). The tables and the plot are
-:mod:`vs_lines.servo.report`'s, as ``vs-lines report`` draws them from any results file. Needs matplotlib
+:mod:`vs_lines.studies.report`'s, as ``vs-lines report`` draws them from any results file. Needs matplotlib
 (``.[figures]``).
 """
 
@@ -19,18 +19,18 @@ from typing import Any
 
 import numpy as np
 
+from vs_lines.config.scenario import Scenario, load_scenario
 from vs_lines.control.laws import LAWS
 from vs_lines.geometry.se3 import inverse
 from vs_lines.io.provenance import between_markers, stamp
 from vs_lines.io.write import write_text
 from vs_lines.kinematic.sensors import LaserPointer
 from vs_lines.kinematic.teach import teach
-from vs_lines.servo.conditions import CONDITIONS
-from vs_lines.servo.report import conditions_table, controller_table, plot_comparison
-from vs_lines.servo.run import CONTROLLERS
-from vs_lines.servo.scenario import Scenario, load_scenario
-from vs_lines.servo.simulate import simulate
-from vs_lines.servo.sweep import SweepSpec, initial_offset, read_results, sweep
+from vs_lines.loop.run import CONTROLLERS
+from vs_lines.plants.kinematic_run import simulate
+from vs_lines.studies.conditions import CONDITIONS
+from vs_lines.studies.report import conditions_table, controller_table, plot_comparison
+from vs_lines.studies.sweep import SweepSpec, initial_offset, read_results, sweep
 
 CASE_SETS = {"nominal": (0.3, 60.0), "hard": (0.3, 170.0)}
 README = Path(__file__).resolve().parents[1] / "README.md"
@@ -54,7 +54,7 @@ def conditions_section(scenario: Scenario, seed: int, out: Path, runs: int) -> l
             _noise_text(scenario, seed, runs, records), "",
             f"### Noise with the features filtered (`[control] feature_filter = {FEATURE_FILTER_S:g}` s, every law)",
             "", *conditions_table(smoothed, CONTROLLERS), "",
-            "The filter (`vs_lines/servo/smoothing.py`) low-passes every measured feature with a time constant "
+            "The filter (`vs_lines/loop/smoothing.py`) low-passes every measured feature with a time constant "
             f"of {FEATURE_FILTER_S:g} s and scales the stop rule's floor to its output. "
             + _filtered_text(records, smoothed), ""]
 

@@ -24,10 +24,10 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: it picks
 import numpy as np
 
 from vs_lines import settings
+from vs_lines.config.scenario import scenario_from_dict
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry.camera import intrinsics
-from vs_lines.servo.run import teach_and_servo
-from vs_lines.servo.scenario import scenario_from_dict
+from vs_lines.loop.run import teach_and_servo
 
 SPOT_OFFSET_PX = 40.0  #: where the spot sits beside the junction at the taught distance [px]
 BASELINES_M = (0.03, 0.06, 0.10, 0.15)

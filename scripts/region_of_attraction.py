@@ -17,10 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
+from vs_lines.config.scenario import load_scenario
 from vs_lines.geometry.se3 import make_pose, so3_exp
 from vs_lines.kinematic.observe import observe
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.simulate import KinematicSetup, simulate
+from vs_lines.plants.kinematic_run import KinematicSetup, simulate
 
 LAWS = ("plucker", "plucker-visible", "line-ibvs", "line-ibvs-laser", "point-ibvs", "pbvs")
 ANGLES_DEG = np.arange(0.0, 180.0, 20.0)

@@ -26,13 +26,13 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from vs_lines import plants
+from vs_lines.config.scenario import Scenario, load_scenario
 from vs_lines.geometry.se3 import inverse
 from vs_lines.io.provenance import between_markers, stamp
 from vs_lines.io.write import write_text
 from vs_lines.kinematic import orthogonal_trihedron
 from vs_lines.kinematic.observe import image_segments, junction_pixels
-from vs_lines.servo.scenario import Scenario, load_scenario
-from vs_lines.servo.simulate import simulate
+from vs_lines.plants.kinematic_run import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
@@ -104,8 +104,8 @@ def kinematic_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, 
 
 def cell_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, Row]:
     """Run in the MuJoCo cell from rendered images."""
-    from vs_lines.servo.cell_recording import vision_segments
-    from vs_lines.servo.run import teach_and_servo
+    from vs_lines.loop.run import teach_and_servo
+    from vs_lines.plants.cell_recording import vision_segments
 
     loop = scenario.cell_loop(activation=activation)
     steps: list = []

@@ -10,7 +10,7 @@ reference.
 
 Held out: the choice and the previous law (κ₀ = 8, θ₀ = 0) on seed ``--seed`` (the CLI's default 0), hard set
 both ways and the nominal set (rotation ≤ 60°) with borders; and each one's closed loop linearised at the
-taught pose with ``time_constant = 1`` (``vs_lines/servo/linearisation.py``). The starts are the CLI sweep's
+taught pose with ``time_constant = 1`` (``vs_lines/loop/linearisation.py``). The starts are the CLI sweep's
 (``initial_offset``), so ``vs-lines sweep`` with the same seed and options gives the same figures.
 """
 
@@ -24,13 +24,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from vs_lines.config.scenario import load_scenario, scenario_from_dict
 from vs_lines.control.laws import LawSpec, visible_law
 from vs_lines.control.rotation import CENTRING_GATE_DEG, CENTRING_WEIGHT
 from vs_lines.io.provenance import stamp
-from vs_lines.servo.linearisation import linearise
-from vs_lines.servo.scenario import load_scenario, scenario_from_dict
-from vs_lines.servo.simulate import simulate
-from vs_lines.servo.sweep import SweepSpec, initial_offset
+from vs_lines.loop.linearisation import linearise
+from vs_lines.plants.kinematic_run import simulate
+from vs_lines.studies.sweep import SweepSpec, initial_offset
 
 KAPPAS = (2.0, 4.0, 8.0, 16.0)
 GATES_DEG = (0.0, 10.0, 20.0, 40.0)
@@ -153,7 +153,7 @@ def main() -> None:
         f"## Held out: seed {args.seed}, {args.runs} starts per set", "",
         *held_out_lines(args.seed, args.runs, chosen), "",
         "The linearisation is the real loop's (features → law → screw) by central finite differences "
-        "(`vs_lines/servo/linearisation.py`), with `time_constant = 1` instead of `complex`'s gains.", ""]
+        "(`vs_lines/loop/linearisation.py`), with `time_constant = 1` instead of `complex`'s gains.", ""]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(text), encoding="utf-8")
     print("\n".join(text))

@@ -1,4 +1,4 @@
-"""The stated accuracy (vs_lines/servo/accuracy.py): the bound covers the true error, it is tight enough to
+"""The stated accuracy (vs_lines/loop/accuracy.py): the bound covers the true error, it is tight enough to
 mean something, the pose sensitivity is the features' true derivative, and a required accuracy is honoured."""
 
 from __future__ import annotations
@@ -8,12 +8,12 @@ import math
 import numpy as np
 import pytest
 
+from vs_lines.config.scenario import load_scenario
 from vs_lines.geometry.se3 import se3_exp
 from vs_lines.kinematic.observe import observe
-from vs_lines.kinematic.part import orthogonal_trihedron
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.kinematic.teach import teach
-from vs_lines.servo.accuracy import (
+from vs_lines.loop.accuracy import (
     CONFIDENCE,
     PROBE_AMPLITUDES,
     PROBE_DOUBLINGS,
@@ -30,9 +30,9 @@ from vs_lines.servo.accuracy import (
     tangent_basis,
     unresolved_covariance,
 )
-from vs_lines.servo.coverage import Condition, coverage_table, run_condition
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.simulate import simulate
+from vs_lines.model.part import orthogonal_trihedron
+from vs_lines.plants.kinematic_run import simulate
+from vs_lines.studies.coverage import Condition, coverage_table, run_condition
 
 
 def test_the_small_kinematic_study_covers_the_true_error():
@@ -87,7 +87,7 @@ def test_a_required_accuracy_below_the_floor_ends_accuracy_not_reached_naming_wh
     accuracy_not_reached as soon as it has settled, saying which DoF and feature limit it; 10 mm is met
     (converged, the true error within it)."""
     scenario = load_scenario("complex")
-    from vs_lines.servo.conditions import apply_condition
+    from vs_lines.studies.conditions import apply_condition
 
     for mm, expected in ((0.01, "accuracy_not_reached"), (10.0, "converged")):
         setup = apply_condition(scenario.with_requirement(mm, None).kinematic_setup(), "noise-1px", 3)

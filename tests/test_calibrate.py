@@ -10,14 +10,14 @@ import pytest
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.arm import READY_Q
 from vs_lines.cell.board import Board, board_image
 from vs_lines.cell.errors import CellError
 from vs_lines.cli import main
+from vs_lines.config.scenario import load_scenario
 from vs_lines.geometry.camera import intrinsics, project
 from vs_lines.geometry.se3 import inverse, transform_points
-from vs_lines.servo.calibrate import MAX_TILT_DEG, calibration_views
-from vs_lines.servo.scenario import load_scenario
+from vs_lines.model.arm import READY_Q
+from vs_lines.studies.calibrate import MAX_TILT_DEG, calibration_views
 from vs_lines.vision.calibration_file import read_calibration
 from vs_lines.vision.chessboard import find_corners
 

@@ -7,12 +7,12 @@ import pytest
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.arm import READY_Q
+from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.camera import project
-from vs_lines.servo.run import teach_and_servo
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.simulate import simulate
+from vs_lines.loop.run import teach_and_servo
+from vs_lines.model.arm import READY_Q
+from vs_lines.plants.kinematic_run import simulate
 from vs_lines.vision import Tracker
 
 PINHOLE = (530.0, 500.0, 304.5, 254.5)  #: fx ≠ fy, principal point 15 px left of and 15 px below the centre

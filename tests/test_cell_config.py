@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from vs_lines import cell as vc
-from vs_lines.arm import ArmRig
+from vs_lines.model.arm import ArmRig
 
 
 def test_negative_fovy_names_the_field_value_and_range() -> None:

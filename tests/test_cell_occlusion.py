@@ -9,14 +9,14 @@ import pytest
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.arm import READY_Q
 from vs_lines.cell.occlusion import arm_occlusion, hidden_points, trihedron_samples
+from vs_lines.config.scenario import load_scenario
 from vs_lines.geometry import project
-from vs_lines.servo import cell_run
-from vs_lines.servo.cell_starts import StartCheck
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.simulate import simulate
-from vs_lines.servo.sweep import SweepSpec, initial_offset
+from vs_lines.model.arm import READY_Q
+from vs_lines.plants import cell_run
+from vs_lines.plants.cell_starts import StartCheck
+from vs_lines.plants.kinematic_run import simulate
+from vs_lines.studies.sweep import SweepSpec, initial_offset
 
 #: The layout before the part moved out (the arm base at the origin, part rotated by π about z) and the start
 #: configuration its sweep drew for run 44 of seed 0: the arm had switched shoulders and its upper arm stood

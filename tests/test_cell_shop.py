@@ -10,15 +10,15 @@ import pytest
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.arm import READY_Q
 from vs_lines.cell.occlusion import hidden_points
 from vs_lines.cell.shop import MARKER_PREFIX, TACK_PREFIX, marker_segments
 from vs_lines.cell.spot_marker import SPOT_RINGS
 from vs_lines.cell.torch import TCP_SITE, TORCH_BODY, T_camera_tcp, view_margin_deg
+from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import ScenarioError
-from vs_lines.scenery import scene_preset
-from vs_lines.servo.run import teach_and_servo
-from vs_lines.servo.scenario import load_scenario
+from vs_lines.loop.run import teach_and_servo
+from vs_lines.model.arm import READY_Q
+from vs_lines.model.scenery import scene_preset
 from vs_lines.vision import Tracker
 
 SHOP = vc.CellConfig(scene=scene_preset("shop"))

@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.sweep import SweepSpec, read_results, sweep
+from vs_lines.config.scenario import load_scenario
+from vs_lines.studies.sweep import SweepSpec, read_results, sweep
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "compare_laws.py"
 spec = importlib.util.spec_from_file_location("compare_laws", SCRIPT)

@@ -12,8 +12,8 @@ import typing
 import numpy as np
 
 from vs_lines import settings
-from vs_lines.kinematic.part import orthogonal_trihedron
-from vs_lines.servo.scenario import SCHEMA
+from vs_lines.config.scenario import SCHEMA
+from vs_lines.model.part import orthogonal_trihedron
 from vs_lines.validation import Spec
 
 
@@ -46,9 +46,9 @@ def _field_default(cls: type, name: str) -> object:
 def test_render_ahead_is_declared_once():
     """[cell] render_ahead, the cell loop's settings and the camera and session built without the loop's say all
     default to settings.RENDER_AHEAD (they defaulted to false while the scenario said true)."""
-    from vs_lines.servo import cell_run
-    from vs_lines.servo.cell_camera import Camera
-    from vs_lines.servo.cell_loop import CellLoopConfig
+    from vs_lines.plants import cell_run
+    from vs_lines.plants.cell_camera import Camera
+    from vs_lines.plants.cell_loop import CellLoopConfig
 
     spec = settings.RENDER_AHEAD
     assert _range(SCHEMA["cell"]["render_ahead"]) == _range(spec)
@@ -61,7 +61,7 @@ def test_the_render_profile_is_declared_once():
     """[cell] render, the cell loop's settings, make_renderer's default and the renderer's profiles all read
     settings.RENDER (make_renderer defaulted to quality while the scenario says progressive)."""
     from vs_lines.cell.render import PROFILES, make_renderer
-    from vs_lines.servo.cell_loop import CellLoopConfig
+    from vs_lines.plants.cell_loop import CellLoopConfig
 
     spec = settings.RENDER
     assert _range(SCHEMA["cell"]["render"]) == _range(spec)
@@ -82,7 +82,7 @@ def _render_options() -> dict[str, argparse.Action]:
 def test_every_render_option_offers_the_declared_profiles():
     """run, weld and calibrate offer settings.RENDER's choices (weld and calibrate lacked progressive); run and
     weld default to the scenario's [cell] render, calibrate to settings.CALIBRATION_RENDER, as calibrate()."""
-    from vs_lines.servo.calibrate import calibrate
+    from vs_lines.studies.calibrate import calibrate
 
     options = _render_options()
     assert set(options) == {"run", "weld", "calibrate"}

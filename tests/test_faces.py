@@ -5,7 +5,7 @@ import pytest
 
 from vs_lines.errors import GeometryError
 from vs_lines.geometry.faces import face_planes, first_hit
-from vs_lines.kinematic.part import LineSet
+from vs_lines.model.part import LineSet
 
 
 def _brute_force(origin, direction, faces):

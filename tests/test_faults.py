@@ -17,13 +17,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from vs_lines.cli import main
+from vs_lines.config.scenario import SCHEMA, load_scenario
 from vs_lines.control.laws import LAWS, law_spec
 from vs_lines.errors import OutputError, ScenarioError
 from vs_lines.io import write_json
-from vs_lines.servo import cell_run
-from vs_lines.servo.cell_plant import Camera, CellPlant
-from vs_lines.servo.scenario import SCHEMA, load_scenario
-from vs_lines.servo.simulate import simulate
+from vs_lines.plants import cell_run
+from vs_lines.plants.cell_plant import Camera, CellPlant
+from vs_lines.plants.kinematic_run import simulate
 
 # --- scenario files -------------------------------------------------------------------------------------------
 

@@ -14,15 +14,15 @@ import pytest
 
 from vs_lines import cell as vc
 from vs_lines.cli import main
+from vs_lines.config.imaging import PRESETS, Imaging
+from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry import intrinsics, project
 from vs_lines.geometry.distortion import distort, folds, normalized_to_pixels, undistort
 from vs_lines.geometry.se3 import make_pose, so3_exp
-from vs_lines.servo import cell_run
-from vs_lines.servo.cell_camera import Camera
-from vs_lines.servo.cell_imaging import form_image
-from vs_lines.servo.imaging import PRESETS, Imaging
-from vs_lines.servo.scenario import load_scenario
+from vs_lines.plants import cell_run
+from vs_lines.plants.cell_camera import Camera
+from vs_lines.plants.cell_imaging import form_image
 from vs_lines.vision import Tracker
 
 K = intrinsics(60.0, 640, 480)

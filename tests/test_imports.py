@@ -76,7 +76,7 @@ def test_kinematic_sweep_needs_no_heavy_package(tmp_path):
 
 #: Who may import each heavy package at module level (paths relative to vs_lines/).
 OWNERS = {
-    "cv2": lambda p: p.parts[0] == "vision" or (p.parts[0] == "servo" and p.name.startswith("cell_")),
+    "cv2": lambda p: p.parts[0] == "vision" or (p.parts[0] == "plants" and p.name.startswith("cell_")),
     "rerun": lambda p: p.parts[0] == "record",
     "mujoco": lambda p: p.parts[0] == "cell",
     "pinocchio": lambda p: p.parts[0] == "robot",
@@ -103,7 +103,7 @@ SOURCES = sorted((ROOT / "vs_lines").rglob("*.py"))
 
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_only_the_owning_room_imports_a_heavy_package(path):
-    """cv2 only in vision (and the servo plant that renders, servo/cell_*.py), rerun only in record, mujoco
+    """cv2 only in vision (and the cell plant that renders, plants/cell_*.py), rerun only in record, mujoco
     only in cell, pinocchio only in robot; no room imports a sibling that owns one at module level either
     (cell never imports robot and the reverse)."""
     relative = path.relative_to(ROOT / "vs_lines")

@@ -6,12 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from vs_lines.config.scenario import load_scenario
 from vs_lines.control import Gains
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry import look_at, make_pose, project, so3_exp
 from vs_lines.kinematic import IdealCamera, LaserPointer, LineSet, observe, teach
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.simulate import KinematicSetup, simulate
+from vs_lines.plants.kinematic_run import KinematicSetup, simulate
 
 
 @pytest.mark.parametrize("activation", ["sequential", "simultaneous"])

@@ -73,9 +73,9 @@ def test_three_concurrent_lines_give_rank_five_and_miss_the_depth(rng):
 def test_laser_row_matches_motion_along_the_junction_view_line_and_leaves_out_the_rest():
     """d s/dt = L_s v for the camera moving along u̲_l at the taught pose (finite difference of the learned s);
     the row is zero for ω and for v ⟂ u̲_l, where the real spot does move: what eq (53) leaves to the lines."""
+    from vs_lines.config.scenario import load_scenario
     from vs_lines.control.line_ibvs import laser_interaction
-    from vs_lines.servo.scenario import load_scenario
-    from vs_lines.servo.simulate import teach_with_floor
+    from vs_lines.plants.kinematic_run import teach_with_floor
 
     scenario = load_scenario("complex")
     setup = scenario.kinematic_setup()
@@ -99,8 +99,8 @@ def test_laser_row_matches_motion_along_the_junction_view_line_and_leaves_out_th
 
 def test_line_ibvs_with_the_laser_converges_in_full_pose():
     """The seventh feature closes the depth that three concurrent lines leave free."""
-    from vs_lines.servo.scenario import load_scenario
-    from vs_lines.servo.simulate import simulate
+    from vs_lines.config.scenario import load_scenario
+    from vs_lines.plants.kinematic_run import simulate
 
     for name in ("complex", "translation"):
         scenario = load_scenario(name)

@@ -9,12 +9,12 @@ import math
 import numpy as np
 import pytest
 
+from vs_lines.config.scenario import Scenario, scenario_from_dict
 from vs_lines.control.laws import LawSpec, visible_law
 from vs_lines.geometry import inverse, so3_log
 from vs_lines.geometry.se3 import make_pose, se3_exp
-from vs_lines.servo.linearisation import closed_loop_jacobian, linearise
-from vs_lines.servo.scenario import Scenario, scenario_from_dict
-from vs_lines.servo.simulate import simulate
+from vs_lines.loop.linearisation import closed_loop_jacobian, linearise
+from vs_lines.plants.kinematic_run import simulate
 
 
 def taught(time_constant: float = 1.0) -> Scenario:

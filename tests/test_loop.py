@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from vs_lines.config.scenario import load_scenario
 from vs_lines.control.activation import ScheduleConfig
 from vs_lines.control.gains import Gains
 from vs_lines.control.laws import LAWS, BaselineConfig, LawContext, law_spec
 from vs_lines.control.measurement import Measurement, unmeasured
 from vs_lines.geometry.features import FeatureErrors, LineFeatures
-from vs_lines.servo.conditions import apply_condition
-from vs_lines.servo.floor import (
+from vs_lines.loop.floor import (
     LATCH_FACTOR,
     PLATEAU_WINDOWS,
     TOLERANCE_FACTOR,
@@ -23,9 +23,9 @@ from vs_lines.servo.floor import (
     schedule_from_floor,
     tolerances_from_floor,
 )
-from vs_lines.servo.loop import STATUSES, LoopSettings, Status, run_loop
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.simulate import simulate
+from vs_lines.loop.loop import STATUSES, LoopSettings, Status, run_loop
+from vs_lines.plants.kinematic_run import simulate
+from vs_lines.studies.conditions import apply_condition
 
 
 def test_every_status_of_the_summary_is_in_the_enum():

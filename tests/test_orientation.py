@@ -59,7 +59,7 @@ def test_views_from_other_octants_are_refused_not_answered_wrongly(rng):
 
 def test_the_cell_says_why_section_4_4_gave_no_directions(rng):
     """A lost run's message names the octant when that is the reason, the singular view otherwise."""
-    from vs_lines.servo.cell_plant import _orientation_failure
+    from vs_lines.plants.cell_plant import _orientation_failure
     from vs_lines.vision.result import Status, VisionResult
 
     def result(eye):
@@ -120,10 +120,10 @@ def test_the_loop_stops_the_mirrored_reading_as_ambiguous_view():
     its first cycle without moving, and a start in the taught octant still converges."""
     import dataclasses
 
+    from vs_lines.config.scenario import load_scenario
     from vs_lines.geometry.se3 import make_pose
     from vs_lines.kinematic.perturb import Perturbation
-    from vs_lines.servo.scenario import load_scenario
-    from vs_lines.servo.simulate import simulate
+    from vs_lines.plants.kinematic_run import simulate
 
     scenario = load_scenario("complex")
     setup = scenario.kinematic_setup(max_steps=3000)

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from vs_lines import cell as vc
+from vs_lines.config.scenario import scenario_from_dict
 from vs_lines.errors import ScenarioError
-from vs_lines.servo.scenario import scenario_from_dict
 
 BASE = {"desired": {"distance": 0.6, "view_direction": [-1, -1, -1], "up": [0, 0, 1]},
         "initial": {"translation": [0, 0, 0], "rotation_vector": [0, 0, 0]}}

@@ -7,13 +7,13 @@ import dataclasses
 import numpy as np
 import pytest
 
+from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry import inverse, se3_exp
 from vs_lines.kinematic import observe
 from vs_lines.kinematic.perturb import Measurer, Perturbation, adjoint
-from vs_lines.servo.conditions import apply_condition
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.simulate import simulate
+from vs_lines.plants.kinematic_run import simulate
+from vs_lines.studies.conditions import apply_condition
 
 
 @pytest.fixture(scope="module")

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from vs_lines.cli import EXIT_BAD_INPUT, main
+from vs_lines.config.scenario import ONLY_IN, load_scenario
 from vs_lines.errors import ScenarioError
 from vs_lines.plants import (
     COMMANDS,
@@ -26,7 +27,6 @@ from vs_lines.plants import (
     plant,
     plants_help,
 )
-from vs_lines.servo.scenario import ONLY_IN, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 NO_ACTUATOR = "the replay plant has no actuator: run the vision and a law on recorded frames with `vs-lines track"
@@ -108,8 +108,8 @@ def test_the_cli_help_comes_from_the_registry(capsys):
 
 def test_the_library_refuses_a_plant_a_study_does_not_take():
     """SweepSpec and run_scenario ask the registry too (exit 2 from the CLI, ScenarioError from Python)."""
-    from vs_lines.servo.run import run_scenario
-    from vs_lines.servo.sweep import SweepSpec
+    from vs_lines.loop.run import run_scenario
+    from vs_lines.studies.sweep import SweepSpec
 
     scenario = load_scenario("translation")
     with pytest.raises(ScenarioError, match="no actuator"):
@@ -135,13 +135,13 @@ def test_the_registry_imports_nothing_heavy():
 #: Quoted "kinematic"/"mujoco" outside vs_lines/plants that are not plant names: MJCF's XML root tag, and the
 #: cell's `driving = "physics" | "kinematic"` setting. (path relative to vs_lines/, a text on the line)
 NOT_PLANT_NAMES = (
-    ("arm.py", '"mujoco": read_mjcf_chain'),  # the root tag of an MJCF file
-    ("mjcf.py", 'read_root(path, source, "mujoco"'),
+    ("model/arm.py", '"mujoco": read_mjcf_chain'),  # the root tag of an MJCF file
+    ("model/mjcf.py", 'read_root(path, source, "mujoco"'),
     ("cell/assets.py", 'SubElement(root, "mujoco")'),
     ("settings.py", 'DRIVING = Spec("choice", "physics", choices=("physics", "kinematic"))'),
     ("cell/config.py", 'driving: Literal["physics", "kinematic"]'),
     ("cell/state.py", 'cell.config.driving == "kinematic"'),
-    ("servo/scenario.py", 'driving: Literal["physics", "kinematic"]'),
+    ("config/scenario.py", 'driving: Literal["physics", "kinematic"]'),
 )
 QUOTED_NAME = re.compile(r"""(["'])(kinematic|mujoco)\1""")
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import io
 
-from vs_lines.progress import BUILDING, SERVOING, SWEEPING, TEACHING, ProgressBar, format_duration
+from vs_lines.io.progress import BUILDING, SERVOING, SWEEPING, TEACHING, ProgressBar, format_duration
 
 
 class FakeTerminal(io.StringIO):

@@ -9,10 +9,10 @@ import sys
 import pytest
 
 from vs_lines.cli import EXIT_BAD_INPUT, EXIT_CONVERGED, main
+from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import VsLinesError
-from vs_lines.servo.report import condition_cell, controller_table, legend_labels, markdown_report, read_records
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.sweep import SweepSpec, sweep
+from vs_lines.studies.report import condition_cell, controller_table, legend_labels, markdown_report, read_records
+from vs_lines.studies.sweep import SweepSpec, sweep
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

@@ -16,8 +16,8 @@ from vs_lines import cell as vc
 from vs_lines import robot as vr
 from vs_lines.cell.config import PLACEMENT_SHARE, default_view_eye, placed_base
 from vs_lines.cli import main
+from vs_lines.config.scenario import load_scenario
 from vs_lines.geometry import pose_error, so3_log
-from vs_lines.servo.scenario import load_scenario
 
 ARMS = ("ur3", "ur10", "panda")
 TRANSLATION = Path(load_scenario("translation").source)
@@ -163,7 +163,7 @@ def test_translation_converges_with_the_redundant_panda() -> None:
     """`translation` with the 7-joint Panda (null-space posture term, locked fingers) reaches the taught pose
     within 0.5 mm and 0.05° from rendered images. (The UR10's runs and `complex` are measured in the README and
     kept out of the suite for its time: each costs 10–30 s.)"""
-    from vs_lines.servo.run import teach_and_servo
+    from vs_lines.loop.run import teach_and_servo
 
     scenario = load_scenario("translation").with_robot("panda")
     run = teach_and_servo(scenario, scenario.cell_loop())
@@ -177,7 +177,7 @@ def test_the_torch_camera_and_laser_ride_every_arms_flange(model: str) -> None:
     """In the shop scene, at the default view, the TCP site is T_world_camera · T_camera_tcp and its axis goes
     through the junction, the eye camera is Pinocchio's camera, and the laser lands on the plates."""
     from vs_lines.cell.torch import TCP_SITE, T_camera_tcp
-    from vs_lines.scenery import scene_preset
+    from vs_lines.model.scenery import scene_preset
 
     config = load_scenario("translation").with_robot(model).with_scene("shop").cell_config()
     cell, robot = vc.make_cell(config), vr.load_robot(config.rig)

@@ -20,9 +20,9 @@ from vs_lines import cell as vc
 from vs_lines import robot as vr
 from vs_lines.cell.assets import urdf_for_mujoco
 from vs_lines.cli import main
+from vs_lines.config.scenario import load_scenario
 from vs_lines.geometry import pose_error
 from vs_lines.geometry.se3 import so3_exp
-from vs_lines.servo.scenario import load_scenario
 
 TRANSLATION = Path(load_scenario("translation").source)
 #: The site the fixture adds on ``tool0``: 10 cm out, 1 cm aside, pitched by 0.4 rad.

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from vs_lines.config.scenario import SCHEMA, builtin_scenarios, load_scenario
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry import pose_error
-from vs_lines.servo.scenario import SCHEMA, builtin_scenarios, load_scenario
 
 VALID = """
 name = "mine"

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from vs_lines.cli import main
+from vs_lines.config.scenario import load_scenario
 from vs_lines.control.laws import law_spec
-from vs_lines.servo import cell_run
-from vs_lines.servo.run import teach_and_servo
-from vs_lines.servo.scenario import load_scenario
+from vs_lines.loop.run import teach_and_servo
+from vs_lines.plants import cell_run
 
 POSITION_TOL_M, ANGLE_TOL_DEG, LASER_TOL_PX = 0.5e-3, 0.05, 0.2
 

@@ -8,14 +8,14 @@ import dataclasses
 import numpy as np
 import pytest
 
+from vs_lines.config.scenario import load_scenario, scenario_from_dict
 from vs_lines.control.measurement import Measurement, unmeasured
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry import make_pose, so3_exp
 from vs_lines.geometry.features import LineFeatures
-from vs_lines.servo.scenario import load_scenario, scenario_from_dict
-from vs_lines.servo.simulate import simulate
-from vs_lines.servo.smoothing import FeatureSmoother, noise_factor, smoothing_factor
-from vs_lines.servo.sweep import SweepSpec, initial_offset
+from vs_lines.loop.smoothing import FeatureSmoother, noise_factor, smoothing_factor
+from vs_lines.plants.kinematic_run import simulate
+from vs_lines.studies.sweep import SweepSpec, initial_offset
 
 
 def measurement(batch: int, laser: np.ndarray, h: np.ndarray | None = None, T: np.ndarray | None = None

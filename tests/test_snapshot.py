@@ -3,7 +3,7 @@
 import cv2
 import numpy as np
 
-from vs_lines.servo.snapshot import write_snapshots
+from vs_lines.studies.snapshot import write_snapshots
 
 
 def test_snapshots_are_written_and_show_three_plates(tmp_path) -> None:

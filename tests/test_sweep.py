@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from vs_lines.cli import main
+from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import ScenarioError
-from vs_lines.servo import sweep as sweep_module
-from vs_lines.servo.scenario import load_scenario
-from vs_lines.servo.sweep import SweepSpec, initial_offset, read_results, sweep
+from vs_lines.studies import sweep as sweep_module
+from vs_lines.studies.sweep import SweepSpec, initial_offset, read_results, sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -142,7 +142,7 @@ def test_part_placement_error_is_drawn_within_its_bounds_and_refused_outside_the
     """Each run's part offset is seeded by the run, bounded by M and DEG and stays on the table (a shift in its
     plane, a turn about the vertical); the kinematic simulator has no part to move."""
     from vs_lines.geometry.se3 import so3_log
-    from vs_lines.servo.sweep import placement_offset
+    from vs_lines.studies.sweep import placement_offset
 
     spec = SweepSpec(load_scenario("complex"), sim="mujoco", part_placement_error=(0.05, 5.0))
     up = np.array([0.0, 0.0, 1.0])  # the part frame's z is the world's vertical in the cell
@@ -166,7 +166,7 @@ def test_the_servo_finds_a_part_that_is_not_where_the_cell_says():
     taught view of the part where it really is."""
     from vs_lines import cell as vc
     from vs_lines.geometry.se3 import make_pose, so3_exp
-    from vs_lines.servo import cell_run
+    from vs_lines.plants import cell_run
 
     scenario = load_scenario("translation")
     config, loop = scenario.cell_config(), scenario.cell_loop()

@@ -2,12 +2,12 @@
 
 import numpy as np
 
+from vs_lines.config.scenario import load_scenario
 from vs_lines.geometry.features import feature_errors, turned_features
 from vs_lines.geometry.se3 import so3_log
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.teach import DITHER_FRAMES, DITHER_PX, dither_rotations, teaching_poses
-from vs_lines.servo.floor import teaching_floor
-from vs_lines.servo.scenario import load_scenario
+from vs_lines.loop.floor import teaching_floor
 
 
 def _taught():

@@ -12,7 +12,7 @@ from vs_lines.geometry import normal_rate, so3_exp
 from vs_lines.geometry.se3 import look_at
 from vs_lines.kinematic import IdealCamera, LineSet, observe, orthogonal_trihedron
 from vs_lines.kinematic.sensors import LaserPointer
-from vs_lines.servo.simulate import KinematicSetup, simulate
+from vs_lines.plants.kinematic_run import KinematicSetup, simulate
 
 MU = 1.0
 
@@ -277,8 +277,8 @@ def test_centred_rotation_decreases_its_lyapunov_function_under_pure_rotation(rn
 def test_centred_variant_keeps_the_view_where_the_papers_law_loses_it():
     """Hard starts 12 and 13 of the seeded 60–170° set (640×480 borders): eq (43) swings the trihedron out of
     view; plucker-visible keeps it and converges in full pose. The paper's law stays as it is."""
-    from vs_lines.servo.scenario import load_scenario
-    from vs_lines.servo.sweep import SweepSpec, initial_offset
+    from vs_lines.config.scenario import load_scenario
+    from vs_lines.studies.sweep import SweepSpec, initial_offset
 
     scenario = load_scenario("complex")
     spec = SweepSpec(scenario, runs=20, min_rotation_deg=60, max_rotation_deg=170)

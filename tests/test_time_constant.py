@@ -8,11 +8,11 @@ import math
 import numpy as np
 import pytest
 
+from vs_lines.config.scenario import scenario_from_dict
 from vs_lines.control.gains import time_constant_gains
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry import inverse, so3_log
-from vs_lines.servo.run import run_scenario
-from vs_lines.servo.scenario import scenario_from_dict
+from vs_lines.loop.run import run_scenario
 
 OFFSETS = {  # a small initial error on one DoF: translation [m], rotation vector [rad], in the taught frame
     "rotation about x": ([0.0, 0.0, 0.0], [0.05, 0.0, 0.0]),

@@ -16,11 +16,11 @@ import pytest
 
 from vs_lines.cli import main
 from vs_lines.geometry.screw import camera_screw
+from vs_lines.plants.replay import FRAME_STATUSES
+from vs_lines.plants.replay_pose import sequence_noise
 from vs_lines.plants.replay_sources import open_source
 from vs_lines.record import paths
 from vs_lines.record.reader import read_recording
-from vs_lines.servo.track import FRAME_STATUSES
-from vs_lines.servo.track_pose import sequence_noise
 
 #: The recorded run: the paper's complex motion (50 cm and 80°, near a singular view), far views included.
 SCENARIO = "complex"

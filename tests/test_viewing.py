@@ -21,14 +21,14 @@ import rerun as rr
 import rerun.chunk
 
 from vs_lines.cli import _parser, main
+from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import VsLinesError
-from vs_lines.progress import BUILDING, SERVOING, TEACHING
+from vs_lines.io.progress import BUILDING, SERVOING, TEACHING
+from vs_lines.loop.run import run_in_cell, run_scenario
+from vs_lines.plants.cell_run import TEACH_FRAMES
+from vs_lines.plants.kinematic_recording import record_kinematic_run
 from vs_lines.record import keep_serving, paths
 from vs_lines.record.viewing import Viewing, viewing_from_args
-from vs_lines.servo.cell_run import TEACH_FRAMES
-from vs_lines.servo.recording import record_kinematic_run
-from vs_lines.servo.run import run_in_cell, run_scenario
-from vs_lines.servo.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 CELL_RUN = ["run", "--scenario", "translation", "--max-steps", "4", "--render", "fast"]

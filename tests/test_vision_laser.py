@@ -9,10 +9,10 @@ from test_vision_scenes import make_scene, random_configurations, render
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.arm import READY_Q
 from vs_lines.cell.spot_marker import spot_rings
-from vs_lines.servo import cell_run
-from vs_lines.servo.scenario import load_scenario
+from vs_lines.config.scenario import load_scenario
+from vs_lines.model.arm import READY_Q
+from vs_lines.plants import cell_run
 from vs_lines.vision import LaserLineLearner, Tracker
 from vs_lines.vision.spot import Spot, skip_radius
 

@@ -17,8 +17,8 @@ from test_vision_scenes import (
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.arm import READY_Q
 from vs_lines.geometry import make_pose, so3_exp
+from vs_lines.model.arm import READY_Q
 from vs_lines.vision import Status, Tracker
 
 

@@ -10,9 +10,9 @@ import pytest
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.arm import READY_Q
 from vs_lines.geometry import LineFeatures, pixel_line, project
 from vs_lines.geometry.vectors import normalize
+from vs_lines.model.arm import READY_Q
 from vs_lines.vision import edge_orientations
 from vs_lines.vision.features import oriented_normals
 from vs_lines.vision.lines2d import cross2

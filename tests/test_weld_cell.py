@@ -10,10 +10,10 @@ import pytest
 
 from vs_lines import cell as vc
 from vs_lines.cli import main
+from vs_lines.config.scenario import load_scenario, scenario_from_dict
 from vs_lines.errors import ScenarioError
-from vs_lines.servo import cell_run
-from vs_lines.servo import weld as W
-from vs_lines.servo.scenario import load_scenario, scenario_from_dict
+from vs_lines.plants import cell_run
+from vs_lines.studies import weld as W
 
 SAG = 0.003
 
@@ -106,7 +106,7 @@ def test_the_sag_key_is_validated():
 
 def test_a_weld_is_recorded_with_its_beads_and_errors(tmp_path):
     from vs_lines.cell.seams import seam_points
-    from vs_lines.servo.weld_recording import record_weld
+    from vs_lines.studies.weld_recording import record_weld
 
     s = np.linspace(0.02, 0.38, 30)
     T_world_part = np.eye(4)

@@ -11,19 +11,19 @@ from pathlib import Path
 from typing import Any
 
 from vs_lines import __version__
+from vs_lines.config.imaging import PRESET
+from vs_lines.config.scenario import Scenario, builtin_scenarios, load_scenario
 from vs_lines.errors import OutputError, RecordingError, VsLinesError
 from vs_lines.interrupt import exit_status, signal_name, signals_as_exceptions
 from vs_lines.io import check_distinct, check_folder, check_output, dumps, write_json
+from vs_lines.io.progress import SERVOING, SWEEPING, ProgressBar
+from vs_lines.loop.run import CONTROLLERS, RunOutcome, run_in_cell, run_scenario
+from vs_lines.loop.summary import build_summary, final_errors
+from vs_lines.model.scenery import PRESETS, scene_preset
 from vs_lines.plants import check_serves, choices, default, plant, plants_help
-from vs_lines.progress import SERVOING, SWEEPING, ProgressBar
 from vs_lines.record.viewing import Viewing, add_viewing_args, viewing_from_args
-from vs_lines.scenery import PRESETS, scene_preset
-from vs_lines.servo.conditions import CONDITIONS
-from vs_lines.servo.imaging import PRESET
-from vs_lines.servo.run import CONTROLLERS, RunOutcome, run_in_cell, run_scenario
-from vs_lines.servo.scenario import Scenario, builtin_scenarios, load_scenario
-from vs_lines.servo.summary import build_summary, final_errors
 from vs_lines.settings import CALIBRATION_RENDER, RENDER
+from vs_lines.studies.conditions import CONDITIONS
 
 EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_WRITE_FAILED = 74  #: EX_IOERR of sysexits.h: an output could not be written (the file is named)
@@ -330,7 +330,7 @@ def _run(args: argparse.Namespace) -> int:
     summary = outcome if isinstance(outcome, dict) else outcome.summary
     _deliver(summary, summary_path, viewing)
     if viewing is not None and isinstance(outcome, RunOutcome):  # after the summary: a failed recording
-        from vs_lines.servo.recording import record_kinematic_run  # imports rerun: only when recording
+        from vs_lines.plants.kinematic_recording import record_kinematic_run  # imports rerun: only when recording
 
         record_kinematic_run(viewing, outcome.setup, outcome.result, outcome.T_part_desired)  # must not cost it
     _say_what_was_written(summary_path, viewing)
@@ -406,7 +406,7 @@ def _notice(text: str) -> None:
 
 
 def _weld(args: argparse.Namespace) -> int:
-    from vs_lines.servo.weld import WeldSettings, run_weld  # imports MuJoCo, Pinocchio and OpenCV: only here
+    from vs_lines.studies.weld import WeldSettings, run_weld  # imports MuJoCo, Pinocchio and OpenCV: only here
 
     summary_path = args.summary or WELD_SUMMARY
     viewing = viewing_from_args(args, WELD_RECORDING)
@@ -427,7 +427,7 @@ def _weld(args: argparse.Namespace) -> int:
     summary = run.summary
     write_json(summary_path, summary)  # first: a recording that fails must not lose the weld's figures
     if viewing is not None:
-        from vs_lines.servo.weld_recording import record_weld
+        from vs_lines.studies.weld_recording import record_weld
 
         camera = scenario.cell_config().camera
         record_weld(viewing, run, camera.K, camera.width, camera.height)
@@ -446,7 +446,7 @@ def _scenarios(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from vs_lines.servo.sweep import SweepSpec, balanced_chunk, sweep
+    from vs_lines.studies.sweep import SweepSpec, balanced_chunk, sweep
 
     if args.scene is not None and not plant(args.sim).renders:
         raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; add --sim "
@@ -475,7 +475,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from vs_lines.servo.report import write_report
+    from vs_lines.studies.report import write_report
 
     check_folder(args.out, "--out")
     for path in write_report(args.results, args.out, print):
@@ -486,7 +486,7 @@ def _report(args: argparse.Namespace) -> int:
 def _snapshot(args: argparse.Namespace) -> int:
     check_folder(args.out, "--out")
     from vs_lines.cell.config import CellConfig  # imports MuJoCo and Pinocchio: only here
-    from vs_lines.servo.snapshot import write_snapshots
+    from vs_lines.studies.snapshot import write_snapshots
 
     for path in write_snapshots(args.out, CellConfig(scene=scene_preset(args.scene))).values():
         print(path)
@@ -494,7 +494,7 @@ def _snapshot(args: argparse.Namespace) -> int:
 
 
 def _calibrate(args: argparse.Namespace) -> int:
-    from vs_lines.servo.calibrate import calibrate  # MuJoCo, Pinocchio and OpenCV: only here
+    from vs_lines.studies.calibrate import calibrate  # MuJoCo, Pinocchio and OpenCV: only here
     from vs_lines.vision.calibration_file import write_calibration
 
     scenario = load_scenario(args.scenario)
@@ -508,7 +508,7 @@ def _calibrate(args: argparse.Namespace) -> int:
 
 
 def _track(args: argparse.Namespace) -> int:
-    from vs_lines.servo.track_run import TrackRequest, run_track  # OpenCV: only here
+    from vs_lines.studies.track import TrackRequest, run_track  # OpenCV: only here
     from vs_lines.vision.calibration_file import read_calibration
 
     scenario = load_scenario(args.scenario)

@@ -20,7 +20,7 @@ class ScenarioError(VsLinesError, ValueError):
 class RobotError(VsLinesError, ValueError):
     """The arm's description or a robot command is invalid; the message names the value and valid range.
 
-    Defined here, not in :mod:`vs_lines.robot`, because :mod:`vs_lines.arm` raises it without Pinocchio."""
+    Defined here, not in :mod:`vs_lines.robot`, because :mod:`vs_lines.model.arm` raises it without Pinocchio."""
 
 
 class CalibrationError(VsLinesError, ValueError):

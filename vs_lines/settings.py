@@ -1,5 +1,5 @@
 """Camera and laser settings shared by the MuJoCo cell (:mod:`vs_lines.cell.config`), the ideal-camera simulator
-(:mod:`vs_lines.kinematic.sensors`) and the scenario files (:data:`vs_lines.servo.scenario.SCHEMA`): each
+(:mod:`vs_lines.kinematic.sensors`) and the scenario files (:data:`vs_lines.config.scenario.SCHEMA`): each
 default and valid range is written here once and read by all three.
 
 Units: degrees for user-facing angles, metres, pixels. Imports numpy only (through :mod:`vs_lines.validation`).

@@ -7,7 +7,7 @@ values through it, so a range is written once and every message has one form::
     mu_u = -1: must be a finite number > 0 [1/s]
 
 Messages name the field and the value, never where it came from (an option, a file): the caller that knows
-adds that context (see :mod:`vs_lines.servo.scenario`). The error type is the caller's; the field is kept on
+adds that context (see :mod:`vs_lines.config.scenario`). The error type is the caller's; the field is kept on
 the error (:attr:`vs_lines.errors.VsLinesError.field`) so the caller can map it to its own key.
 
 Imports numpy only: every room may use it.

@@ -81,7 +81,7 @@ def full_device(path: Path) -> Path:
 
 def scenario_file(folder: Path, name: str = "mine.toml", extra: str = "") -> Path:
     """A copy of the built-in ``translation`` scenario in ``folder`` (plus ``extra`` TOML)."""
-    from vs_lines.servo.scenario import load_scenario
+    from vs_lines.config.scenario import load_scenario
 
     path = folder / name
     path.write_text(Path(load_scenario("translation").source).read_text(encoding="utf-8") + extra,

@@ -59,7 +59,7 @@ def test_a_cell_run_interrupted_writes_its_summary(tmp_path, signum, status, aft
 
 def test_ctrl_c_before_the_first_cycle_still_writes_the_summary(tmp_path, monkeypatch, capsys):
     """Ctrl-C while teaching (before the loop): exit 130, summary `interrupted`, 0 steps, no traceback."""
-    from vs_lines.servo import run
+    from vs_lines.loop import run
 
     def teaching_interrupted(*args, **kwargs):
         raise KeyboardInterrupt
@@ -73,7 +73,7 @@ def test_ctrl_c_before_the_first_cycle_still_writes_the_summary(tmp_path, monkey
 
 def test_ctrl_c_while_a_weld_builds_its_cell_still_writes_the_summary(tmp_path, monkeypatch, capsys):
     """Ctrl-C before a weld's first servo cycle: exit 130, the summary `interrupted` with every seam not welded."""
-    from vs_lines.servo import cell_run
+    from vs_lines.plants import cell_run
 
     def building_interrupted(*args, **kwargs):
         raise KeyboardInterrupt

@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from vs_lines.cli import main
-from vs_lines.servo.scenario import SCHEMA, load_scenario
+from vs_lines.config.scenario import SCHEMA, load_scenario
 
 BASE = tomllib.loads(Path(load_scenario("translation").source).read_text(encoding="utf-8"))
 EXAMPLE_TIMEOUT_S = 20  #: one example longer than this hangs

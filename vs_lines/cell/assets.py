@@ -5,16 +5,16 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from vs_lines.arm import ArmRig
 from vs_lines.cell.errors import CellError
-from vs_lines.resources import data_dir
+from vs_lines.model.arm import ArmRig
+from vs_lines.model.resources import data_dir
 
 _PART_FILE = "trihedron.xml"
 
 
 def arm_for_mujoco(rig: ArmRig) -> str:
     """The arm's model text for ``MjSpec.from_string``: an MJCF's ``rig.chain.text`` as it is (already stripped
-    of what the cell adds itself, :mod:`vs_lines.mjcf`), a URDF's through :func:`urdf_for_mujoco`."""
+    of what the cell adds itself, :mod:`vs_lines.model.mjcf`), a URDF's through :func:`urdf_for_mujoco`."""
     return rig.chain.text if rig.chain.format == "mjcf" else urdf_for_mujoco(rig)
 
 
@@ -32,7 +32,7 @@ def urdf_for_mujoco(rig: ArmRig) -> str:
 
 
 def part_model_path() -> Path:
-    """``models/trihedron.xml`` of the checkout, or of the installed wheel (see :mod:`vs_lines.resources`)."""
+    """``models/trihedron.xml`` of the checkout, or of the installed wheel (see :mod:`vs_lines.model.resources`)."""
     path = data_dir("models") / _PART_FILE
     if not path.is_file():
         raise CellError(f"the part model {_PART_FILE} is missing from {path.parent}: reinstall vs-lines")

@@ -1,7 +1,7 @@
 """Configuration of the welding cell as frozen, validated dataclasses, and their construction from mappings.
 
 Units: metres, degrees for user-facing angles (``fovy_deg``, ``tilt_deg``), radians in rotation vectors,
-seconds. Frames are those of :mod:`vs_lines.arm`; the part frame is described in
+seconds. Frames are those of :mod:`vs_lines.model.arm`; the part frame is described in
 ``models/trihedron.xml``.
 """
 
@@ -16,14 +16,14 @@ from typing import Any, Literal
 import numpy as np
 
 from vs_lines import settings
-from vs_lines.arm import ArmRig
 from vs_lines.cell.board import Board
 from vs_lines.cell.errors import CellError
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry import so3_exp
 from vs_lines.geometry.camera import camera_matrix
 from vs_lines.geometry.vectors import Array
-from vs_lines.scenery import SceneConfig, scene_preset
+from vs_lines.model.arm import ArmRig
+from vs_lines.model.scenery import SceneConfig, scene_preset
 from vs_lines.validation import Spec, check_fields, invalid
 
 #: Camera centre to junction of the default view (``vs-lines snapshot``), which must be within reach [m].
@@ -115,7 +115,7 @@ class CellConfig:
     Attributes:
         camera, laser, part: see their classes.
         rig: base pose of the arm and camera mount (shared with the Pinocchio model).
-        scene: what surrounds the part (:mod:`vs_lines.scenery`): the clean cell, or a shop floor.
+        scene: what surrounds the part (:mod:`vs_lines.model.scenery`): the clean cell, or a shop floor.
         driving: ``physics`` (actuators, mj_step) or ``kinematic`` (joint positions integrated directly).
         timestep: physics time step [s].
         offscreen: (width, height) of the offscreen framebuffer [px]; every rendered image must fit in it.
@@ -234,7 +234,7 @@ def cell_config_from_mapping(values: Mapping[str, Any]) -> CellConfig:
     """A :class:`CellConfig` from nested tables (e.g. parsed TOML).
 
     Sections ``camera``, ``laser``, ``part`` (the dataclasses' fields), ``scene`` ({preset, and the keys of
-    :data:`vs_lines.scenery.SCENE`}), ``mount`` (camera in the flange frame) and ``base`` (arm base in the
+    :data:`vs_lines.model.scenery.SCENE`}), ``mount`` (camera in the flange frame) and ``base`` (arm base in the
     world), both {position [m], rotation_vector [rad]}; top-level ``driving``,
     ``timestep``, ``offscreen``. Unknown keys raise :class:`CellError` listing the valid ones.
     """

@@ -1,4 +1,4 @@
-"""The shop-floor dressing of the cell (``[scene]``, :mod:`vs_lines.scenery`): plate thickness and textures,
+"""The shop-floor dressing of the cell (``[scene]``, :mod:`vs_lines.model.scenery`): plate thickness and textures,
 tack welds and marker lines on the part; the fixture table, the lamps and the clutter around it.
 
 Frames: the part's items are built in the part frame (junction at the origin, seams along +x, +y, +z, plates'
@@ -17,7 +17,7 @@ import numpy as np
 
 from vs_lines.cell.textures import add_textured_material, plate_texture, platen_texture
 from vs_lines.geometry.vectors import Array
-from vs_lines.scenery import SceneConfig
+from vs_lines.model.scenery import SceneConfig
 
 #: The part's plate geoms (``models/trihedron.xml``) and the part axis each is normal to.
 PLATES = {"plate_wall_y": 0, "plate_wall_x": 1, "plate_floor": 2}

@@ -2,7 +2,7 @@
 pointer on its bracket, its contact tip the tool point (TCP).
 
 Geometry in the camera frame (computer-vision axes: x right, y down, z forward; the flange is 4 cm behind the
-optical centre, :mod:`vs_lines.arm`). The torch lies under the camera (+y) and its axis aims at the point of
+optical centre, :mod:`vs_lines.model.arm`). The torch lies under the camera (+y) and its axis aims at the point of
 the optical axis ``AIM_DEPTH`` ahead, where the junction is at the default taught view: the TCP's axis passes
 through the junction there, ``standoff`` short of it (the approach standoff; welding moves the TCP in).
 Its tip stops where the torch leaves the default 60° lens's view with a margin, so the image never shows it;

@@ -12,8 +12,8 @@ from vs_lines.geometry.laser import LaserLine
 from vs_lines.geometry.line import plucker_arrays
 from vs_lines.geometry.se3 import inverse, transform_points
 from vs_lines.geometry.vectors import Array, normalize
-from vs_lines.kinematic.part import LineSet
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
+from vs_lines.model.part import LineSet
 
 
 class Observation(NamedTuple):

@@ -1,7 +1,7 @@
 """The ideal-camera plant: B cameras moved by the commanded screws, integrated exactly on SE(3), observing a
 rigid line set with exact features (or features re-measured from perturbed pixels, :mod:`.perturb`).
 
-It is one of the loop's plants (``vs_lines.servo.loop``): ``measure`` gives the features of every run,
+It is one of the loop's plants (``vs_lines.loop.loop``): ``measure`` gives the features of every run,
 ``apply`` moves every camera by its screw for one period (a zero-order hold: T ← T · exp(ξ dt)).
 """
 
@@ -18,9 +18,9 @@ from vs_lines.geometry.laser import LaserLine
 from vs_lines.geometry.se3 import se3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.observe import Observation, observe
-from vs_lines.kinematic.part import LineSet
 from vs_lines.kinematic.perturb import Measurer, Perturbation, adjoint
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
+from vs_lines.model.part import LineSet
 
 
 def measurement_of(obs: Observation, needs: frozenset[str], camera: IdealCamera, laser: LaserPointer) -> Measurement:
@@ -94,7 +94,7 @@ class KinematicPlant:
         return np.ones(self.batch), ()
 
     def odometry(self) -> Array:
-        """(B, 4, 4) the cameras' poses as the commanded screws put them (:func:`vs_lines.servo.loop.odometry`)."""
+        """(B, 4, 4) the cameras' poses as the commanded screws put them (:func:`vs_lines.loop.loop.odometry`)."""
         return self._commanded
 
     def why_lost(self, run: int) -> str:

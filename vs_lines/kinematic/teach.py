@@ -18,8 +18,8 @@ from vs_lines.geometry.laser import LaserLine, fit_laser_line
 from vs_lines.geometry.se3 import make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.kinematic.observe import Observation, observe
-from vs_lines.kinematic.part import LineSet
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
+from vs_lines.model.part import LineSet
 
 #: Camera displacements along u̲_l* while learning the laser line [m].
 TEACH_STEPS_M = np.linspace(-0.01, 0.01, 9)

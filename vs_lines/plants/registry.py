@@ -48,7 +48,7 @@ class PlantEntry:
     feature_conditions: bool = False
     #: a run writes its summary and recording by default (runs too slow to repeat for a file)
     keeps_outputs: bool = False
-    #: runs simulated together in one numpy batch by :mod:`vs_lines.servo.simulate` (a sweep's chunk); None:
+    #: runs simulated together in one numpy batch by :mod:`vs_lines.plants.kinematic_run` (a sweep's chunk); None:
     #: the plant servoes one run at a time, a few runs per worker process
     sweep_batch: int | None = None
 
@@ -62,7 +62,7 @@ class PlantEntry:
 
     @property
     def batched(self) -> bool:
-        """Its runs go through the batched simulator (:func:`vs_lines.servo.simulate.simulate`), many at once."""
+        """Its runs go through the batched simulator (:func:`vs_lines.plants.kinematic_run.simulate`), many at once."""
         return self.sweep_batch is not None
 
     def serves_command(self, command: str) -> bool:

@@ -1,7 +1,7 @@
 """The arm in Pinocchio: the UR5 from ``example-robot-data``, the eye-in-hand camera frame, the camera-frame
 Jacobian, screw → q̇ by damped least squares within joint limits, and inverse kinematics for camera poses."""
 
-from vs_lines.arm import FLANGE_FRAME, UR5_JOINTS, ArmRig, pose, ur5_collision_mesh_dir, ur5_urdf_path
+from vs_lines.model.arm import FLANGE_FRAME, UR5_JOINTS, ArmRig, pose, ur5_collision_mesh_dir, ur5_urdf_path
 from vs_lines.robot.dls import DlsConfig, ScrewSolution, screw_to_qdot, solve_screw
 from vs_lines.robot.errors import RobotError, UnreachableError
 from vs_lines.robot.ik import IkConfig, solve_ik

@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from vs_lines.arm import ArmRig
 from vs_lines.geometry import inverse
 from vs_lines.geometry.vectors import Array
+from vs_lines.model.arm import ArmRig
 from vs_lines.robot.errors import RobotError
 
 CAMERA_FRAME = "camera"

@@ -1,0 +1,1 @@
+"""Scenario declarations, loading and validation; the image-formation presets."""

@@ -1,0 +1,573 @@
+"""Scenario files (TOML): the taught pose, the initial pose, gains, camera, laser and run settings.
+
+The README documents every key; :data:`SCHEMA` is the single source of their types, ranges and defaults.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
+
+import numpy as np
+
+from vs_lines import settings
+from vs_lines.config.imaging import FIELDS as IMAGING
+from vs_lines.config.imaging import PRESET, Imaging
+from vs_lines.config.schema import Key, check_plant, validate
+from vs_lines.control.activation import SCHEDULE_FIELDS, ScheduleConfig
+from vs_lines.control.estimates import trihedron_line_depths
+from vs_lines.control.gains import GAIN, TIME_CONSTANT, Gains, time_constant_gains
+from vs_lines.control.laws import BASELINE_FIELDS, BaselineConfig, LawSpec
+from vs_lines.errors import CalibrationError, GeometryError, ScenarioError, VsLinesError
+from vs_lines.geometry.calibration import CameraCalibration
+from vs_lines.geometry.camera import camera_matrix
+from vs_lines.geometry.distortion import render_margin
+from vs_lines.geometry.se3 import inverse, look_at, make_pose, so3_exp
+from vs_lines.geometry.vectors import Array, unit
+from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
+from vs_lines.loop.accuracy import Requirement
+from vs_lines.loop.floor import StopOverrides
+from vs_lines.loop.smoothing import FEATURE_FILTER
+from vs_lines.model.arm import ARMS, DEFAULT_ARM, ArmRig, model_file, pose
+from vs_lines.model.part import orthogonal_trihedron
+from vs_lines.model.resources import data_dir
+from vs_lines.model.scenery import PRESET as SCENE_PRESET
+from vs_lines.model.scenery import SCENE, SCENE_DOCS, SceneConfig, scene_preset
+from vs_lines.plants import KINEMATIC, MUJOCO
+from vs_lines.plants import plant as plant_entry
+from vs_lines.plants.cell_loop import CellLoopConfig
+from vs_lines.plants.kinematic_run import KinematicSetup
+
+if TYPE_CHECKING:  # the cell imports MuJoCo: only cell_config() loads it
+    from vs_lines.cell.config import CellConfig
+
+T = TypeVar("T")
+_SCHEDULE = ScheduleConfig()
+_GAINS = Gains()
+_CAMERA = IdealCamera()
+#: [camera] keys of a calibrated camera's intrinsics [px]: all four or none.
+_PINHOLE_KEYS = ("fx", "fy", "cx", "cy")
+_BASELINE = BaselineConfig()
+
+SCHEMA: dict[str, dict[str, Key]] = {
+    "": {
+        "name": Key("str", "", doc="scenario name (default: the file name)"),
+        "description": Key("str", "", doc="one line shown by `vs-lines scenarios`"),
+    },
+    "desired": {
+        "distance": Key("float", None, 0.0, 10.0, True, unit="m", doc="camera centre to junction"),
+        "view_direction": Key("vec3", None, doc="from the camera toward the junction, part frame"),
+        "up": Key("vec3", None, doc="part-frame direction that appears up in the image"),
+    },
+    "initial": {
+        "translation": Key("vec3", None, unit="m", doc="initial camera position in the desired camera frame"),
+        "rotation_vector": Key("vec3", None, unit="rad", doc="initial camera orientation, same frame"),
+    },
+    "control": {
+        "mu_u": Key.of(GAIN, "rotation gain, eq (43)", default=_GAINS.mu_u),
+        "mu_h": Key.of(GAIN, "translation gain, eq (49)", default=_GAINS.mu_h),
+        "mu_l": Key.of(GAIN, "depth gain, eq (53)", default=_GAINS.mu_l),
+        "time_constant": Key.of(TIME_CONSTANT, "instead of the gains: every law's nominal time constant τ (μ_u, "
+                                "μ_h, μ_l and [baseline] gain derived from the taught pose; for fair comparisons)",
+                                default=None, optional=True),
+        "feature_filter": Key.of(FEATURE_FILTER, "time constant τ_f of an exponential filter on every measured "
+                                 "feature, for any law (0: none; the stop rule's floor is scaled to the filter's "
+                                 "output, σ √(α/(2−α)), α = 1 − e^(−dt/τ_f)); for noisy cameras", default=0.0),
+        "required_accuracy_mm": Key("float", None, 0.0, 1e4, True, optional=True, unit="mm",
+                                    doc="the run servoes until its stated translation bound (camera pose against "
+                                        "the taught one, 95 %) is within this, else it ends accuracy_not_reached "
+                                        "(exit 1); unset: no requirement"),
+        "required_accuracy_deg": Key("float", None, 0.0, 180.0, True, optional=True, unit="deg",
+                                     doc="the same for the stated rotation bound"),
+        "activation": Key.of(SCHEDULE_FIELDS["mode"], "when translation acts (§3.2, §4.5)",
+                             default=_SCHEDULE.mode.value),
+        "translation_law": Key("choice", "trihedron", choices=("trihedron", "depth_weighted"),
+                               doc="eq (49), or eq (47) with the desired depths"),
+        "translation_threshold": Key("float", None, 0.0, None, True, optional=True,
+                                     doc="orientation error Σ‖u−u*‖ that ends the rotation phase (T_Ω); "
+                                         f"default: {_SCHEDULE.translation_threshold:g}, raised to 5 noise floors"),
+        "depth_threshold": Key("float", None, 0.0, None, True, optional=True,
+                               doc="partial-pose error Σ‖u−u*‖ + Σ‖h−h*‖ that starts depth control; "
+                                   f"default: {_SCHEDULE.depth_threshold:g}, raised to 5 noise floors"),
+        "ramp_time": Key.of(SCHEDULE_FIELDS["ramp_time"], "smooth schedule ramp", default=_SCHEDULE.ramp_time),
+    },
+    "camera": {
+        "fovy": Key.of(settings.FOVY_DEG, "vertical field of view"),
+        "width": Key.of(settings.WIDTH_PX),
+        "height": Key.of(settings.HEIGHT_PX),
+        **{name: Key("float", None, None, None, optional=True, unit="px",
+                     doc=f"{name} of a calibrated camera (all four of fx, fy, cx, cy, or none: then from fovy)")
+           for name in _PINHOLE_KEYS},
+        "distortion": Key("vec5", None, optional=True,
+                          doc="the lens's distortion (k1, k2, p1, p2, k3), OpenCV's model; the same as [imaging] "
+                              "distortion (set one of them)"),
+        "calibration": Key("str", None, optional=True,
+                           doc="an OpenCV FileStorage or ROS CameraInfo YAML (relative: to the scenario's folder): "
+                               "what the vision and the robot are told about the camera; the keys above, when set, "
+                               "are the simulated camera itself"),
+        "mount_translation": Key("vec3", None, unit="m", optional=True,
+                                 doc="the camera's optical centre in the flange frame; default: the "
+                                     "calibration's, else (0, 0, 0.04)"),
+        "mount_rotation_vector": Key("vec3", None, unit="rad", optional=True,
+                                     doc="the camera's orientation in the flange frame; default: the "
+                                         "calibration's, else aligned with the flange"),
+        "unbounded": Key("bool", _CAMERA.unbounded, doc="infinite image plane: features never leave the view"),
+        "min_visible_fraction": Key.of(settings.MIN_VISIBLE_FRACTION, "share of each edge that must stay in the "
+                                       "image"),
+    },
+    "laser": {
+        "enabled": Key("bool", True, doc="depth control from the laser spot (§4.2)"),
+        "baseline": Key.of(settings.LASER_BASELINE_M, "laser origin along the camera's +x axis"),
+        "tilt_deg": Key.of(settings.LASER_TILT_DEG, "beam tilt about the camera's y axis, towards the optical axis"),
+    },
+    "baseline": {
+        "gain": Key.of(BASELINE_FIELDS["gain"], "λ of the baseline laws", default=_BASELINE.gain),
+        "interaction_at": Key.of(BASELINE_FIELDS["interaction_at"], "IBVS interaction matrix at the current, "
+                                 "desired or mean features", default=_BASELINE.interaction_at),
+    },
+    "cell": {
+        "render": Key.of(settings.RENDER, "render profile: progressive (one sample per pixel and frame, 8 averaged "
+                         "while the view holds still), quality (8× multisampling, shadows) or fast (one sample)"),
+        "render_ahead": Key.of(settings.RENDER_AHEAD, "render each frame while the vision and the law work on the "
+                               "last one: frames reach the vision one cycle later ([imaging] latency_cycles + 1)"),
+        "driving": Key.of(settings.DRIVING, "joint velocities through actuators and physics, or integrated directly"),
+        "max_steps": Key("int", 1500, 1, 1_000_000, doc="step budget in the cell"),
+        "lost_cycles": Key("int", 0, 0, 100_000, doc="cycles a lost edge is waited for (arm still) before stopping"),
+    },
+    "part": {
+        "plate_size": Key.of(settings.PLATE_SIZE_M, "side of the trihedron's plates"),
+        "position": Key("vec3", None, unit="m", optional=True,
+                        doc="the part frame's origin (the junction) in the world, in the cell; default: the cell's"),
+        "rotation_vector": Key("vec3", None, unit="rad", optional=True,
+                               doc="the part frame's orientation in the world, in the cell; default: the cell's"),
+        "thickness": Key("float", None, 0.001, 0.05, unit="m", optional=True,
+                         doc="plate thickness in the cell; default: [scene] plate_thickness (its preset's)"),
+        "seam_sag_mm": Key("float", 0.0, 0.0, 20.0, unit="mm",
+                           doc="the plates' bend drops each seam's far end by this (the seams curve), in the cell"),
+    },
+    "robot": {
+        "model": Key("str", DEFAULT_ARM, doc=f"the arm, in the cell: {', '.join(ARMS)} (from example-robot-data) "
+                     "or a path to a URDF or MJCF (.xml) file"),
+        "flange_frame": Key("str", "", doc="the URDF link (MJCF body or site) the camera and torch are mounted on; "
+                            "default: the named arm's (tool0 on a UR, panda_hand_tcp on the Panda), tool0 for a path"),
+        "velocity_limit": Key("floats", None, 0.0, None, True, unit="rad/s", optional=True,
+                              doc="the joints' velocity limits, one for all or one per joint; default: the model "
+                                  "file's (an MJCF's velocity actuators' ctrlrange; required when it has none)"),
+        "base_position": Key("vec3", None, unit="m", optional=True,
+                             doc="the arm's root link in the world; default: the origin, moved toward the part "
+                                 "when the arm is too short for the default view (`placed_base`)"),
+        "base_rotation_vector": Key("vec3", (0.0, 0.0, 0.0), unit="rad",
+                                    doc="the arm's root link's orientation in the world"),
+    },
+    "run": {
+        "dt": Key("float", 0.02, 0.0, 1.0, True, unit="s", doc="control period"),
+        "max_steps": Key("int", 5000, 1, 10_000_000, doc="step budget"),
+        "tol_orientation": Key("float", None, 0.0, None, True, optional=True,
+                               doc="converged: Σ‖u−u*‖ settled within this; default: the noise floor"),
+        "tol_image": Key("float", None, 0.0, None, True, optional=True,
+                         doc="converged: Σ‖h−h*‖ settled within this; default: the noise floor"),
+        "tol_laser_px": Key("float", None, 0.0, None, True, optional=True, unit="px",
+                            doc="converged: |s−s*| settled within this; default: the noise floor"),
+        "settle_steps": Key("int", 10, 1, 100_000, doc="cycles over which the errors must have settled"),
+    },
+    "imaging": {
+        "preset": Key.of(PRESET, "the camera's image formation: ideal render, a machine-vision camera, a cheap one "
+                         "(its values: vs_lines/config/imaging.py); the keys below override it one by one"),
+        "noise_sigma": Key.of(IMAGING["noise_sigma"], "shot + read sensor noise at mid-grey (variance "
+                              "σ²(¼ + ¾ s/128) at signal s), fresh each frame", default=None, optional=True),
+        "exposure": Key.of(IMAGING["exposure"], "gain on the irradiance; 0.6: under-exposed", default=None,
+                           optional=True),
+        "blur_sigma_px": Key.of(IMAGING["blur_sigma_px"], "defocus: σ of a Gaussian blur", default=None,
+                                optional=True),
+        "distortion": Key.of(IMAGING["distortion"], "lens distortion [k1, k2, p1, p2, k3], OpenCV's model; the "
+                             "vision undistorts with the same coefficients", default=None, optional=True),
+        "jpeg_quality": Key.of(IMAGING["jpeg_quality"], "JPEG stream quality, 0: uncompressed", default=None,
+                               optional=True),
+        "latency_cycles": Key.of(IMAGING["latency_cycles"], "frames reach the vision this many control cycles "
+                                 "after they were taken", default=None, optional=True),
+    },
+    "scene": {
+        "preset": Key.of(SCENE_PRESET, "the cell around the part: the ideal cell, or a shop floor "
+                         "(vs_lines/model/scenery.py)"),
+        **{name: Key.of(SCENE[name], doc, default=None, optional=True) for name, doc in SCENE_DOCS.items()},
+    },
+}
+#: The keys one plant alone honours ("*": the whole section), keyed by the registry's names
+#: (:mod:`vs_lines.plants`); the others refuse them (given at a value other than the default) instead of
+#: ignoring them.
+ONLY_IN: dict[str, dict[str, tuple[str, ...]]] = {
+    MUJOCO: {"cell": ("*",), "part": ("position", "rotation_vector", "thickness", "seam_sag_mm"), "robot": ("*",),
+             "imaging": ("*",), "scene": ("*",), "camera": ("distortion", "mount_translation",
+                                                            "mount_rotation_vector")},
+    KINEMATIC: {"control": ("translation_law",), "laser": ("enabled",)},  # the cell: eq (49), its laser on
+}
+
+#: A taught view direction's smallest component (unit vector): below it a plate is seen nearly edge-on.
+EDGE_ON = 0.05
+
+
+def _honoured_only(schema: dict[str, dict[str, Key]], only_in: dict[str, dict[str, tuple[str, ...]]]) -> None:
+    """Set each key of ``only_in`` as honoured by its one plant (a registered one)."""
+    for plant, sections in only_in.items():
+        plant_entry(plant)
+        for section, keys in sections.items():
+            for key in schema[section] if keys == ("*",) else keys:
+                schema[section][key] = dataclasses.replace(schema[section][key], plants=(plant,))
+
+
+_honoured_only(SCHEMA, ONLY_IN)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario: ``values[section][key]`` with every default filled in."""
+
+    name: str
+    description: str
+    source: str
+    values: dict[str, dict[str, Any]]
+    given: frozenset[tuple[str, str]] = frozenset()  #: the (section, key) pairs the file itself sets
+
+    def check_plant(self, plant: str) -> None:
+        """Refuse the keys this scenario sets that the simulator ``plant`` would ignore.
+
+        Raises:
+            ScenarioError: an unknown plant, or naming each key and the plants that honour it.
+        """
+        plant_entry(plant)
+        check_plant(SCHEMA, self.values, self.given, plant, self.source)
+
+    def desired_pose(self) -> Array:
+        """T_part_camera* (4, 4): the camera at ``distance`` from the junction (part origin), looking along
+        ``view_direction`` with ``up`` up in the image."""
+        d = self.values["desired"]
+        try:
+            direction = unit(d["view_direction"], "view_direction")
+            if np.min(np.abs(direction)) < EDGE_ON:
+                raise GeometryError(f"view_direction {list(d['view_direction'])} sees a plate edge-on (its two edges "
+                                    "on one image line): give every component a sign, e.g. [-1, -1, -1]")
+            return look_at(-d["distance"] * direction, direction, d["up"])
+        except (GeometryError, FloatingPointError) as exc:
+            raise ScenarioError(f"{self.source}: [desired] {exc}") from None
+
+    def initial_pose(self) -> Array:
+        """T_part_camera(0) (4, 4) = T_part_camera* · T_desired_initial."""
+        i = self.values["initial"]
+        return self.desired_pose() @ make_pose(so3_exp(np.asarray(i["rotation_vector"])), i["translation"])
+
+    def kinematic_setup(self, activation: str | None = None, max_steps: int | None = None,
+                        controller: str | LawSpec = "plucker") -> KinematicSetup:
+        """The ideal-camera simulator's setup, with optional overrides from the command line."""
+        c, cam, las, run = (self.values[k] for k in ("control", "camera", "laser", "run"))
+        laser = self._build("laser", LaserPointer.mounted, las["baseline"], las["tilt_deg"],
+                            keys={"baseline_m": "[laser] baseline"}) if las["enabled"] else None
+        camera = self._build("camera", IdealCamera, cam["fovy"], cam["width"], cam["height"], cam["unbounded"],
+                             cam["min_visible_fraction"], self._pinhole(), keys={"fovy_deg": "[camera] fovy"})
+        baseline = self._baseline()
+        return self._build("", KinematicSetup,
+            lines=orthogonal_trihedron(self.values["part"]["plate_size"]), camera=camera, laser=laser,
+            gains=self._gains(), schedule=self.schedule(activation),
+            translation_law=c["translation_law"], controller=controller, baseline=baseline, dt=run["dt"],
+            max_steps=max_steps if max_steps is not None else run["max_steps"],
+            overrides=self.stop_overrides(), settle_steps=run["settle_steps"], feature_filter=c["feature_filter"],
+            requirement=self.requirement(),
+        )
+
+    def requirement(self) -> Requirement:
+        """The accuracy a run must state before it may end converged ([control] required_accuracy_mm, _deg)."""
+        c = self.values["control"]
+        mm, deg = c["required_accuracy_mm"], c["required_accuracy_deg"]
+        return Requirement(None if mm is None else 1e-3 * mm, deg)
+
+    def with_requirement(self, mm: float | None, deg: float | None) -> Scenario:
+        """This scenario requiring ``mm`` [mm] and ``deg`` [deg] of stated accuracy where given (the command
+        line's --require-mm, --require-deg), validated as the [control] keys are."""
+        control = dict(self.values["control"])
+        for key, value in (("required_accuracy_mm", mm), ("required_accuracy_deg", deg)):
+            if value is not None:
+                control[key] = SCHEMA["control"][key].check(value, f"--require-{key.rsplit('_', 1)[1]}")
+        return dataclasses.replace(self, values={**self.values, "control": control})
+
+    def scene(self) -> SceneConfig:
+        """The [scene] of this scenario: its preset, with the keys the file sets itself."""
+        values = dict(self.values["scene"])
+        thickness = self.values["part"]["thickness"]
+        if thickness is not None:
+            if values["plate_thickness"] is not None:
+                raise ScenarioError(f"{self.source}: [part] thickness and [scene] plate_thickness both set the "
+                                    "plates' thickness: keep one")
+            values["plate_thickness"] = thickness
+        return self._build("scene", scene_preset, values.pop("preset"), **values)
+
+    def with_scene(self, preset: str | None) -> Scenario:
+        """This scenario with its [scene] preset replaced (``--scene``; None: unchanged); the keys the file sets
+        itself stay set, the others follow the new preset."""
+        if preset is None:
+            return self
+        SCENE_PRESET.check(preset, "--scene", ScenarioError)
+        return dataclasses.replace(self, values={**self.values, "scene": {**self.values["scene"], "preset": preset}})
+
+    def cell_config(self, driving: Literal["physics", "kinematic"] | None = None) -> CellConfig:
+        """The MuJoCo cell: the scenario's camera, laser, [scene] and [part] pose, and the arm rig."""
+        from vs_lines.cell.config import CameraConfig, CellConfig, LaserConfig, PartConfig  # MuJoCo: cell only
+
+        cam, las, cell = self.values["camera"], self.values["laser"], self.values["cell"]
+        camera = self._build("camera", CameraConfig, cam["fovy"], cam["width"], cam["height"], self._pinhole(),
+                             keys={"fovy_deg": "[camera] fovy"})
+        laser = self._build("laser", LaserConfig, baseline_m=las["baseline"], tilt_deg=las["tilt_deg"],
+                            keys={"baseline_m": "[laser] baseline"})
+        width, height = cam["width"], cam["height"]  # a distorting lens samples a wider ideal render
+        mx, my = render_margin(self.imaging().distortion, camera.K, width, height)
+        placed: dict[str, Any] = {k: np.array(v) for k, v in self.values["part"].items()
+                                  if k in ("position", "rotation_vector") and v is not None}
+        part = self._build("part", PartConfig, **placed, seam_sag_m=self.values["part"]["seam_sag_mm"] / 1e3,
+                           plate_size=self.values["part"]["plate_size"], keys={"seam_sag_m": "[part] seam_sag_mm"})
+        return self._build("cell", CellConfig, camera=camera, laser=laser, driving=driving or cell["driving"],
+                           part=part, scene=self.scene(), rig=self.rig(part.T_world_part),
+                           offscreen=(max(640, width + 2 * mx), max(480, height + 2 * my)))
+
+    def rig(self, T_world_part: Array) -> ArmRig:
+        """The [robot] arm standing where the scenario puts it (default: :func:`vs_lines.cell.placed_base` for
+        the part at ``T_world_part``)."""
+        from vs_lines.cell.config import placed_base  # MuJoCo: cell only
+
+        robot = self.values["robot"]
+        position = robot["base_position"]
+        base = self._build("robot", pose, (0.0, 0.0, 0.0) if position is None else position,
+                           so3_exp(np.asarray(robot["base_rotation_vector"], dtype=float)))
+        speeds = () if robot["velocity_limit"] is None else robot["velocity_limit"]
+        model = robot["model"] if robot["model"] in ARMS else str(self.relative_path(robot["model"]))
+        rig = self._build("robot", ArmRig, T_world_base=base, model=model,
+                          flange_frame=robot["flange_frame"], velocity_limit=speeds)
+        rig = dataclasses.replace(rig, T_flange_camera=self._mount(rig.default_mount()))
+        if position is None:
+            rig = dataclasses.replace(rig, T_world_base=placed_base(rig, T_world_part))
+        return rig
+
+    def with_robot(self, model: str | None) -> Scenario:
+        """This scenario with [robot] model = ``model`` (``--robot``; None: unchanged); its flange frame the
+        named arm's unless the file sets one."""
+        if model is None:
+            return self
+        self._build("robot", model_file, model, keys={"model": "--robot"})
+        model = model if model in ARMS else str(Path(model).expanduser().resolve())  # from the working folder
+        return dataclasses.replace(self, values={**self.values, "robot": {**self.values["robot"], "model": model}})
+
+    def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
+                  render: settings.Profile | None = None, controller: str | LawSpec = "plucker",
+                  seed: int = 0, render_ahead: bool | None = None) -> CellLoopConfig:
+        """The closed loop's settings in the cell, with optional overrides from the command line."""
+        cell, run = (self.values[k] for k in ("cell", "run"))
+        return CellLoopConfig(
+            gains=self._gains(), schedule=self.schedule(activation), controller=controller,
+            baseline=self._baseline(),
+            dt=run["dt"], max_steps=max_steps if max_steps is not None else cell["max_steps"],
+            overrides=self.stop_overrides(), settle_steps=run["settle_steps"], profile=render or cell["render"],
+            render_ahead=cell["render_ahead"] if render_ahead is None else render_ahead,
+            imaging=self.imaging(seed), lost_cycles=cell["lost_cycles"], calibration=self.calibration(),
+            feature_filter=self.values["control"]["feature_filter"], requirement=self.requirement(),
+        )
+
+    def imaging(self, seed: int = 0) -> Imaging:
+        """The camera's image formation: [imaging] preset with the keys the scenario sets, the noise seeded by
+        ``seed``; a distortion that folds over inside the [camera]'s image is refused."""
+        values, cam = self.values["imaging"], self.values["camera"]
+        overrides = {key: values[key] for key in IMAGING} | {"distortion": self._distortion()}
+        imaging = self._build("imaging", Imaging.from_preset, values["preset"], seed, **overrides)
+        K = self._build("camera", camera_matrix, cam["fovy"], cam["width"], cam["height"], self._pinhole(),
+                        keys={"fovy_deg": "[camera] fovy"})
+        self._build("imaging", imaging.check_lens, K, cam["width"], cam["height"])
+        return imaging
+
+    def relative_path(self, path: str) -> Path:
+        """A path the scenario names: a relative one from the scenario file's folder (``~`` expanded)."""
+        named = Path(path).expanduser()
+        if not named.is_absolute() and Path(self.source).is_file():
+            return Path(self.source).parent / named
+        return named
+
+    def input_files(self) -> dict[str, Path]:
+        """The files a run of this scenario reads (the scenario file, its [camera] calibration, its [robot]
+        model when a path), so that no output is written over them."""
+        files = {"the scenario file": Path(self.source)} if Path(self.source).is_file() else {}
+        calibration, model = self.values["camera"]["calibration"], self.values["robot"]["model"]
+        if calibration is not None:
+            files["[camera] calibration"] = self.relative_path(calibration)
+        if model not in ARMS:
+            files["[robot] model"] = self.relative_path(model)
+        return files
+
+    def calibration(self) -> CameraCalibration | None:
+        """[camera] calibration: the file read (a relative path from the scenario file's folder), or None.
+
+        Raises:
+            ScenarioError: the file is missing, unreadable or malformed (naming the file and the node), or is of
+                another image size than the [camera]'s.
+        """
+        cam = self.values["camera"]
+        if cam["calibration"] is None:
+            return None
+        from vs_lines.vision.calibration_file import read_calibration  # OpenCV: only for a calibration file
+
+        path = self.relative_path(cam["calibration"])
+        label = f"{self.source}: [camera] calibration = {cam['calibration']!r}"
+        try:
+            calibration = read_calibration(path)
+        except CalibrationError as exc:
+            raise ScenarioError(f"{label}: {exc}") from None
+        if (calibration.width, calibration.height) != (cam["width"], cam["height"]):
+            raise ScenarioError(f"{label}: it is of a {calibration.width}×{calibration.height} image, the [camera] "
+                                f"is {cam['width']}×{cam['height']}: set [camera] width = {calibration.width} and "
+                                f"height = {calibration.height}")
+        return calibration
+
+    def _distortion(self) -> tuple[float, ...] | None:
+        """The simulated lens's distortion: [camera] or [imaging] distortion (one of them), else the
+        calibration's, else None (the [imaging] preset's)."""
+        given = self.values["camera"]["distortion"], self.values["imaging"]["distortion"]
+        if None not in given:
+            raise ScenarioError(f"{self.source}: [camera] distortion and [imaging] distortion are the same lens: "
+                                "set only one of them")
+        explicit = given[0] if given[0] is not None else given[1]
+        if explicit is not None:
+            return tuple(explicit)
+        calibration = self.calibration()
+        return calibration.distortion if calibration is not None else None
+
+    def _mount(self, arm_default: Array) -> Array:
+        """T_flange_camera (4, 4) of the simulated camera: [camera] mount_translation and mount_rotation_vector,
+        each else the calibration's, else the arm's default mount ``arm_default``."""
+        cam, calibration = self.values["camera"], self.calibration()
+        T = np.array(arm_default if calibration is None or calibration.T_flange_camera is None
+                     else calibration.T_flange_camera)
+        if cam["mount_translation"] is not None:
+            T[:3, 3] = cam["mount_translation"]
+        if cam["mount_rotation_vector"] is not None:
+            T[:3, :3] = so3_exp(np.asarray(cam["mount_rotation_vector"]))
+        return T
+
+    def with_imaging(self, preset: str) -> Scenario:
+        """This scenario with [imaging] preset = ``preset`` (the keys it sets itself still override it)."""
+        PRESET.check(preset, "--imaging", ScenarioError)
+        imaging = {**self.values["imaging"], "preset": preset}
+        return dataclasses.replace(self, values={**self.values, "imaging": imaging})
+
+    def stop_overrides(self) -> StopOverrides:
+        """The tolerances and latches this scenario sets itself (None where the noise floor sets them)."""
+        c, run = self.values["control"], self.values["run"]
+        return StopOverrides(run["tol_orientation"], run["tol_image"], run["tol_laser_px"],
+                             c["translation_threshold"], c["depth_threshold"])
+
+    def _gains(self) -> Gains:
+        c = self.values["control"]
+        if c["time_constant"] is not None:
+            depths = trihedron_line_depths(inverse(self.desired_pose()))
+            return time_constant_gains(c["time_constant"], depths)
+        return self._build("control", Gains, c["mu_u"], c["mu_h"], c["mu_l"])
+
+    def _baseline(self) -> BaselineConfig:
+        c, base = self.values["control"], self.values["baseline"]
+        gain = base["gain"] if c["time_constant"] is None else 1.0 / c["time_constant"]
+        return self._build("baseline", BaselineConfig, gain, base["interaction_at"])
+
+    def schedule(self, activation: str | None = None) -> ScheduleConfig:
+        """The activation schedule of [control]; its latches keep their design defaults here, the loop raises
+        them to the noise floor unless the scenario sets them (:meth:`stop_overrides`)."""
+        c = self.values["control"]
+        return self._build("control", ScheduleConfig, activation or c["activation"], ramp_time=c["ramp_time"],
+                           keys={"mode": "[control] activation"})
+
+    def _pinhole(self) -> tuple[float, float, float, float] | None:
+        """[camera] (fx, fy, cx, cy), else the calibration's, or None (from fovy); all four or none."""
+        cam = self.values["camera"]
+        given = [cam[name] for name in _PINHOLE_KEYS]
+        if all(v is None for v in given):
+            calibration = self.calibration()
+            return calibration.pinhole if calibration is not None else None
+        if any(v is None for v in given):
+            missing = [n for n, v in zip(_PINHOLE_KEYS, given, strict=True) if v is None]
+            raise ScenarioError(f"{self.source}: [camera] fx, fy, cx, cy come together: add {', '.join(missing)}")
+        return tuple(float(v) for v in given)  # type: ignore[return-value]
+
+    def _build(self, section: str, factory: Callable[..., T], *args: Any, keys: Mapping[str, str] | None = None,
+               **kwargs: Any) -> T:
+        """``factory(*args, **kwargs)``; a library error it raises becomes a :class:`ScenarioError` that names
+        this file and the ``[section] key`` its field comes from (``keys`` maps a field to its ``"[section] key"``
+        where the names differ)."""
+        try:
+            return factory(*args, **kwargs)
+        except VsLinesError as exc:
+            raise ScenarioError(f"{self.source}: {_in_context(exc, section, keys or {})}") from None
+
+
+def _in_context(exc: VsLinesError, section: str, keys: Mapping[str, str]) -> str:
+    """The error's message prefixed by the ``[section] key`` of its field: ``[control] mu_u = 0: must be ...``,
+    or ``[camera] fovy: fovy_deg = 200: must be ...`` where the field and the key differ."""
+    label = keys.get(exc.field) or (f"[{section}] {exc.field}" if section and exc.field else "")
+    if not label:
+        return str(exc)
+    if label.endswith(f"] {exc.field}"):
+        return f"{label[: -len(exc.field)]}{exc}"
+    return f"{label}: {exc}"
+
+
+def builtin_scenarios() -> dict[str, Path]:
+    """The built-in scenario files by name."""
+    return {path.stem: path for path in sorted(data_dir("scenes").glob("*.toml"))}
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """A built-in scenario by name, or a TOML file by path; :class:`ScenarioError` on any bad input."""
+    builtin = builtin_scenarios()
+    path = builtin.get(str(name_or_path), Path(name_or_path))
+    if not path.is_file():
+        names = ", ".join(builtin)
+        raise ScenarioError(f"scenario {str(name_or_path)!r} is neither a built-in name ({names}) nor a file")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(f"{path}: nested too deeply to be a scenario (arrays or tables within each other); "
+                            f"a scenario nests at most {MAX_NESTING} levels") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot be read: {exc.strerror}") from None
+    return scenario_from_dict(data, str(path), default_name=path.stem)
+
+
+#: How deep a scenario's values may nest (a section, a table in it, a list, a list in it, ...).
+MAX_NESTING = 8
+
+
+def _check_nesting(data: Any, source: str) -> None:
+    """Refuse values nested deeper than :data:`MAX_NESTING`, before anything walks them recursively.
+
+    Raises:
+        ScenarioError: naming ``source``.
+    """
+    level: list[Any] = [data]
+    for _ in range(MAX_NESTING + 1):
+        level = [item for value in level if isinstance(value, (dict, list, tuple))
+                 for item in (value.values() if isinstance(value, dict) else value)]
+        if not level:
+            return
+    raise ScenarioError(f"{source}: nested deeper than {MAX_NESTING} levels (arrays or tables within each other); "
+                        "no scenario key takes such a value")
+
+
+def scenario_from_dict(data: Mapping[str, Any], source: str = "<python>", default_name: str = "custom") -> Scenario:
+    """A scenario built in code: ``data`` has the sections and keys of a scenario file (``{"desired":
+    {"distance": 0.5, ...}, ...}``), validated the same way; ``source`` names it in error messages.
+
+    Raises:
+        ScenarioError: every mistake at once, as for a file.
+    """
+    _check_nesting(data, source)
+    values = validate(dict(data), SCHEMA, source)
+    top = values.pop("")
+    given = frozenset((section, key) for section, table in data.items() if isinstance(table, dict) for key in table)
+    return Scenario(top["name"] or default_name, top["description"], source, values, given)

@@ -1,1 +1,0 @@
-"""The closed loop: scenarios, runs, stop conditions and summaries (wires the rooms below it)."""

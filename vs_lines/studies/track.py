@@ -1,0 +1,136 @@
+"""``vs-lines track SOURCE``: open the source, teach from the taught frame, replay every frame
+(:mod:`vs_lines.plants.replay`), and keep what it found: one results line per frame (appended and flushed as it
+goes, so an interrupted replay keeps the frames done), the summary, the recording.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vs_lines.config.scenario import Scenario
+from vs_lines.control.laws import law_spec
+from vs_lines.errors import ReplayError
+from vs_lines.geometry.calibration import CameraCalibration
+from vs_lines.io.results import ResultsFile
+from vs_lines.plants.replay import FrameOutcome, Replay, camera_of, replay_frames, track_summary
+from vs_lines.plants.replay_sources import Frame, Source, open_source
+from vs_lines.vision.decode import read_image
+
+#: Results lines are flushed to disk every this many frames (and at the end, however it ends).
+FLUSH_EVERY = 25
+
+
+@dataclass(frozen=True)
+class TrackRequest:
+    """What the command line asks of a replay."""
+
+    source: Path
+    scenario: Scenario
+    controller: str = "plucker"
+    calibration: CameraCalibration | None = None
+    taught: Path | None = None
+    topic: str | None = None
+    results: Path | None = None
+    record: Path | None = None
+
+
+def taught_image(request: TrackRequest, source: Source) -> tuple[np.ndarray, Source]:
+    """The taught frame: ``--taught``, else the one a vs-lines recording carries, else the source's first frame
+    (which is then still replayed as frame 0)."""
+    if request.taught is not None:
+        image = read_image(request.taught)
+        if image is None:
+            raise ReplayError(f"--taught {request.taught}: not an image OpenCV can read")
+        return image, source
+    if source.taught_image is not None:
+        return source.taught_image, source
+    first = next(source.frames, None)
+    if first is None or first.image is None:
+        raise ReplayError(f"{source.path}: its first frame cannot be read, and a taught frame is needed: give "
+                          "--taught IMAGE")
+
+    rest = source.frames
+
+    def again() -> Any:
+        yield first
+        yield from rest
+
+    source.frames = again()
+    return first.image, source
+
+
+def run_track(request: TrackRequest, progress: Callable[[int, int | None], None] | None = None
+              ) -> dict[str, Any]:
+    """Replay ``request``'s source; returns the summary (status ``tracked``, ``lost_features`` or
+    ``interrupted``). The results lines and the recording are written as it goes."""
+    source = open_source(request.source, request.topic)
+    image, source = taught_image(request, source)
+    camera = camera_of(request.scenario, request.calibration, source)
+    if image.shape[:2] != (camera.height, camera.width):
+        raise ReplayError(f"the taught frame is {image.shape[1]}×{image.shape[0]}, the camera "
+                          f"({camera.source}) {camera.width}×{camera.height}: give the camera's --calibration")
+    replay = Replay(source, request.scenario, law_spec(request.controller), camera, image)
+    dt = float(request.scenario.values["run"]["dt"])
+    recorder = None
+    if request.record is not None:
+        from vs_lines.plants.replay_recording import TrackRecorder  # rerun: only when recording
+
+        recorder = TrackRecorder(request.record, replay)
+    pending: list[dict[str, Any]] = []
+    with _results(request.results) as results:
+
+        def on_frame(outcome: FrameOutcome) -> None:
+            pending.append(outcome.record)
+            if recorder is not None:
+                recorder(outcome)
+            if results is not None and len(pending) >= FLUSH_EVERY:
+                results.append(pending)
+                pending.clear()
+            if progress is not None:
+                progress(outcome.record["frame"] + 1, source.count)
+
+        try:
+            status = replay_frames(replay, _checked(source, camera.width, camera.height), dt, on_frame)
+        finally:
+            if results is not None:
+                results.append(pending)
+            if recorder is not None:
+                recorder.close()
+    return track_summary(replay, status, request.controller)
+
+
+def _checked(source: Source, width: int, height: int) -> Any:
+    """The source's frames, a frame of another size than the camera's unreadable (named)."""
+    for frame in source.frames:
+        if frame.image is not None and frame.image.shape[:2] != (height, width):
+            yield Frame(frame.index, frame.time_s, None, f"a {frame.image.shape[1]}×{frame.image.shape[0]} frame, "
+                        f"the camera is {width}×{height}", frame.truth)
+        else:
+            yield frame
+
+
+class _NoResults:
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+
+def _results(path: Path | None) -> Any:
+    """The results file, emptied first (a replay writes its frames afresh), or nothing."""
+    if path is None:
+        return _NoResults()
+    return _FreshResults(path)
+
+
+class _FreshResults(ResultsFile):
+    def __enter__(self) -> _FreshResults:
+        super().__enter__()
+        self.clear()
+        return self
