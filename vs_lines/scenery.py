@@ -46,18 +46,20 @@ SCENE = {
     "seed": Spec("int", 0, 0, 2**31 - 1),
 }
 PRESET = Spec("choice", "clean", choices=PRESETS)
-#: One line per key (the scenario schema's documentation); absent from a file, a key follows the preset.
+#: One line per key (the scenario schema's documentation, which adds each preset's value); absent from a file, a
+#: key follows the preset.
 SCENE_DOCS = {
-    "plate_thickness": "plate thickness; default: the preset's (clean 0.006, shop 0.012)",
-    "texture_contrast": "relative brightness spread of the plates' primer / mill-scale texture (clean 0, shop 0.05)",
-    "tack_welds": "tack welds along each seam (clean 0, shop 3)",
-    "marker_lines": "chalk and paint-marker lines on each plate, distractor edges (clean 0, shop 3)",
-    "torch": "welding torch on the flange, camera and laser on it; its tip is the TCP (shop)",
-    "table": "slotted fixture table under the part, else a plain fixture block (shop)",
-    "lamps": "work lamps over the cell, else a key and a fill light (shop)",
-    "clutter": "a second part, flat bars, gas bottles and a power source beside the part, partly in view (shop)",
-    "hall": "concrete floor with walkway lines and the hall's walls, else a grid floor (shop)",
-    "seed": "seed of the textures and the marker lines (both presets 0)",
+    "plate_thickness": "thickness of the three plates (their cut edges show it)",
+    "texture_contrast": "relative brightness spread of the plates' procedural primer / mill-scale texture (0: flat "
+                        "paint)",
+    "tack_welds": "tack welds along each seam",
+    "marker_lines": "chalk and paint-marker lines on each plate (distractor edges)",
+    "torch": "welding torch on the flange with the camera and laser on it; its tip is the TCP",
+    "table": "slotted fixture table under the part (else a plain fixture block)",
+    "lamps": "work lamps over the cell (else a key and a fill light)",
+    "clutter": "a second part, flat bars, gas bottles and a power source beside the part, partly in view",
+    "hall": "concrete floor with walkway lines and the hall's walls (else a grid floor)",
+    "seed": "seed of the textures and the marker lines (the scene is deterministic)",
 }
 #: What the shop preset changes from the clean one.
 SHOP = {"plate_thickness": 0.012, "texture_contrast": 0.05, "tack_welds": 3, "marker_lines": 3, "torch": True,

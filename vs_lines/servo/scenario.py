@@ -1,6 +1,7 @@
 """Scenario files (TOML): the taught pose, the initial pose, gains, camera, laser and run settings.
 
-The README documents every key; :data:`SCHEMA` is the single source of their types, ranges and defaults.
+:data:`SCHEMA` declares every key once: its type, range, unit, default, the plants that honour it and its
+documentation, from which docs/scenario-keys.md's table is rendered (:mod:`vs_lines.servo.key_table`).
 """
 
 from __future__ import annotations
@@ -32,12 +33,15 @@ from vs_lines.plants import KINEMATIC, MUJOCO
 from vs_lines.plants import plant as plant_entry
 from vs_lines.resources import data_dir
 from vs_lines.scenery import PRESET as SCENE_PRESET
+from vs_lines.scenery import PRESET_VALUES as SCENE_PRESETS
 from vs_lines.scenery import SCENE, SCENE_DOCS, SceneConfig, scene_preset
 from vs_lines.servo.accuracy import Requirement
 from vs_lines.servo.cell_loop import CellLoopConfig
 from vs_lines.servo.floor import StopOverrides
 from vs_lines.servo.imaging import FIELDS as IMAGING
 from vs_lines.servo.imaging import PRESET, Imaging
+from vs_lines.servo.imaging import PRESETS as IMAGING_PRESETS
+from vs_lines.servo.key_table import value_text
 from vs_lines.servo.schema import Key, check_plant, validate
 from vs_lines.servo.simulate import KinematicSetup
 from vs_lines.servo.smoothing import FEATURE_FILTER
@@ -53,147 +57,216 @@ _CAMERA = IdealCamera()
 _PINHOLE_KEYS = ("fx", "fy", "cx", "cy")
 _BASELINE = BaselineConfig()
 
+def _by_preset(presets: Mapping[str, Mapping[str, Any]], key: str) -> str:
+    """``key``'s value in each of ``presets``, as the keys' table shows it: ``ideal 0, industrial 2, harsh 5``."""
+    return ", ".join(f"{name} {value_text(values[key])}" for name, values in presets.items())
+
+
+#: Every [imaging] key's value in each preset (the ideal camera's where a preset leaves it).
+_IMAGING_PRESETS = {name: {**{key: spec.default for key, spec in IMAGING.items()}, **values}
+                    for name, values in IMAGING_PRESETS.items()}
+#: What an [imaging] key that is left out takes.
+_IMAGING_UNSET = "unset: the preset's ({})"
+
+
+def _imaging(key: str, doc: str) -> Key:
+    """The [imaging] ``key``: optional, the preset's value unless given."""
+    return Key.of(IMAGING[key], f"{doc}; {_IMAGING_UNSET.format(_by_preset(_IMAGING_PRESETS, key))}",
+                  default=None, optional=True)
+
+
+#: [camera] fx, fy, cx, cy: what each is.
+_PINHOLE_DOCS = {"fx": "focal length along x", "fy": "focal length along y", "cx": "principal point's x",
+                 "cy": "principal point's y"}
+_PINHOLE_TEXT = ("of a calibrated camera; all four of fx, fy, cx, cy or none (unset: the calibration's, else from "
+                 "fovy); fx, fy > 0, (cx, cy) in the image")
+_PINHOLE_RENDERED = (". Non-square pixels and an off-centre principal point included, the cell renders exactly "
+                     "this camera (MuJoCo's focal and principal pixels), with [camera] distortion too (rendered wide "
+                     "through a larger sensor of the same pixel pitch, then distorted), and the vision and laws use "
+                     "it")
+
 SCHEMA: dict[str, dict[str, Key]] = {
     "": {
-        "name": Key("str", "", doc="scenario name (default: the file name)"),
+        "name": Key("str", "", doc="scenario name; empty: the file's name"),
         "description": Key("str", "", doc="one line shown by `vs-lines scenarios`"),
     },
     "desired": {
         "distance": Key("float", None, 0.0, 10.0, True, unit="m", doc="camera centre to junction"),
         "view_direction": Key("vec3", None, doc="from the camera toward the junction, part frame"),
-        "up": Key("vec3", None, doc="part-frame direction that appears up in the image"),
+        "up": Key("vec3", None, doc="part-frame direction that appears up in the image (image y points opposite); "
+                                    "not along view_direction"),
     },
     "initial": {
         "translation": Key("vec3", None, unit="m", doc="initial camera position in the desired camera frame"),
-        "rotation_vector": Key("vec3", None, unit="rad", doc="initial camera orientation, same frame"),
+        "rotation_vector": Key("vec3", None, unit="rad",
+                               doc="initial camera orientation in the desired camera frame"),
     },
     "control": {
         "mu_u": Key.of(GAIN, "rotation gain, eq (43)", default=_GAINS.mu_u),
         "mu_h": Key.of(GAIN, "translation gain, eq (49)", default=_GAINS.mu_h),
         "mu_l": Key.of(GAIN, "depth gain, eq (53)", default=_GAINS.mu_l),
-        "time_constant": Key.of(TIME_CONSTANT, "instead of the gains: every law's nominal time constant τ (μ_u, "
-                                "μ_h, μ_l and [baseline] gain derived from the taught pose; for fair comparisons)",
-                                default=None, optional=True),
+        "time_constant": Key.of(TIME_CONSTANT, "instead of the gains: every law's nominal time constant τ at the "
+                                "taught pose, for fair comparisons: μ_u = 1/(2τ) (eq 43: rotation decays at 2μ_u), "
+                                "μ_h = 2/(τ Σ 1/h_i*) (eq 49: lateral rates μ_h Σ h̲_i h̲_iᵀ/h_i*), μ_l = 1/τ "
+                                "(eq 53), and [baseline] gain = 1/τ; it replaces mu_u, mu_h, mu_l and [baseline] "
+                                "gain", default=None, optional=True),
         "feature_filter": Key.of(FEATURE_FILTER, "time constant τ_f of an exponential filter on every measured "
-                                 "feature, for any law (0: none; the stop rule's floor is scaled to the filter's "
-                                 "output, σ √(α/(2−α)), α = 1 − e^(−dt/τ_f)); for noisy cameras", default=0.0),
+                                 "feature, for any law (vs_lines/servo/smoothing.py): y ← y + α (m − y), "
+                                 "α = 1 − e^(−dt/τ_f), directions renormalised; the stop rule's floor is scaled to "
+                                 "the filter's output for white noise, σ √(α/(2 − α)); for noisy cameras (its "
+                                 "effect on every law: docs/comparison/report.md); 0: none", default=0.0),
         "required_accuracy_mm": Key("float", None, 0.0, 1e4, True, optional=True, unit="mm",
                                     doc="the run servoes until its stated translation bound (camera pose against "
                                         "the taught one, 95 %) is within this, else it ends accuracy_not_reached "
-                                        "(exit 1); unset: no requirement"),
+                                        "(exit 1); `--require-mm` (docs/accuracy.md); unset: no requirement"),
         "required_accuracy_deg": Key("float", None, 0.0, 180.0, True, optional=True, unit="deg",
-                                     doc="the same for the stated rotation bound"),
+                                     doc="the same for the stated rotation bound; `--require-deg`"),
         "activation": Key.of(SCHEDULE_FIELDS["mode"], "when translation acts (§3.2, §4.5)",
                              default=_SCHEDULE.mode.value),
         "translation_law": Key("choice", "trihedron", choices=("trihedron", "depth_weighted"),
-                               doc="eq (49), or eq (47) with the desired depths"),
+                               doc="eq (49), or eq (47) with the desired depths (general line sets); the cell "
+                                   "uses eq (49)"),
         "translation_threshold": Key("float", None, 0.0, None, True, optional=True,
-                                     doc="orientation error Σ‖u−u*‖ that ends the rotation phase (T_Ω); "
-                                         f"default: {_SCHEDULE.translation_threshold:g}, raised to 5 noise floors"),
+                                     doc="orientation error Σ‖u−u*‖ that ends the rotation phase (T_Ω of eq 40); "
+                                         f"unset: {_SCHEDULE.translation_threshold:g}, or 5 noise floors if more; "
+                                         "set it to fix it"),
         "depth_threshold": Key("float", None, 0.0, None, True, optional=True,
                                doc="partial-pose error Σ‖u−u*‖ + Σ‖h−h*‖ that starts depth control; "
-                                   f"default: {_SCHEDULE.depth_threshold:g}, raised to 5 noise floors"),
-        "ramp_time": Key.of(SCHEDULE_FIELDS["ramp_time"], "smooth schedule ramp", default=_SCHEDULE.ramp_time),
+                                   f"unset: {_SCHEDULE.depth_threshold:g}, or 5 noise floors if more; set it to fix "
+                                   "it"),
+        "ramp_time": Key.of(SCHEDULE_FIELDS["ramp_time"], "duration of the `smooth` schedule's ramp",
+                            default=_SCHEDULE.ramp_time),
     },
     "camera": {
         "fovy": Key.of(settings.FOVY_DEG, "vertical field of view"),
-        "width": Key.of(settings.WIDTH_PX),
-        "height": Key.of(settings.HEIGHT_PX),
-        **{name: Key("float", None, None, None, optional=True, unit="px",
-                     doc=f"{name} of a calibrated camera (all four of fx, fy, cx, cy, or none: then from fovy)")
-           for name in _PINHOLE_KEYS},
+        "width": Key.of(settings.WIDTH_PX, "image width"),
+        "height": Key.of(settings.HEIGHT_PX, "image height"),
+        **{name: Key("float", None, None, None, optional=True, unit="px", doc=f"{what} {_PINHOLE_TEXT}"
+                     + (_PINHOLE_RENDERED if name == "fx" else ""))
+           for name, what in _PINHOLE_DOCS.items()},
         "distortion": Key("vec5", None, optional=True,
-                          doc="the lens's distortion (k1, k2, p1, p2, k3), OpenCV's model; the same as [imaging] "
-                              "distortion (set one of them)"),
+                          doc="the lens's distortion [k1, k2, p1, p2, k3], OpenCV's model: the same as [imaging] "
+                              "distortion (set one of them); unset: [imaging] distortion, else the calibration's, "
+                              "else the [imaging] preset's"),
         "calibration": Key("str", None, optional=True,
-                           doc="an OpenCV FileStorage or ROS CameraInfo YAML (relative: to the scenario's folder): "
-                               "what the vision and the robot are told about the camera; the keys above, when set, "
-                               "are the simulated camera itself"),
+                           doc="a path to a YAML file (relative: to the scenario file's folder): what the vision "
+                               "(K, distortion) and the robot (the camera's mount, when the file has "
+                               "T_flange_camera) are told about the camera: an OpenCV FileStorage YAML "
+                               "(camera_matrix, distortion_coefficients, image_width, image_height, optional "
+                               "T_flange_camera 4×4 [m], as `vs-lines calibrate` writes it) or a ROS CameraInfo "
+                               "YAML (distortion_model: plumb_bob); its image size must be width × height. The "
+                               "simulated camera is the keys above where they are set, the file's where they are "
+                               "not (the README's *Your camera's calibration*); a missing, unreadable or malformed "
+                               "file exits 2 naming the file and the node"),
         "mount_translation": Key("vec3", None, unit="m", optional=True,
-                                 doc="the camera's optical centre in the flange frame; default: the "
-                                     "calibration's, else (0, 0, 0.04)"),
+                                 doc="the simulated camera's optical centre in the flange frame; unset: the "
+                                     "calibration's, else [0, 0, 0.04]"),
         "mount_rotation_vector": Key("vec3", None, unit="rad", optional=True,
-                                     doc="the camera's orientation in the flange frame; default: the "
-                                         "calibration's, else aligned with the flange"),
-        "unbounded": Key("bool", _CAMERA.unbounded, doc="infinite image plane: features never leave the view"),
+                                     doc="the simulated camera's orientation in the flange frame; unset: the "
+                                         "calibration's, else the arm's: optical axis along the flange's z, image x "
+                                         "along its x (turned 180° about z on the Panda)"),
+        "unbounded": Key("bool", _CAMERA.unbounded, doc="infinite image plane: lines never leave the view"),
         "min_visible_fraction": Key.of(settings.MIN_VISIBLE_FRACTION, "share of each edge that must stay in the "
-                                       "image"),
+                                       "image, else lost_features"),
     },
     "laser": {
-        "enabled": Key("bool", True, doc="depth control from the laser spot (§4.2)"),
-        "baseline": Key.of(settings.LASER_BASELINE_M, "laser origin along the camera's +x axis"),
+        "enabled": Key("bool", True, doc="depth control from the laser spot (§4.2); without it the depth along u_l "
+                                         "is free; the cell's laser is always on"),
+        "baseline": Key.of(settings.LASER_BASELINE_M, "laser origin along the camera's +x axis (the README's "
+                           "*Depth from the laser*)"),
         "tilt_deg": Key.of(settings.LASER_TILT_DEG, "beam tilt about the camera's y axis, towards the optical axis"),
     },
     "baseline": {
-        "gain": Key.of(BASELINE_FIELDS["gain"], "λ of the baseline laws", default=_BASELINE.gain),
-        "interaction_at": Key.of(BASELINE_FIELDS["interaction_at"], "IBVS interaction matrix at the current, "
-                                 "desired or mean features", default=_BASELINE.interaction_at),
+        "gain": Key.of(BASELINE_FIELDS["gain"], "λ of the baseline laws (`--controller line-ibvs`, "
+                       "`line-ibvs-laser`, `point-ibvs`, `pbvs`)", default=_BASELINE.gain),
+        "interaction_at": Key.of(BASELINE_FIELDS["interaction_at"], "where the IBVS interaction matrices (and "
+                                 "their depths) are taken: at the current, the desired or the mean features",
+                                 default=_BASELINE.interaction_at),
     },
     "cell": {
-        "render": Key.of(settings.RENDER, "render profile: progressive (one sample per pixel and frame, 8 averaged "
-                         "while the view holds still), quality (8× multisampling, shadows) or fast (one sample)"),
-        "render_ahead": Key.of(settings.RENDER_AHEAD, "render each frame while the vision and the law work on the "
-                               "last one: frames reach the vision one cycle later ([imaging] latency_cycles + 1)"),
-        "driving": Key.of(settings.DRIVING, "joint velocities through actuators and physics, or integrated directly"),
-        "max_steps": Key("int", 1500, 1, 1_000_000, doc="step budget in the cell"),
-        "lost_cycles": Key("int", 0, 0, 100_000, doc="cycles a lost edge is waited for (arm still) before stopping"),
+        "render": Key.of(settings.RENDER, "render profile in the MuJoCo cell (the README's *Render profiles*): "
+                         "progressive one sample per pixel and frame at 8 sub-pixel offsets in turn, the frames "
+                         "of a view held still averaged (8-sample anti-aliasing at a third of quality's render "
+                         "time); quality 8× multisampling and shadows; fast one sample per pixel"),
+        "render_ahead": Key.of(settings.RENDER_AHEAD, "draw each frame while the vision and the law work on the "
+                               "last one (the second core): frames reach the vision one cycle later, as with "
+                               "[imaging] latency_cycles + 1"),
+        "driving": Key.of(settings.DRIVING, "joint velocities through velocity actuators and physics, or "
+                          "integrated directly"),
+        "max_steps": Key("int", 1500, 1, 1_000_000, doc="step budget in the cell (instead of [run] max_steps)"),
+        "lost_cycles": Key("int", 0, 0, 100_000, doc="cycles a lost edge is waited for (arm held still, the "
+                                                     "tracker re-detecting) before the run stops as lost_features"),
     },
     "part": {
-        "plate_size": Key.of(settings.PLATE_SIZE_M, "side of the trihedron's plates"),
+        "plate_size": Key.of(settings.PLATE_SIZE_M, "side of the trihedron's plates (the seams' length), in both "
+                             "simulators"),
         "position": Key("vec3", None, unit="m", optional=True,
-                        doc="the part frame's origin (the junction) in the world, in the cell; default: the cell's"),
+                        doc="the part frame's origin (the junction) in the world, where the part really stands; "
+                            "the taught and initial poses follow it; unset: the cell's, [0.95, 0.5, 0.1]"),
         "rotation_vector": Key("vec3", None, unit="rad", optional=True,
-                               doc="the part frame's orientation in the world, in the cell; default: the cell's"),
+                               doc="the part frame's orientation in the world; unset: the cell's, [0, 0, π]"),
         "thickness": Key("float", None, 0.001, 0.05, unit="m", optional=True,
-                         doc="plate thickness in the cell; default: [scene] plate_thickness (its preset's)"),
+                         doc="the plates' thickness (set it here or in [scene], not both); unset: [scene] "
+                             "plate_thickness (its preset's)"),
         "seam_sag_mm": Key("float", 0.0, 0.0, 20.0, unit="mm",
-                           doc="the plates' bend drops each seam's far end by this (the seams curve), in the cell"),
+                           doc="the plates are bent so that each seam's far end sags by this (the seams curve; the "
+                               "README's *Welding the seams*)"),
     },
     "robot": {
-        "model": Key("str", DEFAULT_ARM, doc=f"the arm, in the cell: {', '.join(ARMS)} (from example-robot-data) "
-                     "or a path to a URDF or MJCF (.xml) file"),
-        "flange_frame": Key("str", "", doc="the URDF link (MJCF body or site) the camera and torch are mounted on; "
-                            "default: the named arm's (tool0 on a UR, panda_hand_tcp on the Panda), tool0 for a path"),
+        "model": Key("str", DEFAULT_ARM, doc=f"the arm: {', '.join(ARMS)} (from example-robot-data) or a path to a "
+                     ".urdf or an MJCF .xml file (the README's *Another arm*); the MuJoCo scene and the Pinocchio "
+                     "model are built from the same file; `--robot` on `run` overrides it"),
+        "flange_frame": Key("str", "", doc="the frame the camera, laser and torch are mounted on: a link of the "
+                            "URDF, a body or a site of the MJCF; empty: the named arm's (tool0 on a UR, "
+                            "panda_hand_tcp on the Panda), tool0 for a path"),
         "velocity_limit": Key("floats", None, 0.0, None, True, unit="rad/s", optional=True,
-                              doc="the joints' velocity limits, one for all or one per joint; default: the model "
-                                  "file's (an MJCF's velocity actuators' ctrlrange; required when it has none)"),
+                              doc="the joints' velocity limits, one for all or one per joint (the damped least "
+                                  "squares scale a screw to keep within them); unset: the model file's: a URDF's "
+                                  "`<limit velocity>`, an MJCF's velocity actuators' ctrlrange / gear; for an MJCF "
+                                  "without them this key is required (the run exits 2 saying so)"),
         "base_position": Key("vec3", None, unit="m", optional=True,
-                             doc="the arm's root link in the world; default: the origin, moved toward the part "
-                                 "when the arm is too short for the default view (`placed_base`)"),
+                             doc="the URDF's root link (the MJCF's top body) in the world; unset: the origin, or, "
+                                 "for an arm whose reach is too short for the default view (the UR3), moved toward "
+                                 "the part until that view's camera is 70 % of its reach from the shoulder "
+                                 "(`placed_base`)"),
         "base_rotation_vector": Key("vec3", (0.0, 0.0, 0.0), unit="rad",
-                                    doc="the arm's root link's orientation in the world"),
+                                    doc="the root link's orientation in the world"),
     },
     "run": {
         "dt": Key("float", 0.02, 0.0, 1.0, True, unit="s", doc="control period"),
-        "max_steps": Key("int", 5000, 1, 10_000_000, doc="step budget"),
+        "max_steps": Key("int", 5000, 1, 10_000_000, doc="step budget (status max_steps beyond it)"),
         "tol_orientation": Key("float", None, 0.0, None, True, optional=True,
-                               doc="converged: Σ‖u−u*‖ settled within this; default: the noise floor"),
+                               doc="converged when Σ‖u−u*‖ has settled within this (and the two below); unset: the "
+                                   "noise floor"),
         "tol_image": Key("float", None, 0.0, None, True, optional=True,
-                         doc="converged: Σ‖h−h*‖ settled within this; default: the noise floor"),
+                         doc="converged when Σ‖h−h*‖ has settled within this; unset: the noise floor"),
         "tol_laser_px": Key("float", None, 0.0, None, True, optional=True, unit="px",
-                            doc="converged: |s−s*| settled within this; default: the noise floor"),
-        "settle_steps": Key("int", 10, 1, 100_000, doc="cycles over which the errors must have settled"),
+                            doc="converged when |s−s*| has settled within this (when the law controls it and the "
+                                "laser is enabled); unset: the noise floor"),
+        "settle_steps": Key("int", 10, 1, 100_000, doc="the window of cycles over which the errors must have "
+                                                       "settled (the README's *Stop rules and laws*)"),
     },
     "imaging": {
-        "preset": Key.of(PRESET, "the camera's image formation: ideal render, a machine-vision camera, a cheap one "
-                         "(its values: vs_lines/servo/imaging.py); the keys below override it one by one"),
-        "noise_sigma": Key.of(IMAGING["noise_sigma"], "shot + read sensor noise at mid-grey (variance "
-                              "σ²(¼ + ¾ s/128) at signal s), fresh each frame", default=None, optional=True),
-        "exposure": Key.of(IMAGING["exposure"], "gain on the irradiance; 0.6: under-exposed", default=None,
-                           optional=True),
-        "blur_sigma_px": Key.of(IMAGING["blur_sigma_px"], "defocus: σ of a Gaussian blur", default=None,
-                                optional=True),
-        "distortion": Key.of(IMAGING["distortion"], "lens distortion [k1, k2, p1, p2, k3], OpenCV's model; the "
-                             "vision undistorts with the same coefficients", default=None, optional=True),
-        "jpeg_quality": Key.of(IMAGING["jpeg_quality"], "JPEG stream quality, 0: uncompressed", default=None,
-                               optional=True),
-        "latency_cycles": Key.of(IMAGING["latency_cycles"], "frames reach the vision this many control cycles "
-                                 "after they were taken", default=None, optional=True),
+        "preset": Key.of(PRESET, "the eye-in-hand camera's image formation in the cell: the ideal render, a good "
+                         "machine-vision camera or a cheap one (vs_lines/servo/imaging.py; the README's *Scenarios*); "
+                         "each key below overrides the preset's value"),
+        "noise_sigma": _imaging("noise_sigma", "shot + read sensor noise, σ at mid-grey: variance σ²(¼ + ¾ s/128) "
+                                "at signal s; fresh each frame, seeded by `--seed`"),
+        "exposure": _imaging("exposure", "gain on the irradiance (0.6: under-exposed, > 1 saturates)"),
+        "blur_sigma_px": _imaging("blur_sigma_px", "defocus: σ of a Gaussian blur"),
+        "distortion": _imaging("distortion", "lens distortion [k1, k2, p1, p2, k3], OpenCV's model, the same as "
+                               "[camera] distortion (set one of them); must be one-to-one over the image; the vision "
+                               "undistorts with the same coefficients (with [camera] calibration's when given)"),
+        "jpeg_quality": _imaging("jpeg_quality", "JPEG stream at this quality (0: uncompressed)"),
+        "latency_cycles": _imaging("latency_cycles", "frames reach the vision this many control cycles after they "
+                                   "were taken"),
     },
     "scene": {
         "preset": Key.of(SCENE_PRESET, "the cell around the part: the ideal cell, or a shop floor "
-                         "(vs_lines/scenery.py)"),
-        **{name: Key.of(SCENE[name], doc, default=None, optional=True) for name, doc in SCENE_DOCS.items()},
+                         "(vs_lines/scenery.py; the README's *Shop-floor scene*); the keys below default to the "
+                         "preset's value"),
+        **{name: Key.of(SCENE[name], f"{doc}; unset: the preset's ({_by_preset(SCENE_PRESETS, name)})",
+                        default=None, optional=True) for name, doc in SCENE_DOCS.items()},
     },
 }
 #: The keys one plant alone honours ("*": the whole section), keyed by the registry's names
