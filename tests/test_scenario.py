@@ -137,12 +137,10 @@ def test_unknown_scenario_name_lists_the_builtins():
         load_scenario("compelx")
 
 
-def test_every_key_is_documented_in_the_readme():
-    """The README documents every scenario key of the schema."""
+def test_the_readme_links_the_key_table():
+    """The README points to the docs' table of every key (tests/test_key_table.py checks that table)."""
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
-    for section, keys in SCHEMA.items():
-        for key in keys:
-            assert f"`{key}`" in readme, f"README lacks [{section}] {key}"
+    assert "](docs/scenario-keys.md)" in readme
 
 
 def test_part_pose_in_the_cell_comes_from_the_scenario(tmp_path):
