@@ -84,5 +84,5 @@ def test_bad_screw_and_config_are_rejected(robot: vr.RobotModel) -> None:
     """A screw that is not 6 finite numbers, or a non-positive tuning value, raises RobotError."""
     with pytest.raises(vr.RobotError, match="6 finite numbers"):
         vr.screw_to_qdot(robot, Q_GOOD, [0.0, np.nan, 0, 0, 0, 0])
-    with pytest.raises(vr.RobotError, match=r"DlsConfig.horizon must be finite and > 0, got -1"):
+    with pytest.raises(vr.RobotError, match=r"^horizon = -1.0: must be a finite number > 0 \[s\]$"):
         vr.DlsConfig(horizon=-1.0)

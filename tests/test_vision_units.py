@@ -151,10 +151,16 @@ def test_detection_finds_a_drawn_fork_and_rejects_an_arrow() -> None:
 
 def test_invalid_settings_and_images_raise_vision_errors_that_say_why() -> None:
     """Bad configuration values, plate shades and image shapes raise VisionError naming the value."""
-    with pytest.raises(VisionError, match="search_px ≥ 3"):
+    with pytest.raises(VisionError, match=r"^search_px = 2: must be an integer ≥ 3 \[px\]$"):
         EdgeConfig(search_px=2)
-    with pytest.raises(VisionError, match="DetectConfig.scale must be > 0"):
+    with pytest.raises(VisionError, match=r"^EdgeConfig needs samples ≥ min_inliers, got samples=4, min_inliers=8$"):
+        EdgeConfig(samples=4)
+    with pytest.raises(VisionError, match=r"^scale = 0.0: must be a finite number > 0 and ≤ 1$"):
         DetectConfig(scale=0.0)
+    with pytest.raises(VisionError, match=r"^min_angle_deg = 120.0: must be a finite number > 0 and < 120 \[deg\]$"):
+        DetectConfig(min_angle_deg=120.0)
+    with pytest.raises(VisionError, match=r"^window_px = 0: must be an integer ≥ 1 \[px\]$"):
+        SpotConfig(window_px=0)
     with pytest.raises(VisionError, match=r"\(3, 3\)"):
         PlateShades(np.zeros((2, 3)))
     with pytest.raises(VisionError, match=r"shape \(H, W, 3\), dtype uint8"):

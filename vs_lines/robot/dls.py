@@ -34,6 +34,16 @@ import numpy as np
 from vs_lines.geometry.vectors import Array
 from vs_lines.robot.errors import RobotError
 from vs_lines.robot.model import RobotModel, camera_jacobian
+from vs_lines.validation import Spec, check_fields
+
+#: Ranges of :class:`DlsConfig`'s fields: each finite and > 0.
+DLS_FIELDS = {
+    "singular_threshold": Spec("float", low=0.0, open_low=True),
+    "max_damping": Spec("float", low=0.0, open_low=True),
+    "position_margin": Spec("float", low=0.0, open_low=True, unit="rad"),
+    "horizon": Spec("float", low=0.0, open_low=True, unit="s"),
+    "posture_gain": Spec("float", low=0.0, open_low=True, unit="1/s"),
+}
 
 
 @dataclass(frozen=True)
@@ -55,10 +65,7 @@ class DlsConfig:
     posture_gain: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("singular_threshold", "max_damping", "position_margin", "horizon", "posture_gain"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0:
-                raise RobotError(f"DlsConfig.{name} must be finite and > 0, got {value}")
+        check_fields(self, DLS_FIELDS, RobotError)
 
 
 class ScrewSolution(NamedTuple):

@@ -9,15 +9,47 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from vs_lines.errors import VsLinesError
+from vs_lines.validation import Spec, check_fields
 
 
 class VisionError(VsLinesError, ValueError):
     """A vision input or setting is invalid (image shape, intrinsics, configuration value)."""
 
 
-def _positive(owner: str, name: str, value: float) -> None:
-    if not value > 0:
-        raise VisionError(f"{owner}.{name} must be > 0, got {value!r}")
+_COUNT = Spec("int", low=1)  # a number of points, segments or pixels
+_PX = Spec("float", low=0.0, open_low=True, unit="px")  # a distance in the image
+_POSITIVE = Spec("float", low=0.0, open_low=True)
+
+#: Ranges of :class:`EdgeConfig`'s fields.
+EDGE_FIELDS = {
+    "search_px": Spec("int", low=3, unit="px"),
+    "samples": _COUNT,
+    "junction_skip_px": _PX,
+    "border_px": _PX,
+    "spot_skip_px": Spec("float", unit="px"),
+    "min_contrast": _POSITIVE,
+    "min_inliers": _COUNT,
+    "outlier_px": _POSITIVE,
+}
+#: Ranges of :class:`DetectConfig`'s fields.
+DETECT_FIELDS = {
+    "scale": Spec("float", low=0.0, high=1.0, open_low=True),
+    "min_length_px": _PX,
+    "max_segments": _COUNT,
+    "ray_tolerance_px": _PX,
+    "overshoot_px": _PX,
+    "gap_px": _PX,
+    "angle_tolerance_deg": Spec("float", low=0.0, open_low=True, unit="deg"),
+    "min_ray_px": _PX,
+    "min_angle_deg": Spec("float", low=0.0, high=120.0, open_low=True, open_high=True, unit="deg"),
+}
+#: Ranges of :class:`SpotConfig`'s fields.
+SPOT_FIELDS = {
+    "min_redness": _POSITIVE,
+    "window_px": Spec("int", low=1, unit="px"),
+    "min_pixels": _COUNT,
+    "max_pixels": _COUNT,
+}
 
 
 @dataclass(frozen=True)
@@ -47,12 +79,10 @@ class EdgeConfig:
     outlier_px: float = 3.0
 
     def __post_init__(self) -> None:
-        for name in ("search_px", "samples", "junction_skip_px", "border_px", "min_contrast", "min_inliers",
-                     "outlier_px"):
-            _positive("EdgeConfig", name, getattr(self, name))
-        if self.search_px < 3 or self.samples < self.min_inliers:
-            raise VisionError("EdgeConfig needs search_px ≥ 3 and samples ≥ min_inliers, got "
-                              f"search_px={self.search_px}, samples={self.samples}, min_inliers={self.min_inliers}")
+        check_fields(self, EDGE_FIELDS, VisionError)
+        if self.samples < self.min_inliers:
+            raise VisionError(f"EdgeConfig needs samples ≥ min_inliers, got samples={self.samples}, "
+                              f"min_inliers={self.min_inliers}")
 
 
 @dataclass(frozen=True)
@@ -85,13 +115,7 @@ class DetectConfig:
     min_angle_deg: float = 85.0
 
     def __post_init__(self) -> None:
-        for name in ("scale", "min_length_px", "max_segments", "ray_tolerance_px", "overshoot_px", "gap_px",
-                     "angle_tolerance_deg",
-                     "min_ray_px", "min_angle_deg"):
-            _positive("DetectConfig", name, getattr(self, name))
-        if self.scale > 1.0 or self.min_angle_deg >= 120.0:
-            raise VisionError(f"DetectConfig needs scale ≤ 1 and min_angle_deg < 120, got scale={self.scale}, "
-                              f"min_angle_deg={self.min_angle_deg}")
+        check_fields(self, DETECT_FIELDS, VisionError)
 
 
 @dataclass(frozen=True)
@@ -111,8 +135,7 @@ class SpotConfig:
     max_pixels: int = 900
 
     def __post_init__(self) -> None:
-        for name in ("min_redness", "window_px", "min_pixels", "max_pixels"):
-            _positive("SpotConfig", name, getattr(self, name))
+        check_fields(self, SPOT_FIELDS, VisionError)
 
 
 @dataclass(frozen=True)
