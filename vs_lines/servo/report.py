@@ -17,7 +17,7 @@ import numpy as np
 
 from vs_lines.control.laws import LAWS
 from vs_lines.errors import VsLinesError
-from vs_lines.io import write_bytes
+from vs_lines.io import read_text, write_bytes
 from vs_lines.plants import KINEMATIC
 
 Record = dict[str, Any]
@@ -35,12 +35,8 @@ def read_records(path: Path) -> list[Record]:
             naming the file and the line.
     """
     path = Path(path)
-    if not path.is_file():
-        raise VsLinesError(f"{path}: no such results file (write one with `vs-lines sweep --results {path}`)")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        raise VsLinesError(f"{path}: cannot be read as a results file ({error})") from None
+    text = read_text(path, VsLinesError, f"no such results file (write one with `vs-lines sweep --results {path}`)",
+                     "cannot be read as a results file")
     records = [_parse(path, number, line) for number, line in enumerate(text.splitlines(), start=1) if line.strip()]
     if not records:
         raise VsLinesError(f"{path}: holds no results (an empty file: did the sweep run?)")

@@ -20,7 +20,7 @@ import numpy as np
 from vs_lines.errors import CalibrationError
 from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.geometry.vectors import Array
-from vs_lines.io import write_text
+from vs_lines.io import read_text, write_text
 
 #: The nodes every calibration file must hold.
 REQUIRED = ("camera_matrix", "distortion_coefficients", "image_width", "image_height")
@@ -36,12 +36,7 @@ def read_calibration(path: str | Path) -> CameraCalibration:
             message names the file and the node.
     """
     path = Path(path)
-    if not path.is_file():
-        raise CalibrationError(f"{path}: no such calibration file")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CalibrationError(f"{path}: not a readable YAML file ({exc})") from None
+    text = read_text(path, CalibrationError, "no such calibration file", "not a readable YAML file")
     if not text.strip():
         raise CalibrationError(f"{path}: not a readable YAML file (it is empty)")
     if not text.lstrip().startswith("%YAML"):  # a ROS CameraInfo file has no directive; OpenCV < 5 needs one
