@@ -51,11 +51,20 @@ from vs_lines.servo.floor import (
 )
 from vs_lines.servo.loop import STATUSES, LoopSettings, LoopStep, Status, run_loop
 from vs_lines.servo.smoothing import smoothing_factor
+from vs_lines.validation import Spec, check_fields
 
 #: What the ideal simulator resolves: its errors are exact to rounding, so an ideal run stops here.
 RESOLUTION = Tolerances(orientation=1e-9, image=1e-9, laser_px=1e-6)
 
 __all__ = ["RESOLUTION", "STATUSES", "History", "KinematicSetup", "SimulationResult", "Status", "simulate"]
+
+
+#: Ranges of :class:`KinematicSetup`'s own scalar fields (a scenario's keys may narrow them).
+SETUP_FIELDS = {
+    "translation_law": Spec("choice", choices=("trihedron", "depth_weighted")),  # eq (49) or eq (47)
+    "dt": Spec("float", low=0.0, open_low=True, unit="s"),
+    "max_steps": Spec("int", low=1),
+}
 
 
 @dataclass(frozen=True)
@@ -80,13 +89,8 @@ class KinematicSetup:
     requirement: Requirement = Requirement()  #: the accuracy a run must state to end converged
 
     def __post_init__(self) -> None:
-        if self.translation_law not in ("trihedron", "depth_weighted"):
-            raise ScenarioError(f"translation_law = {self.translation_law!r}: choose trihedron or depth_weighted")
-        if not np.isfinite(self.dt) or self.dt <= 0:
-            raise ScenarioError(f"dt = {self.dt!r}: the control period must be > 0 [s]")
+        check_fields(self, SETUP_FIELDS, ScenarioError)
         law_spec(self.controller)  # validates the name
-        if not isinstance(self.max_steps, int) or self.max_steps < 1:
-            raise ScenarioError(f"max_steps = {self.max_steps!r}: must be an integer ≥ 1")
 
     @property
     def law(self) -> LawSpec:
