@@ -18,10 +18,12 @@ from typing import Literal, cast
 from urllib.parse import urlsplit
 
 from vs_lines.errors import VsLinesError
+from vs_lines.validation import Spec, check_fields
 
 Mode = Literal["file", "spawn", "connect", "serve", "stdout"]
 DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"  #: where ``--connect`` finds a viewer (rerun's default)
 LIVE_OPTIONS = ("spawn", "connect", "serve", "stdout")  #: the options that replace the file
+MODE = Spec("choice", choices=("file", *LIVE_OPTIONS))  #: where a recording goes
 
 
 @dataclass(frozen=True)
@@ -42,8 +44,7 @@ class Viewing:
     open_browser: bool = True
 
     def __post_init__(self) -> None:
-        if self.mode not in ("file", *LIVE_OPTIONS):
-            raise VsLinesError(f"recording mode {self.mode!r}: choose file, {', '.join(LIVE_OPTIONS)}")
+        check_fields(self, {"mode": MODE}, VsLinesError)
         if self.mode == "file" and (self.path is None or Path(self.path).suffix != ".rrd"):
             raise VsLinesError(f"--record {self.path}: a rerun recording file must end in .rrd")
 
