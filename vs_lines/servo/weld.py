@@ -69,6 +69,7 @@ WELD_FIELDS = {
     "start_m": Spec("float", 0.015, 0.0, 0.2, unit="m"),
     "end_margin_m": Spec("float", 0.01, 0.0, 0.2, unit="m"),
     "lift_m": Spec("float", 0.05, 0.0, 0.2, unit="m"),
+    "playback": Spec("choice", "vision", choices=("vision", "cad")),
 }
 
 
@@ -96,8 +97,6 @@ class WeldSettings:
         if unknown or not self.seams:
             raise ScenarioError(f"--seams {','.join(self.seams)}: choose among {', '.join(SEAM_NAMES)} "
                                 "(comma-separated)")
-        if self.playback not in ("vision", "cad"):
-            raise ScenarioError(f"--playback {self.playback}: choose vision or cad")
         metres, degrees = self.part_offset
         if not (abs(metres) <= 0.2 and abs(degrees) <= 30.0):
             raise ScenarioError(f"--part-offset {metres},{degrees}: the part may stand at most 0.2 m and 30° off "
