@@ -7,7 +7,7 @@ import pytest
 
 from vs_lines.control import Gains, ScheduleConfig
 from vs_lines.errors import GeometryError, ScenarioError, VsLinesError
-from vs_lines.validation import Spec
+from vs_lines.validation import Spec, check_fields
 
 POSITIVE = Spec("float", 1.0, 0.0, 2.0, open_low=True, unit="m")
 
@@ -68,3 +68,21 @@ def test_library_messages_name_the_field_without_cli_or_scenario_wording():
         ScheduleConfig("cascade")
     assert str(info.value) == "mode = 'cascade': must be one of sequential, simultaneous, smooth"
     assert "[" not in str(info.value).split(":")[0] and "--" not in str(info.value)
+
+
+def test_check_fields_may_name_a_field_as_its_option():
+    """``names`` gives a field the name its messages show (a command's option); the field keeps its value."""
+    from dataclasses import dataclass
+
+    @dataclass(frozen=True)
+    class Runs:
+        runs: int = 1
+        scale: float = 1
+
+    specs = {"runs": Spec("int", low=1), "scale": Spec("float", low=0.0)}
+    with pytest.raises(ScenarioError, match=r"^--runs = 0: must be an integer ≥ 1$") as caught:
+        check_fields(Runs(runs=0), specs, ScenarioError, {"runs": "--runs"})
+    assert caught.value.field == "--runs"
+    runs = Runs(runs=3, scale=2)
+    check_fields(runs, specs, ScenarioError, {"runs": "--runs"})
+    assert runs.runs == 3 and isinstance(runs.scale, float)

@@ -138,10 +138,14 @@ def _shown() -> reprlib.Repr:
 _SHOWN = _shown()
 
 
-def check_fields(obj: Any, specs: Mapping[str, Spec], error: type[VsLinesError]) -> None:
-    """Check the fields of the frozen dataclass ``obj`` named in ``specs`` and store their normalised values."""
+def check_fields(obj: Any, specs: Mapping[str, Spec], error: type[VsLinesError],
+                 names: Mapping[str, str] | None = None) -> None:
+    """Check the fields of the frozen dataclass ``obj`` named in ``specs`` and store their normalised values.
+
+    ``names`` maps a field to the name its messages give it instead (a command's option: ``--runs``)."""
     for name, spec in specs.items():
-        object.__setattr__(obj, name, spec.check(getattr(obj, name), name, error))
+        shown = names.get(name, name) if names else name
+        object.__setattr__(obj, name, spec.check(getattr(obj, name), shown, error))
 
 
 def _within_magnitude(value: Any) -> bool:

@@ -41,8 +41,22 @@ from vs_lines.servo.conditions import CONDITIONS, apply_condition
 from vs_lines.servo.imaging import Imaging
 from vs_lines.servo.scenario import Scenario
 from vs_lines.servo.simulate import KinematicSetup, simulate
+from vs_lines.validation import Spec, check_fields
 
 MAX_DRAWS = 10_000  #: redraws per run before giving up on finding a start with the lines in view
+
+
+#: Ranges of :class:`SweepSpec`'s numbers (the start's rotation: min ≤ max besides).
+SWEEP_FIELDS = {
+    "runs": Spec("int", low=1),
+    "chunk": Spec("int", low=1),
+    "max_translation_m": Spec("float", low=0.0, unit="m"),
+    "max_rotation_deg": Spec("float", low=0.0, high=180.0, unit="deg"),
+    "min_rotation_deg": Spec("float", low=0.0, high=180.0, unit="deg"),
+}
+#: The options of ``vs-lines sweep`` that set them, which their messages name.
+SWEEP_OPTIONS = {"runs": "--runs", "max_translation_m": "--max-translation",
+                 "max_rotation_deg": "--max-rotation-deg", "min_rotation_deg": "--min-rotation-deg"}
 
 
 @dataclass(frozen=True)
@@ -70,19 +84,14 @@ class SweepSpec:
         unknown = [c for c in self.controllers if c not in LAWS]
         if unknown or not self.controllers:
             raise ScenarioError(f"--controller {unknown or self.controllers}: choose among {', '.join(LAWS)}")
-        if self.runs < 1 or self.chunk < 1:
-            raise ScenarioError(f"--runs {self.runs}: must be ≥ 1")
-        if not (math.isfinite(self.max_translation_m) and self.max_translation_m >= 0):
-            raise ScenarioError(f"--max-translation {self.max_translation_m}: must be ≥ 0 [m]")
-        if not 0 <= self.max_rotation_deg <= 180:
-            raise ScenarioError(f"--max-rotation-deg {self.max_rotation_deg}: must be in [0, 180] [deg]")
+        check_fields(self, SWEEP_FIELDS, ScenarioError, SWEEP_OPTIONS)
         metres, degrees = self.part_placement_error
         if not (math.isfinite(metres) and math.isfinite(degrees) and metres >= 0 and 0 <= degrees <= 180):
             raise ScenarioError(f"--part-placement-error {metres},{degrees}: needs M ≥ 0 [m] and DEG in [0, 180]")
         entry = check_serves(self.sim, "sweep")
         if (metres or degrees) and not entry.renders:
             raise ScenarioError(f"--part-placement-error moves the part in the cell: add --sim {_with(renders=True)}")
-        if not 0 <= self.min_rotation_deg <= self.max_rotation_deg:
+        if self.min_rotation_deg > self.max_rotation_deg:
             raise ScenarioError(f"--min-rotation-deg {self.min_rotation_deg}: must be in [0, --max-rotation-deg "
                                 f"{self.max_rotation_deg}] [deg]")
         self.scenario.check_plant(self.sim)
