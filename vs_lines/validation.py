@@ -1,8 +1,9 @@
 """The one validator of configuration values: a :class:`Spec` says what a value may be (a number in a range, an
 integer in a range, a boolean, a string, a 3- or 5-vector or a choice), its default and its unit, and checks it.
 
-Every config dataclass (gains, schedules, sensors, cell, perturbations) and the scenario schema check their
-values through it, so a range is written once and every message has one form::
+Every config dataclass (gains, schedules, sensors, cell, perturbations, vision, damped least squares, the
+simulator's setup, sweeps, welds, recordings) and the scenario schema check their values through it, so a range
+is written once and every message has one form::
 
     mu_u = -1: must be a finite number > 0 [1/s]
 
