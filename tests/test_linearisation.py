@@ -1,5 +1,5 @@
 """The closed loop linearised at the taught pose (central finite differences of camera pose → features → law →
-screw, ``servo/linearisation.py``): plucker-visible has eq (43)'s linearisation — all six rates at 1/τ and no
+screw, ``loop/linearisation.py``): plucker-visible has eq (43)'s linearisation — all six rates at 1/τ and no
 rotation driven by the translation error — and the whole loop behaves so from small offsets."""
 
 from __future__ import annotations

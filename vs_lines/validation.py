@@ -1,8 +1,9 @@
 """The one validator of configuration values: a :class:`Spec` says what a value may be (a number in a range, an
 integer in a range, a boolean, a string, a 3- or 5-vector or a choice), its default and its unit, and checks it.
 
-Every config dataclass (gains, schedules, sensors, cell, perturbations) and the scenario schema check their
-values through it, so a range is written once and every message has one form::
+Every config dataclass (gains, schedules, sensors, cell, perturbations, vision, damped least squares, the
+simulator's setup, sweeps, welds, recordings) and the scenario schema check their values through it, so a range
+is written once and every message has one form::
 
     mu_u = -1: must be a finite number > 0 [1/s]
 
@@ -138,10 +139,14 @@ def _shown() -> reprlib.Repr:
 _SHOWN = _shown()
 
 
-def check_fields(obj: Any, specs: Mapping[str, Spec], error: type[VsLinesError]) -> None:
-    """Check the fields of the frozen dataclass ``obj`` named in ``specs`` and store their normalised values."""
+def check_fields(obj: Any, specs: Mapping[str, Spec], error: type[VsLinesError],
+                 names: Mapping[str, str] | None = None) -> None:
+    """Check the fields of the frozen dataclass ``obj`` named in ``specs`` and store their normalised values.
+
+    ``names`` maps a field to the name its messages give it instead (a command's option: ``--runs``)."""
     for name, spec in specs.items():
-        object.__setattr__(obj, name, spec.check(getattr(obj, name), name, error))
+        shown = names.get(name, name) if names else name
+        object.__setattr__(obj, name, spec.check(getattr(obj, name), shown, error))
 
 
 def _within_magnitude(value: Any) -> bool:
