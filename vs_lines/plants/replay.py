@@ -23,7 +23,6 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from vs_lines.config.scenario import Scenario
 from vs_lines.control.activation import ScheduleConfig, activation_weights, initial_schedule, update_schedule
 from vs_lines.control.estimates import vision_measurement
 from vs_lines.control.laws import LawContext, LawSpec
@@ -45,7 +44,7 @@ from vs_lines.loop.accuracy import (
     pose_sensitivity,
     tangent_basis,
 )
-from vs_lines.loop.floor import NoiseFloor, schedule_from_floor
+from vs_lines.loop.floor import NoiseFloor, StopOverrides, schedule_from_floor
 from vs_lines.model.part import orthogonal_trihedron
 from vs_lines.plants.replay_pose import (
     PartView,
@@ -132,8 +131,35 @@ class TrackState:
     chi2: list[float] = field(default_factory=list)  #: the pose fits' χ², frame by frame
 
 
-def camera_of(scenario: Scenario, calibration: CameraCalibration | None, source: Source) -> Camera:
-    """The camera as the vision knows it: ``calibration``, else the recording's record, else the scenario's."""
+@dataclass(frozen=True)
+class ReplaySettings:
+    """What a replay takes of its scenario, as plain values (the command reads the scenario once, at the top).
+
+    Attributes:
+        name: the scenario's name, for the summary.
+        camera: the scenario's camera (used where neither --calibration nor a recording tells it).
+        laser_mount: the laser's (baseline [m], tilt [deg]) on the camera, None with [laser] enabled = false.
+        plate_size_m: the trihedron's plates.
+        T_part_desired: the scenario's taught pose, where the pose estimate starts when the spot is not seen.
+        context: the law's gains and baselines' settings (k is the laser's, set by the replay).
+        schedule: the activation schedule with its design latches; overrides: those the scenario sets itself.
+        dt: the control period, the frames' spacing where the source has no times [s].
+    """
+
+    name: str
+    camera: Camera
+    laser_mount: tuple[float, float] | None
+    plate_size_m: float
+    T_part_desired: Array
+    context: LawContext
+    schedule: ScheduleConfig
+    overrides: StopOverrides
+    dt: float
+
+
+def camera_of(fallback: Camera, calibration: CameraCalibration | None, source: Source) -> Camera:
+    """The camera as the vision knows it: ``calibration``, else the recording's record, else ``fallback`` (the
+    scenario's)."""
     if calibration is not None:
         return Camera(np.asarray(calibration.K, float), tuple(calibration.distortion), calibration.width,
                       calibration.height, "--calibration")
@@ -141,43 +167,36 @@ def camera_of(scenario: Scenario, calibration: CameraCalibration | None, source:
     if record:
         return Camera(np.asarray(record["K"], float), tuple(record["distortion"]), int(record["width"]),
                       int(record["height"]), "the recording")
-    given = scenario.calibration()
-    if given is not None:
-        return Camera(np.asarray(given.K, float), tuple(given.distortion), given.width, given.height,
-                      "[camera] calibration")
-    ideal = scenario.kinematic_setup().camera
-    distortion = scenario.values["camera"]["distortion"] or (0.0,) * 5
-    return Camera(ideal.K, tuple(distortion), ideal.width, ideal.height, "[camera]")
+    return fallback
 
 
-def laser_of(scenario: Scenario, source: Source, camera: Camera, taught_spot_px: Array) -> Laser | None:
-    """The laser: the recording's (its learned line and k), else the scenario's [laser] mount with its image line
-    through K (s = 0 at the taught spot) and k from the model (:func:`model_k`); None when [laser] is off or the
-    taught frame shows no spot."""
+def laser_of(mount: tuple[float, float] | None, source: Source, camera: Camera, taught_spot_px: Array
+             ) -> Laser | None:
+    """The laser: the recording's (its learned line and k), else the scenario's mount (baseline [m], tilt
+    [deg]) with its image line through K (s = 0 at the taught spot) and k from the model (:func:`model_k`);
+    None without a mount or when the taught frame shows no spot."""
     record = source.teaching
     if record.get("laser_line") and record.get("laser"):
         origin, direction = laser_beam(record["laser"]["baseline_m"], record["laser"]["tilt_deg"])
         line = LaserLine(np.asarray(record["laser_line"]["origin_px"], float),
                          np.asarray(record["laser_line"]["direction"], float))
         return Laser(origin, direction, line, float(record["k_px_per_m"]), "the recording")
-    las = scenario.values["laser"]
-    if not las["enabled"] or not np.isfinite(taught_spot_px).all():
+    if mount is None or not np.isfinite(taught_spot_px).all():
         return None
-    origin, direction = laser_beam(las["baseline"], las["tilt_deg"])
+    origin, direction = laser_beam(*mount)
     near, far = project(camera.K, origin + 0.2 * direction), project(camera.K, origin + 2.0 * direction)
     along = (far - near) / np.linalg.norm(far - near)  # s grows with the spot's depth along the beam
     return Laser(origin, direction, LaserLine(np.asarray(taught_spot_px, float), along), math.nan, "[laser]")
 
 
-def schedule_of(scenario: Scenario, source: Source) -> ScheduleConfig:
+def schedule_of(settings: ReplaySettings, source: Source) -> ScheduleConfig:
     """The activation schedule: the scenario's, its latches raised to the noise floor a vs-lines recording
     carries as the closed loop raised them (:func:`~vs_lines.loop.floor.schedule_from_floor`); the design
     defaults elsewhere (a replay has no teaching floor of its own)."""
     floor = source.teaching.get("noise_floor")
-    schedule = scenario.schedule()
     if not floor:
-        return schedule
-    return schedule_from_floor(schedule, NoiseFloor(**floor), scenario.stop_overrides())
+        return settings.schedule
+    return schedule_from_floor(settings.schedule, NoiseFloor(**floor), settings.overrides)
 
 
 def part_view(plate_size_m: float, camera: Camera, laser: Laser | None) -> PartView:
@@ -225,19 +244,19 @@ def start_pose(features: LineFeatures, spot_px: Array, camera: Camera, laser: La
 class Replay:
     """The replay of one source: the taught reference, then :meth:`frame` for each recorded frame."""
 
-    def __init__(self, source: Source, scenario: Scenario, law: LawSpec, camera: Camera,
+    def __init__(self, source: Source, settings: ReplaySettings, law: LawSpec, camera: Camera,
                  taught_image: np.ndarray) -> None:
-        self.source, self.scenario, self.law, self.camera = source, scenario, law, camera
+        self.source, self.settings, self.law, self.camera = source, settings, law, camera
         self.last_image: np.ndarray | None = None  #: the last frame read (for a recording)
         self.tracker = Tracker(camera.K, distortion=camera.distortion)
         vision = self._taught_vision(taught_image)
-        self.laser = laser_of(scenario, source, camera, vision.spot_px)
+        self.laser = laser_of(settings.laser_mount, source, camera, vision.spot_px)
         self.tracker.laser_line = self.laser.line if self.laser is not None else None
         vision = self._taught_vision(taught_image)
-        plate = source.teaching.get("part", {}).get("plate_size_m", scenario.values["part"]["plate_size"])
+        plate = source.teaching.get("part", {}).get("plate_size_m", settings.plate_size_m)
         self.view = part_view(float(plate), camera, self.laser)
         self.variance = prior_variance(self.view)
-        T0 = start_pose(vision.features, vision.spot_px, camera, self.laser, scenario.desired_pose())
+        T0 = start_pose(vision.features, vision.spot_px, camera, self.laser, settings.T_part_desired)
         estimate = estimate_pose(self.view, vision.features, T0, self.variance)
         if not estimate.converged:
             raise ReplayError("the taught frame's pose does not follow from its lines and the part's model (check "
@@ -250,8 +269,8 @@ class Replay:
         self.reference = vision_measurement(camera.K, vision.features, vision.spot_px, frozenset(NEEDS),
                                             self._beam(), float(plate))
         self.plate = float(plate)
-        self.context = LawContext(scenario._gains(), scenario._baseline(), self.laser.k if self.laser else 1.0)
-        self.schedule_config = schedule_of(scenario, source)
+        self.context = settings.context._replace(k=self.laser.k if self.laser else 1.0)
+        self.schedule_config = schedule_of(settings, source)
         self.state = TrackState(schedule=initial_schedule(self.schedule_config, (1,)))
         self.truth_taught = (np.asarray(source.teaching["taught_T_part_camera"], float)
                              if "taught_T_part_camera" in source.teaching else None)
@@ -419,7 +438,7 @@ def track_summary(replay: Replay, status: str, law: str) -> dict[str, Any]:
     last = state.last
     within = np.array(state.within, dtype=bool).reshape(-1, 2)
     summary: dict[str, Any] = {
-        "source": str(replay.source.path), "kind": replay.source.kind, "scenario": replay.scenario.name,
+        "source": str(replay.source.path), "kind": replay.source.kind, "scenario": replay.settings.name,
         "controller": law, "status": status, "frames": frames, "tracked": counts[TRACKED] + counts[NO_SPOT],
         "lost": counts[LOST_FEATURES] + counts[UNREADABLE], "by_status": dict(counts),
         "last": None if last is None else {k: last[k] for k in ("frame", "status", "pose", "accuracy", "screw")},

@@ -43,8 +43,7 @@ class TrackRecorder:
         vision, record = outcome.vision, outcome.record
         if vision is None or outcome.T_part_camera is None:
             return
-        t = record["time_s"] if record["time_s"] is not None else record["frame"] * float(
-            self.replay.scenario.values["run"]["dt"])
+        t = record["time_s"] if record["time_s"] is not None else record["frame"] * self.replay.settings.dt
         errors = feature_errors(vision.features, self.replay.taught.features)
         values: dict[str, np.ndarray | float] = {paths.ORIENTATION_ERROR: errors.orientation,
                                                  paths.IMAGE_ERROR: errors.image, paths.LASER_ERROR: errors.laser_px}

@@ -13,11 +13,19 @@ from typing import Any
 import numpy as np
 
 from vs_lines.config.scenario import Scenario
-from vs_lines.control.laws import law_spec
+from vs_lines.control.laws import LawContext, law_spec
 from vs_lines.errors import ReplayError
 from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.io.results import ResultsFile
-from vs_lines.plants.replay import FrameOutcome, Replay, camera_of, replay_frames, track_summary
+from vs_lines.plants.replay import (
+    Camera,
+    FrameOutcome,
+    Replay,
+    ReplaySettings,
+    camera_of,
+    replay_frames,
+    track_summary,
+)
 from vs_lines.plants.replay_sources import Frame, Source, open_source
 from vs_lines.vision.decode import read_image
 
@@ -37,6 +45,24 @@ class TrackRequest:
     topic: str | None = None
     results: Path | None = None
     record: Path | None = None
+
+
+def replay_settings(scenario: Scenario) -> ReplaySettings:
+    """The scenario, read once, as the plain values a replay takes."""
+    setup = scenario.kinematic_setup()
+    given = scenario.calibration()
+    if given is not None:
+        camera = Camera(np.asarray(given.K, float), tuple(given.distortion), given.width, given.height,
+                        "[camera] calibration")
+    else:
+        ideal = setup.camera
+        camera = Camera(ideal.K, tuple(scenario.values["camera"]["distortion"] or (0.0,) * 5), ideal.width,
+                        ideal.height, "[camera]")
+    laser = scenario.values["laser"]
+    return ReplaySettings(scenario.name, camera, (laser["baseline"], laser["tilt_deg"]) if laser["enabled"] else None,
+                          float(scenario.values["part"]["plate_size"]), scenario.desired_pose(),
+                          LawContext(setup.gains, setup.baseline, 1.0), scenario.schedule(),
+                          scenario.stop_overrides(), float(scenario.values["run"]["dt"]))
 
 
 def taught_image(request: TrackRequest, source: Source) -> tuple[np.ndarray, Source]:
@@ -70,12 +96,13 @@ def run_track(request: TrackRequest, progress: Callable[[int, int | None], None]
     ``interrupted``). The results lines and the recording are written as it goes."""
     source = open_source(request.source, request.topic)
     image, source = taught_image(request, source)
-    camera = camera_of(request.scenario, request.calibration, source)
+    settings = replay_settings(request.scenario)
+    camera = camera_of(settings.camera, request.calibration, source)
     if image.shape[:2] != (camera.height, camera.width):
         raise ReplayError(f"the taught frame is {image.shape[1]}×{image.shape[0]}, the camera "
                           f"({camera.source}) {camera.width}×{camera.height}: give the camera's --calibration")
-    replay = Replay(source, request.scenario, law_spec(request.controller), camera, image)
-    dt = float(request.scenario.values["run"]["dt"])
+    replay = Replay(source, settings, law_spec(request.controller), camera, image)
+    dt = settings.dt
     recorder = None
     if request.record is not None:
         from vs_lines.plants.replay_recording import TrackRecorder  # rerun: only when recording
