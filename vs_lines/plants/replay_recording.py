@@ -16,6 +16,7 @@ from vs_lines.record import (
     log_cycle,
     log_desired_lines,
     log_scene,
+    log_series_styles,
     open_recording,
     paths,
 )
@@ -31,7 +32,10 @@ class TrackRecorder:
 
     def __init__(self, path: Path, replay: Replay) -> None:
         self.replay = replay
-        self.stream = open_recording(path)
+        from vs_lines.record.blueprint import replay_blueprint
+
+        self.stream = open_recording(path, blueprint=replay_blueprint())
+        log_series_styles(self.stream)
         lines, camera = replay.view.lines, replay.camera
         log_scene(self.stream, lines.starts, lines.ends, lines.faces, camera.K, camera.width, camera.height)
         taught = replay.taught.vision
@@ -47,6 +51,9 @@ class TrackRecorder:
         errors = feature_errors(vision.features, self.replay.taught.features)
         values: dict[str, np.ndarray | float] = {paths.ORIENTATION_ERROR: errors.orientation,
                                                  paths.IMAGE_ERROR: errors.image, paths.LASER_ERROR: errors.laser_px}
+        if record["screw"] is not None:
+            values[paths.SCREW_V], values[paths.SCREW_OMEGA] = (np.array(record["screw"][:3]),
+                                                               np.array(record["screw"][3:]))
         accuracy = record["accuracy"]
         if accuracy["translation_m"] is not None:
             values[paths.ACCURACY_TRANSLATION] = 1e3 * accuracy["translation_m"]

@@ -40,9 +40,14 @@ TRANSLATION_CONTROL = "plots/control/translation"  #: V = V_h + V_l [m/s], eqs (
 ORIENTATION_ERROR = "plots/errors/orientation"  #: Σ‖u − u*‖
 IMAGE_ERROR = "plots/errors/image"  #: Σ‖h − h*‖
 LASER_ERROR = "plots/errors/laser_px"  #: |s − s*| [px]
+SCREW_V = "plots/screw/v"  #: a replay's camera screw, linear part [m/s], camera frame
+SCREW_OMEGA = "plots/screw/omega"  #: a replay's camera screw, angular part [rad/s], camera frame
 ACCURACY_TRANSLATION = "plots/accuracy/translation_mm"  #: a replay's stated bound on the pose [mm]
 ACCURACY_ROTATION = "plots/accuracy/rotation_deg"  #: a replay's stated bound on the rotation [deg]
 LYAPUNOV_U = "plots/lyapunov/L_u"
 LYAPUNOV_H = "plots/lyapunov/L_h"
 
 EDGE_COLORS = [[230, 60, 60], [60, 200, 80], [70, 110, 240]]  #: x, y, z edges (more lines cycle)
+#: Each error's own colour and name in the plots (orientation, image, laser).
+ERROR_STYLES = {ORIENTATION_ERROR: ([240, 160, 40], "Σ‖u−u*‖"), IMAGE_ERROR: ([80, 180, 240], "Σ‖h−h*‖"),
+                LASER_ERROR: ([230, 70, 160], "|s−s*| [px]")}

@@ -187,9 +187,11 @@ def log_trajectory(
 
 
 def log_series_styles(stream: rr.RecordingStream) -> None:
-    """Names and colours of the multi-component time series (x, y, z)."""
-    for path in (paths.ROTATION_CONTROL, paths.TRANSLATION_CONTROL):
+    """Names and colours of the time series: x, y, z of the screws, one colour per error."""
+    for path in (paths.ROTATION_CONTROL, paths.TRANSLATION_CONTROL, paths.SCREW_V, paths.SCREW_OMEGA):
         stream.log(path, rr.SeriesLines(names=["x", "y", "z"], colors=paths.EDGE_COLORS), static=True)
+    for path, (color, name) in paths.ERROR_STYLES.items():
+        stream.log(path, rr.SeriesLines(names=[name], colors=[color]), static=True)
 
 
 def _edge_colors(n: int) -> list[list[int]]:
