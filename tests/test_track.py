@@ -9,6 +9,10 @@ from __future__ import annotations
 
 import json
 import shutil
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -246,3 +250,33 @@ def test_outputs_checked_before_anything_runs(recording: Path, tmp_path: Path, c
     assert main(["track", str(recording), "--results", str(recording)]) == 2
     assert main(["track", str(recording), "--results", str(tmp_path)]) == 2
     shutil.rmtree(tmp_path, ignore_errors=True)
+
+
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_an_interrupted_replay_keeps_the_frames_done(frames: list, tmp_path: Path, signum: int, code: int) -> None:
+    """Ctrl-C or SIGTERM while replaying: exit 130 / 143, the summary says interrupted, and every frame done
+    before the signal is in the results file, whole and in order."""
+    import cv2
+
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    images = [frames[0]] + [frame.image for frame in frames[1:]]
+    for i in range(400):
+        cv2.imwrite(str(folder / f"{i:04d}.png"), images[i % len(images)][..., ::-1])
+    results, summary = tmp_path / "f.jsonl", tmp_path / "t.json"
+    process = subprocess.Popen([sys.executable, "-m", "vs_lines", "track", str(folder), "--scenario", SCENARIO,
+                                "--results", str(results), "--summary", str(summary)], text=True,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not (results.exists() and results.stat().st_size > 0):
+            time.sleep(0.2)
+        process.send_signal(signum)
+        _, stderr = process.communicate(timeout=120)
+    finally:
+        process.kill()
+    assert process.returncode == code and "Traceback" not in stderr
+    done = json.loads(summary.read_text())
+    assert done["status"] == "interrupted" and 0 < done["frames"] < 400
+    lines = [json.loads(line) for line in results.read_text().splitlines()]
+    assert [line["frame"] for line in lines] == list(range(done["frames"]))

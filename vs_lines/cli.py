@@ -525,6 +525,8 @@ def _track(args: argparse.Namespace) -> int:
         summary = run_track(request, progress=lambda done, total: bar(done, total or done))
     finally:
         bar.close()
+    if summary["status"] == "interrupted":
+        summary["message"] = f"interrupted ({signal_name()}) after {summary['frames']} frames: those are kept"
     _deliver(summary, args.summary, None)
     _say_what_was_written(args.summary, None)
     if summary["status"] == "interrupted":
