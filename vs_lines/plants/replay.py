@@ -443,7 +443,7 @@ def track_summary(replay: Replay, status: str, law: str) -> dict[str, Any]:
         "lost": counts[LOST_FEATURES] + counts[UNREADABLE], "by_status": dict(counts),
         "last": None if last is None else {k: last[k] for k in ("frame", "status", "pose", "accuracy", "screw")},
         "camera": {"source": replay.camera.source, "width": replay.camera.width, "height": replay.camera.height},
-        "laser": None if replay.laser is None else {"source": replay.laser.source, "k_px_per_m": replay.laser.k},
+        "laser": None if replay.laser is None else {"source": replay.laser.source, "k_px_per_m": abs(replay.laser.k)},
         "timing_ms": {key: float(np.median(v)) if v else 0.0 for key, v in state.timing.items()},
     }
     if len(within):
