@@ -75,15 +75,19 @@ def test_recording_replayed_within_its_bounds(recording: Path, tmp_path: Path) -
     assert truth["translation_within_bound"] >= 0.95 and truth["rotation_within_bound"] >= 0.95
     last = summary["last"]
     assert np.linalg.norm(last["pose"]["translation_m"]) <= last["accuracy"]["translation_m"]
-    # the screws the law computes from the recorded frames are the closed loop's within the noise: each
-    # component's difference against that of the replay's own screws (frame to frame, sequence_noise)
+    # the screws the law computes from the recorded frames are the closed loop's within the noise: the
+    # difference of two measurements of noise σ_replay and σ_loop (each the sequence's own, sequence_noise) has
+    # a standard deviation of at most σ = √(σ_replay² + σ_loop²) when nothing else separates them, so, whatever
+    # the noise's distribution (Chebyshev), at most 1/2 of the frames differ by √2 σ or more and at most 1/9 by
+    # 3 σ or more, per component
     recorded = read_recording(recording)
     omega, v = recorded.series[paths.ROTATION_CONTROL], recorded.series[paths.TRANSLATION_CONTROL]
     replayed = np.array([line["screw"] for line in tracked])
     run = np.array([camera_screw(v[line["time_s"]], omega[line["time_s"]]) for line in tracked])
-    variance, _ = sequence_noise(replayed, np.ones(len(replayed), bool))
-    z = np.abs(replayed - run) / np.sqrt(variance)
-    assert np.all(np.median(z, axis=0) <= 1.0) and np.all(np.percentile(z, 95, axis=0) <= 3.5)
+    consecutive = np.ones(len(replayed), bool)
+    sigma = np.sqrt(sequence_noise(replayed, consecutive)[0] + sequence_noise(run, consecutive)[0])
+    z = np.abs(replayed - run) / sigma
+    assert np.all(np.median(z, axis=0) < np.sqrt(2.0)) and np.all((z >= 3.0).mean(axis=0) <= 1.0 / 9.0)
     assert (tmp_path / "t.rrd").stat().st_size > 10_000
 
 
