@@ -79,6 +79,9 @@ def test_unknown_and_refused_plants_raise_the_input_error():
     (["weld", "--sim", "replay"], NO_ACTUATOR),
     (["weld", "--sim", "kinematic"], "the kinematic plant has no arm or torch to weld with: weld in the cell, "
                                      "--sim mujoco"),
+    (["track", "frames", "--results", "f.jsonl", "--sim", "mujoco"], "track reads recorded frames"),
+    (["snapshot", "--sim", "kinematic"], "the kinematic plant renders no image"),
+    (["calibrate", "--out", "c.yaml", "--sim", "replay"], "the replay plant has no arm to pose the target"),
 ])
 def test_a_plant_the_command_does_not_take_exits_2_with_the_reason(capsys, argv, reason):
     """Before anything runs: exit 2, the registry's reason on stderr (not argparse's "invalid choice")."""

@@ -195,6 +195,7 @@ def _add_snapshot(commands: Any) -> None:
     snapshot = commands.add_parser("snapshot", help="write camera.png (eye-in-hand view) and cell.png (overview)")
     snapshot.add_argument("--out", type=Path, default=Path("."), help="output folder (default: %(default)s)")
     snapshot.add_argument("--scene", choices=PRESETS, default="clean", help="[scene] preset (default: %(default)s)")
+    _add_sim(snapshot, "snapshot")
     snapshot.set_defaults(command=_snapshot)
 
 
@@ -211,6 +212,7 @@ def _add_calibrate(commands: Any) -> None:
     calibrate.add_argument("--render", choices=RENDER.choices, default=CALIBRATION_RENDER,
                            help="render profile (default: %(default)s, whose stills give the most accurate corners)")
     calibrate.add_argument("--seed", type=_seed, default=0, help="seed of the camera's noise (default: %(default)s)")
+    _add_sim(calibrate, "calibrate")
     calibrate.set_defaults(command=_calibrate)
 
 
@@ -232,6 +234,7 @@ def _add_track(commands: Any) -> None:
                        "(default: %(default)s)")
     track.add_argument("--controller", choices=CONTROLLERS, default="plucker", help="law (default: %(default)s)")
     track.add_argument("--topic", help="a ROS 2 bag's image topic (needed when it has several)")
+    _add_sim(track, "track")
     track.set_defaults(command=_track)
 
 
