@@ -50,6 +50,34 @@ def signals_as_exceptions() -> Iterator[None]:
             signal.signal(signum, handler)
 
 
+@contextlib.contextmanager
+def signals_deferred() -> Iterator[None]:
+    """Within: SIGINT and SIGTERM are held until the block ends, then handled as they would have been: a write
+    and the note of having written it happen together or not at all (no record lost, none written twice).
+    Python's handlers are swapped (a thread mask would not hold: any thread may take a process's signal)."""
+    held: list[signal.Signals] = []
+
+    def hold(signum: int, frame: FrameType | None) -> None:
+        held.append(signal.Signals(signum))
+
+    try:
+        previous = {signum: signal.signal(signum, hold) for signum in HANDLED}
+    except ValueError:  # not the main thread: signals cannot be handled here anyway
+        yield
+        return
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        if held:
+            handler = previous[held[0]]
+            if callable(handler):
+                handler(held[0], None)
+            elif handler == signal.SIG_DFL and held[0] == signal.SIGINT:
+                raise KeyboardInterrupt
+
+
 def _raise(signum: int, frame: FrameType | None) -> None:
     _received[0] = signal.Signals(signum)
     if signum == signal.SIGTERM:

@@ -171,3 +171,18 @@ def test_a_recording_streamed_into_a_full_disk_exits_74_naming_stdout(tmp_path):
                               env={**os.environ, "MUJOCO_GL": "egl"}, check=False)
     assert done.returncode == 74 and "stdout: the recording could not be written" in done.stderr, done.stderr
     assert "No space left" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_a_signal_inside_signals_deferred_arrives_after_the_block():
+    """A write and the note of having written it happen together: SIGINT sent inside the block raises
+    KeyboardInterrupt only once the block has ended (the replay's results flush relies on it)."""
+    from vs_lines.interrupt import signals_as_exceptions, signals_deferred
+
+    done = []
+    with signals_as_exceptions(), pytest.raises(KeyboardInterrupt):
+        with signals_deferred():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            done.append("written")
+            done.append("noted")
+    assert done == ["written", "noted"]

@@ -35,6 +35,7 @@ from vs_lines.geometry.features import LineFeatures, feature_errors
 from vs_lines.geometry.laser import LaserLine, laser_beam
 from vs_lines.geometry.se3 import inverse, so3_exp, so3_log
 from vs_lines.geometry.vectors import Array
+from vs_lines.interrupt import signals_deferred
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.loop.accuracy import (
     CONFIDENCE,
@@ -419,10 +420,13 @@ def _limited_by(cov: Array, G: Array, variance: Array, view: PartView, laser: bo
 def replay_frames(replay: Replay, frames: Iterator[Frame], dt: float,
                   on_frame: Callable[[FrameOutcome], None]) -> str:
     """Run every frame through the replay, handing each record to ``on_frame``; the run's status: ``tracked``
-    when a frame was tracked, ``lost_features`` when none, ``interrupted`` on Ctrl-C (the frames done kept)."""
+    when a frame was tracked, ``lost_features`` when none, ``interrupted`` on Ctrl-C (the frames done kept).
+    Each frame is whole: a signal while one is measured and handed on arrives once it has been (a frame's
+    tens of milliseconds), so the summary's count and the frames handed on agree."""
     try:
         for frame in frames:
-            on_frame(replay.frame(frame, dt))
+            with signals_deferred():
+                on_frame(replay.frame(frame, dt))
     except KeyboardInterrupt:
         return "interrupted"
     return TRACKED if replay.state.counts[TRACKED] + replay.state.counts[NO_SPOT] else LOST_FEATURES

@@ -16,6 +16,7 @@ from vs_lines.config.scenario import Scenario
 from vs_lines.control.laws import LawContext, law_spec
 from vs_lines.errors import ReplayError
 from vs_lines.geometry.calibration import CameraCalibration
+from vs_lines.interrupt import signals_deferred
 from vs_lines.io.results import ResultsFile
 from vs_lines.plants.replay import (
     Camera,
@@ -111,13 +112,17 @@ def run_track(request: TrackRequest, progress: Callable[[int, int | None], None]
     pending: list[dict[str, Any]] = []
     with _results(request.results) as results:
 
+        def flush() -> None:
+            with signals_deferred():  # written and forgotten together: a signal here neither loses nor repeats
+                results.append(pending)
+                pending.clear()
+
         def on_frame(outcome: FrameOutcome) -> None:
             pending.append(outcome.record)
             if recorder is not None:
                 recorder(outcome)
             if results is not None and len(pending) >= FLUSH_EVERY:
-                results.append(pending)
-                pending.clear()
+                flush()
             if progress is not None:
                 progress(outcome.record["frame"] + 1, source.count)
 
@@ -125,7 +130,7 @@ def run_track(request: TrackRequest, progress: Callable[[int, int | None], None]
             status = replay_frames(replay, _checked(source, camera.width, camera.height), dt, on_frame)
         finally:
             if results is not None:
-                results.append(pending)
+                flush()
             if recorder is not None:
                 recorder.close()
     return track_summary(replay, status, request.controller)
