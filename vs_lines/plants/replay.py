@@ -50,13 +50,13 @@ from vs_lines.model.part import orthogonal_trihedron
 from vs_lines.plants.replay_pose import (
     PartView,
     PoseEstimate,
+    SequenceNoise,
     estimate_pose,
     first,
     inconsistency_scale,
     pose_bounds,
     relative_covariance,
     relative_pose,
-    sequence_noise,
     weighted_inverse,
 )
 from vs_lines.plants.replay_sources import Frame, Source
@@ -120,8 +120,7 @@ class FrameOutcome(NamedTuple):
 class TrackState:
     """What the replay accumulates over the frames."""
 
-    errors: list[Array] = field(default_factory=list)  #: each tracked frame's error vector (taught basis)
-    consecutive: list[bool] = field(default_factory=list)
+    noise: SequenceNoise  #: the tracked frames' error vectors (taught basis), their noise measured as they come
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(FRAME_STATUSES, 0))
     last: dict[str, Any] | None = None  #: the last frame's record that has a pose
     last_index: int = -2
@@ -272,7 +271,8 @@ class Replay:
         self.plate = float(plate)
         self.context = settings.context._replace(k=self.laser.k if self.laser else 1.0)
         self.schedule_config = schedule_of(settings, source)
-        self.state = TrackState(schedule=initial_schedule(self.schedule_config, (1,)))
+        self.state = TrackState(SequenceNoise(len(self.variance)),
+                                schedule=initial_schedule(self.schedule_config, (1,)))
         self.truth_taught = (np.asarray(source.teaching["taught_T_part_camera"], float)
                              if "taught_T_part_camera" in source.teaching else None)
 
@@ -317,10 +317,8 @@ class Replay:
         lines_only = laser and not np.isfinite(vision.spot_px).all()  # the spot not seen: the lines alone
         status = NO_SPOT if lines_only else TRACKED
         if not lines_only:
-            state.errors.append(error_vector(vision.features, self.taught.features, self.basis, laser))
-            state.consecutive.append(consecutive)
-        variance, differences = sequence_noise(np.array(state.errors).reshape(-1, len(self.variance)),
-                                               np.array(state.consecutive, dtype=bool))
+            state.noise.add(error_vector(vision.features, self.taught.features, self.basis, laser), consecutive)
+        variance, differences = state.noise.variance()
         measured = bool(np.isfinite(variance).all())
         weights = np.maximum(variance, 1e-12 * variance.max()) if measured else self.variance
         if measured:  # the taught pose with the same weights: a model's mismatch then cancels in the relative pose

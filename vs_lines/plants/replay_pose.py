@@ -20,6 +20,7 @@ bounds on the translation's and the rotation's norms that hold together
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -151,48 +152,70 @@ def pose_bounds(cov: Array) -> tuple[float, float]:
     return float(translation[0]), float(rotation[0])
 
 
-def sequence_noise(errors: Array, consecutive: Array) -> tuple[Array, int]:
-    """Each error component's per-frame noise variance (m,) from a sequence of frames' error vectors (N, m),
-    and the number of windows it is measured on: at each time scale of :data:`HALF_WINDOWS` that has
-    :data:`MIN_DIFFERENCES` windows (:func:`noise_at_scale`), the largest. A vision's error need not be white:
-    a rendered edge's or spot's quantisation drifts over tens of frames as the view moves, and only a fit over
-    a longer window than that drift separates it from the motion. NaN variances before the shortest scale has
-    enough windows."""
-    best, count = np.full(np.shape(errors)[-1], math.nan), 0
-    for half_window in HALF_WINDOWS:
-        variance, windows = noise_at_scale(errors, consecutive, half_window)
-        if np.isfinite(variance).all():
-            best = variance if count == 0 else np.maximum(best, variance)
-            count = max(count, windows)
-    return best, count
-
-
-def noise_at_scale(errors: Array, consecutive: Array, half_window: int) -> tuple[Array, int]:
-    """Each error component's noise variance (m,) about a local quadratic: the residual r_k = e_k − ê_k of
-    each frame from the quadratic fitted to its 2H + 1 neighbours (a Savitzky–Golay filter: ê_k = Σ_j c_j e_{k+j},
-    H = ``half_window``) takes out a smooth motion and keeps what varies over fewer frames. For noise of
-    variance σ², var r = σ² Σ_j (δ_j − c_j)²; σ² is read from the residuals' robust spread (MAD). Only windows
-    of ``consecutive`` (N,) finite frames count (True: frame k follows k − 1 with no gap or loss); NaN
-    variances when fewer than :data:`MIN_DIFFERENCES` windows. Also returns the number of windows."""
-    e = np.asarray(errors, dtype=float)
-    n, width = len(e), 2 * half_window + 1
-    ok = np.asarray(consecutive, dtype=bool) & np.isfinite(e).all(-1)
-    if n < width:
-        return np.full(e.shape[-1], math.nan), 0
+def residual_filter(half_window: int) -> Array:
+    """(2H + 1,) the weights δ_j − c_j of a frame's residual from the quadratic fitted to its 2H + 1 neighbours
+    (Savitzky–Golay: the fit's value at the centre is ê_k = Σ_j c_j e_{k+j}, H = ``half_window``)."""
     offsets = np.arange(-half_window, half_window + 1, dtype=float)
-    X = np.stack([np.ones(width), offsets, offsets**2], axis=1)
-    c = (X @ np.linalg.solve(X.T @ X, X.T))[half_window]  # the fit's value at the centre, per neighbour
-    residual_filter = -c
-    residual_filter[half_window] += 1.0
-    windows = np.lib.stride_tricks.sliding_window_view(e, width, axis=0)  # (N − 2H, m, width)
-    good = np.lib.stride_tricks.sliding_window_view(ok, width).copy()
-    good[:, 0] = True  # the window's first frame may follow a gap: only its own successors must be consecutive
-    usable = good.all(-1) & np.isfinite(windows).all((-1, -2))
-    residuals = windows[usable] @ residual_filter  # (K, m), over the whole sequence so far
-    if len(residuals) < MIN_DIFFERENCES:
-        return np.full(e.shape[-1], math.nan), len(residuals)
-    mad = np.median(np.abs(residuals - np.median(residuals, axis=0)), axis=0)
-    return (MAD_TO_SIGMA * mad) ** 2 / float(residual_filter @ residual_filter), len(residuals)
+    X = np.stack([np.ones(len(offsets)), offsets, offsets**2], axis=1)
+    weights = -(X @ np.linalg.solve(X.T @ X, X.T))[half_window]
+    weights[half_window] += 1.0
+    return weights
+
+
+class SequenceNoise:
+    """Each error component's per-frame noise variance, measured on a sequence of frames as they come.
+
+    The residual r_k = e_k − ê_k of each frame from the quadratic fitted to its 2H + 1 neighbours
+    (:func:`residual_filter`) takes out a smooth motion and keeps what varies over fewer frames. For noise of
+    variance σ², var r = σ² Σ_j (δ_j − c_j)²; σ² is read from the residuals' robust spread (MAD). Only windows
+    of consecutive finite frames count. A vision's error need not be white: a rendered edge's or spot's
+    quantisation drifts over tens of frames as the view moves, and only a fit over a longer window than that
+    drift separates it from the motion; so the noise is measured at each time scale of :data:`HALF_WINDOWS`
+    and the largest taken. Each frame added completes at most one window per scale: the cost of a frame does
+    not grow with the sequence.
+    """
+
+    def __init__(self, components: int) -> None:
+        self.components = components
+        self.filters = {h: residual_filter(h) for h in HALF_WINDOWS}
+        self.recent: deque[Array] = deque(maxlen=2 * max(HALF_WINDOWS) + 1)
+        self.run = 0  #: consecutive finite frames ending with the last one added
+        self.residuals: dict[int, list[Array]] = {h: [] for h in HALF_WINDOWS}
+
+    def add(self, error: Array, consecutive: bool) -> None:
+        """One frame's error vector (m,); ``consecutive``: it follows the last frame added with no gap."""
+        error = np.asarray(error, dtype=float)
+        finite = bool(np.isfinite(error).all())
+        self.run = 0 if not finite else (self.run + 1 if consecutive else 1)
+        self.recent.append(error)
+        window = np.array(self.recent)
+        for h, weights in self.filters.items():
+            if self.run >= len(weights):
+                self.residuals[h].append(weights @ window[-len(weights):])
+
+    def variance(self) -> tuple[Array, int]:
+        """(m,) the variances, the largest over the scales that have :data:`MIN_DIFFERENCES` windows, and the
+        most windows a scale was measured on; NaN variances before the shortest scale has enough."""
+        best, count = np.full(self.components, math.nan), 0
+        for h, weights in self.filters.items():
+            residuals = np.array(self.residuals[h]).reshape(-1, self.components)
+            if len(residuals) < MIN_DIFFERENCES:
+                continue
+            mad = np.median(np.abs(residuals - np.median(residuals, axis=0)), axis=0)
+            variance = (MAD_TO_SIGMA * mad) ** 2 / float(weights @ weights)
+            best = variance if count == 0 else np.maximum(best, variance)
+            count = max(count, len(residuals))
+        return best, count
+
+
+def sequence_noise(errors: Array, consecutive: Array) -> tuple[Array, int]:
+    """:class:`SequenceNoise` of a whole sequence of error vectors (N, m) (``consecutive`` (N,): frame k follows
+    k − 1 with no gap or loss): the variances (m,) and the number of windows."""
+    e = np.asarray(errors, dtype=float)
+    meter = SequenceNoise(e.shape[-1])
+    for error, follows in zip(e, np.asarray(consecutive, dtype=bool), strict=True):
+        meter.add(error, bool(follows))
+    return meter.variance()
 
 
 #: The median of a χ² variable with one degree of freedom: a fit's χ² of pure noise is this in the median.
