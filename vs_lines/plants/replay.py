@@ -123,7 +123,7 @@ class TrackState:
     noise: SequenceNoise  #: the tracked frames' error vectors (taught basis), their noise measured as they come
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(FRAME_STATUSES, 0))
     last: dict[str, Any] | None = None  #: the last frame's record that has a pose
-    last_index: int = -2
+    last_added: int = -2  #: the index of the last frame whose errors went into ``noise``
     previous: Array | None = None  #: the last pose estimate, T_part_camera
     schedule: Any = None
     timing: dict[str, list[float]] = field(default_factory=lambda: {"vision": [], "pose": [], "control": []})
@@ -294,8 +294,6 @@ class Replay:
         record: dict[str, Any] = {"frame": frame.index, "time_s": frame.time_s, "status": UNREADABLE,
                                   "message": frame.problem, "screw": None, "pose": None,
                                   "accuracy": self._unknown("the frame is unreadable")}
-        consecutive = frame.index == state.last_index + 1
-        state.last_index = frame.index
         if frame.image is None:
             state.counts[UNREADABLE] += 1
             return FrameOutcome(record)
@@ -317,7 +315,9 @@ class Replay:
         lines_only = laser and not np.isfinite(vision.spot_px).all()  # the spot not seen: the lines alone
         status = NO_SPOT if lines_only else TRACKED
         if not lines_only:
-            state.noise.add(error_vector(vision.features, self.taught.features, self.basis, laser), consecutive)
+            state.noise.add(error_vector(vision.features, self.taught.features, self.basis, laser),
+                            frame.index == state.last_added + 1)  # no frame between them lost or left out
+            state.last_added = frame.index
         variance, differences = state.noise.variance()
         measured = bool(np.isfinite(variance).all())
         weights = np.maximum(variance, 1e-12 * variance.max()) if measured else self.variance
