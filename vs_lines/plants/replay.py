@@ -33,7 +33,7 @@ from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.geometry.camera import project, view_line
 from vs_lines.geometry.features import LineFeatures, feature_errors
 from vs_lines.geometry.laser import LaserLine, laser_beam
-from vs_lines.geometry.se3 import inverse, so3_exp, so3_log
+from vs_lines.geometry.se3 import inverse, pose_error, se3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.interrupt import signals_deferred
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
@@ -85,6 +85,12 @@ class Camera:
     width: int
     height: int
     source: str
+
+    @classmethod
+    def of(cls, calibration: CameraCalibration, source: str) -> Camera:
+        """The camera a calibration describes, said to come from ``source``."""
+        return cls(np.asarray(calibration.K, float), tuple(calibration.distortion), calibration.width,
+                   calibration.height, source)
 
 
 @dataclass(frozen=True)
@@ -161,8 +167,7 @@ def camera_of(fallback: Camera, calibration: CameraCalibration | None, source: S
     """The camera as the vision knows it: ``calibration``, else the recording's record, else ``fallback`` (the
     scenario's)."""
     if calibration is not None:
-        return Camera(np.asarray(calibration.K, float), tuple(calibration.distortion), calibration.width,
-                      calibration.height, "--calibration")
+        return Camera.of(calibration, "--calibration")
     record = source.teaching.get("camera")
     if record:
         return Camera(np.asarray(record["K"], float), tuple(record["distortion"]), int(record["width"]),
@@ -211,16 +216,9 @@ def part_view(plate_size_m: float, camera: Camera, laser: Laser | None) -> PartV
 def model_k(view: PartView, T_part_camera: Array, step_m: float = 1e-4) -> float:
     """k = ds/dz [px/m] of eq (51): the spot's coordinate along its image line per metre of the camera moving
     back along its optical axis, from the model at the taught pose (central differences)."""
-    back = np.eye(4)
-    poses = np.stack([T_part_camera @ _moved(back, -step_m), T_part_camera @ _moved(back, step_m)])
+    poses = T_part_camera @ se3_exp(np.array([[0.0, 0, -step_m, 0, 0, 0], [0.0, 0, step_m, 0, 0, 0]]))
     s = np.asarray(view.features(poses).laser, dtype=float)
     return float((s[1] - s[0]) / (2.0 * step_m))
-
-
-def _moved(T: Array, dz: float) -> Array:
-    T = T.copy()
-    T[2, 3] = dz
-    return T
 
 
 def prior_variance(view: PartView) -> Array:
@@ -367,17 +365,18 @@ class Replay:
                     "source": SOURCE, "excludes": list(EXCLUDES), "free": "" if spot else FREE_DEPTH,
                     "frames": differences, "limited_by": _limited_by(cov, current.G, variance[rows], self.view,
                                                                       spot)}
-        self._check_truth(frame, translation, rotation, accuracy)
+        self._check_truth(frame, current.T_part_camera, accuracy)
         return {"pose": pose, "accuracy": accuracy}
 
-    def _check_truth(self, frame: Frame, translation: Array, rotation: Array, accuracy: dict[str, Any]) -> None:
-        """Where the recording knows the truth: whether the estimate is within its stated bound (reports only)."""
+    def _check_truth(self, frame: Frame, T_part_camera: Array, accuracy: dict[str, Any]) -> None:
+        """Where the recording knows the truth: whether the estimated pose relative to the taught one is within
+        its stated bound of the true relative pose (reports only)."""
         if frame.truth is None or self.truth_taught is None or accuracy["translation_m"] is None:
             return
-        true_t, true_r = relative_pose(self.truth_taught, frame.truth)
-        angle = np.degrees(np.linalg.norm(so3_log(so3_exp(rotation).T @ so3_exp(true_r))))
-        self.state.within.append((bool(np.linalg.norm(translation - true_t) <= accuracy["translation_m"]),
-                                  bool(angle <= accuracy["rotation_deg"])))
+        translation, rotation = pose_error(inverse(self.taught.estimate.T_part_camera) @ T_part_camera,
+                                           inverse(self.truth_taught) @ frame.truth)
+        self.state.within.append((bool(translation <= accuracy["translation_m"]),
+                                  bool(np.degrees(rotation) <= accuracy["rotation_deg"])))
 
     def _screw(self, vision: VisionResult, frame: Frame, dt: float) -> list[float] | None:
         """The camera screw (v, ω) [m/s, rad/s] the law commands from this frame (None when not finite)."""

@@ -10,40 +10,36 @@ from vs_lines.record import paths
 def servo_blueprint() -> rrb.Blueprint:
     """Left: the eye-in-hand image (lines, taught lines, junction, laser spot) above the 3D cell; right: the
     controls, the errors and the Lyapunov functions over sim time."""
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Vertical(
-                rrb.Spatial2DView(name="eye-in-hand image", origin=paths.IMAGE),
-                rrb.Spatial3DView(name="cell", origin="world"),
-            ),
-            rrb.Vertical(
-                rrb.TimeSeriesView(name="rotation control Ω [rad/s]", origin=paths.ROTATION_CONTROL),
-                rrb.TimeSeriesView(name="translation control V [m/s]", origin=paths.TRANSLATION_CONTROL),
-                rrb.TimeSeriesView(name="errors", origin="plots/errors"),
-                rrb.TimeSeriesView(name="Lyapunov functions", origin="plots/lyapunov"),
-            ),
-            column_shares=[3, 2],
-        ),
-        collapse_panels=True,
-    )
+    return _image_scene_plots("eye-in-hand image", "cell", [
+        ("rotation control Ω [rad/s]", paths.ROTATION_CONTROL),
+        ("translation control V [m/s]", paths.TRANSLATION_CONTROL),
+        ("errors", "plots/errors"),
+        ("Lyapunov functions", "plots/lyapunov"),
+    ])
 
 
 def replay_blueprint() -> rrb.Blueprint:
     """A replay (``vs-lines track``): left the recorded frame (lines, taught lines, junction, spot) above the
     camera where the replay estimates it; right the camera screw the law computes, the errors against the taught
     frame and the stated bounds, over the frames' time."""
+    return _image_scene_plots("recorded frame", "estimated camera (part frame)", [
+        ("screw v [m/s]", paths.SCREW_V),
+        ("screw ω [rad/s]", paths.SCREW_OMEGA),
+        ("errors", "plots/errors"),
+        ("stated 95 % bounds", "plots/accuracy"),
+    ])
+
+
+def _image_scene_plots(image: str, scene: str, plots: list[tuple[str, str]]) -> rrb.Blueprint:
+    """The layout both share: the camera's image above the 3D scene on the left, time series (name, origin)
+    stacked on the right."""
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
-                rrb.Spatial2DView(name="recorded frame", origin=paths.IMAGE),
-                rrb.Spatial3DView(name="estimated camera (part frame)", origin="world"),
+                rrb.Spatial2DView(name=image, origin=paths.IMAGE),
+                rrb.Spatial3DView(name=scene, origin="world"),
             ),
-            rrb.Vertical(
-                rrb.TimeSeriesView(name="screw v [m/s]", origin=paths.SCREW_V),
-                rrb.TimeSeriesView(name="screw ω [rad/s]", origin=paths.SCREW_OMEGA),
-                rrb.TimeSeriesView(name="errors", origin="plots/errors"),
-                rrb.TimeSeriesView(name="stated 95 % bounds", origin="plots/accuracy"),
-            ),
+            rrb.Vertical(*(rrb.TimeSeriesView(name=name, origin=origin) for name, origin in plots)),
             column_shares=[3, 2],
         ),
         collapse_panels=True,

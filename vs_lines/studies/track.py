@@ -5,6 +5,7 @@ goes, so an interrupted replay keeps the frames done), the summary, the recordin
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -53,8 +54,7 @@ def replay_settings(scenario: Scenario) -> ReplaySettings:
     setup = scenario.kinematic_setup()
     given = scenario.calibration()
     if given is not None:
-        camera = Camera(np.asarray(given.K, float), tuple(given.distortion), given.width, given.height,
-                        "[camera] calibration")
+        camera = Camera.of(given, "[camera] calibration")
     else:
         ideal = setup.camera
         camera = Camera(ideal.K, tuple(scenario.values["camera"]["distortion"] or (0.0,) * 5), ideal.width,
@@ -146,19 +146,9 @@ def _checked(source: Source, width: int, height: int) -> Any:
             yield frame
 
 
-class _NoResults:
-    def __enter__(self) -> None:
-        return None
-
-    def __exit__(self, *exc: object) -> None:
-        return None
-
-
 def _results(path: Path | None) -> Any:
     """The results file, emptied first (a replay writes its frames afresh), or nothing."""
-    if path is None:
-        return _NoResults()
-    return _FreshResults(path)
+    return contextlib.nullcontext() if path is None else _FreshResults(path)
 
 
 class _FreshResults(ResultsFile):
