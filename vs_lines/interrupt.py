@@ -3,6 +3,11 @@ Python does, SIGTERM raises :class:`Terminated`, a ``KeyboardInterrupt`` too, so
 KeyboardInterrupt`` that keeps a run's result (the loop's ``interrupted`` status, a sweep's finished runs)
 serves both; the command then exits with 128 + the signal's number (130, 143), as a shell reports it.
 
+An exception raised in a finaliser (a generator closed by the garbage collector, a ``__del__``) is printed and
+dropped by Python, so a signal arriving there would be lost and the run would go on. A received signal therefore
+stays pending: :func:`raise_pending`, called where work goes on (each servo cycle, each phase, each frame),
+raises it again, so a lost one ends the run a cycle later instead of never.
+
 Standard library only.
 """
 
@@ -16,6 +21,7 @@ from types import FrameType
 #: The signals turned into exceptions.
 HANDLED = (signal.SIGINT, signal.SIGTERM)
 _received = [signal.SIGINT]  #: the last signal received (Ctrl-C when a test raises KeyboardInterrupt itself)
+_pending: list[signal.Signals | None] = [None]  #: a signal received within signals_as_exceptions, if any
 
 
 class Terminated(KeyboardInterrupt):
@@ -42,12 +48,21 @@ def signals_as_exceptions() -> Iterator[None]:
     except ValueError:  # not the main thread
         yield
         return
-    _received[0] = signal.SIGINT
+    _received[0], _pending[0] = signal.SIGINT, None
     try:
         yield
     finally:
+        _received[0], _pending[0] = signal.SIGINT, None
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+
+
+def raise_pending() -> None:
+    """Raise the interruption of a signal received earlier (its exception may have been dropped in a
+    finaliser); nothing when none was. Once a signal has come, every call raises: the work it interrupts
+    ends, and only the code that keeps its results (which calls this no more) runs on."""
+    if _pending[0] is not None:
+        raise _interruption(_pending[0])
 
 
 @contextlib.contextmanager
@@ -79,7 +94,10 @@ def signals_deferred() -> Iterator[None]:
 
 
 def _raise(signum: int, frame: FrameType | None) -> None:
-    _received[0] = signal.Signals(signum)
-    if signum == signal.SIGTERM:
-        raise Terminated("terminated (SIGTERM)")
-    raise KeyboardInterrupt
+    _received[0] = _pending[0] = signal.Signals(signum)
+    raise _interruption(_received[0])
+
+
+def _interruption(signum: signal.Signals) -> KeyboardInterrupt:
+    """The exception a signal raises: :class:`Terminated` for SIGTERM, else KeyboardInterrupt."""
+    return Terminated("terminated (SIGTERM)") if signum == signal.SIGTERM else KeyboardInterrupt()

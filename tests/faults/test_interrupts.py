@@ -186,3 +186,57 @@ def test_a_signal_inside_signals_deferred_arrives_after_the_block():
             done.append("written")
             done.append("noted")
     assert done == ["written", "noted"]
+
+
+class _SignalsInFinaliser:
+    """An object whose finaliser takes a signal: Python prints and drops the exception the handler raises
+    there (as for a generator the garbage collector closes), so only the pending signal is left."""
+
+    def __init__(self, signum: int) -> None:
+        self.signum = signum
+
+    def __del__(self) -> None:
+        os.kill(os.getpid(), self.signum)
+        time.sleep(0.05)  # the handler runs here, inside the finaliser
+
+
+def _drop_a_signal(signum: int) -> None:
+    """Take ``signum`` inside a finaliser (its exception dropped) and go on as if nothing had come."""
+    _SignalsInFinaliser(signum)  # finalised at once: no reference is kept
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_a_signal_dropped_in_a_finaliser_is_raised_where_work_goes_on():
+    """The exception of a SIGTERM taken in a finaliser is lost; raise_pending raises it again (Terminated,
+    exit 143), and nothing is pending once the command's signal handling has ended."""
+    from vs_lines.interrupt import Terminated, exit_status, raise_pending, signals_as_exceptions
+
+    with signals_as_exceptions():
+        raise_pending()  # nothing came: nothing raised
+        _drop_a_signal(signal.SIGTERM)
+        with pytest.raises(Terminated) as caught:
+            raise_pending()
+        assert exit_status(caught.value) == 143
+    raise_pending()  # outside: nothing pending
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_a_run_whose_signal_was_dropped_while_building_ends_interrupted(tmp_path, monkeypatch, capsys):
+    """SIGTERM taken in a finaliser before the loop (CI saw one in a URDF parser's iterator closed by the
+    garbage collector, and the run went on servoing): the loop's first cycle ends it, exit 143, summary
+    interrupted and naming SIGTERM, the recording holding the one sample where it started."""
+    from vs_lines.loop import run
+
+    simulate = run.simulate
+
+    def building_drops_a_signal(*args, **kwargs):
+        _drop_a_signal(signal.SIGTERM)
+        return simulate(*args, **kwargs)
+
+    monkeypatch.setattr(run, "simulate", building_drops_a_signal)
+    assert main([*KINEMATIC, "--summary", str(tmp_path / "s.json"), "--record", str(tmp_path / "r.rrd")]) == 143
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert (summary["status"], summary["steps"]) == ("interrupted", 0) and "SIGTERM" in summary["message"]
+    from vs_lines.record.reader import read_recording
+
+    assert len(read_recording(tmp_path / "r.rrd").poses) == 1

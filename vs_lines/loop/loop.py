@@ -30,6 +30,7 @@ from vs_lines.control.measurement import Measurement
 from vs_lines.geometry.features import FeatureErrors, LineFeatures, feature_errors
 from vs_lines.geometry.orientation import mirrored_view
 from vs_lines.geometry.vectors import Array
+from vs_lines.interrupt import raise_pending, signal_name
 from vs_lines.loop.accuracy import Accuracy, AccuracyGate, AccuracyMeter, AccuracySetup
 from vs_lines.loop.floor import LATCH_FACTOR, Settling, Tolerances
 from vs_lines.loop.smoothing import FeatureSmoother
@@ -203,6 +204,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
     i = 0
     try:
         for i in range(settings.max_steps + 1):
+            raise_pending()  # a signal whose exception a finaliser dropped ends the loop here
             t0 = time.perf_counter()
             cycle = _measure(plant, law, desired, smoother)
             t1 = time.perf_counter()
@@ -230,7 +232,7 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
             if stuck.any() and not runs.running.any():
                 break
     except KeyboardInterrupt:  # Ctrl-C: the runs still going end as interrupted, with what they reached
-        runs.stop(runs.running, _INTERRUPTED, f"interrupted (Ctrl-C) at step {i}")
+        runs.stop(runs.running, _INTERRUPTED, f"interrupted ({signal_name()}) at step {i}")
     medians = {key: float(np.median(values)) if values else 0.0
                for key, values in {**plant.timing, **timing}.items()}
     accuracy = rules.gate.meter.state(odometry(plant)) if rules.gate is not None else None

@@ -14,6 +14,7 @@ from vs_lines.config.scenario import Scenario
 from vs_lines.control.laws import LAWS, LawSpec, law_spec
 from vs_lines.errors import RecordingError, ScenarioError
 from vs_lines.geometry.vectors import Array
+from vs_lines.interrupt import raise_pending
 from vs_lines.io.progress import BUILDING, SERVOING, TEACHING, Phase
 from vs_lines.kinematic.teach import TEACH_STEPS_M
 from vs_lines.loop.accuracy import accuracy_block
@@ -139,7 +140,7 @@ def teach_and_servo(
     from vs_lines.plants import cell_run  # MuJoCo, Pinocchio and OpenCV: only for this simulator
     from vs_lines.plants.cell_recording import CellRecorder
 
-    phase = on_phase or _ignore
+    phase = _phases(on_phase)
     config = scenario.cell_config()
     phase(BUILDING)
     session = cell_run.open_session(config, loop.profile, loop.imaging, loop.calibration, loop.render_ahead)
@@ -180,5 +181,13 @@ def _close(recorder: Any) -> RecordingError | None:
     return None
 
 
-def _ignore(phase: Phase) -> None:
-    """No one listens to the phases."""
+def _phases(on_phase: Callable[[Phase], None] | None) -> Callable[[Phase], None]:
+    """What starts each phase: a signal whose exception was dropped in a finaliser during the last phase
+    interrupts here (:func:`vs_lines.interrupt.raise_pending`), then ``on_phase`` (if any) hears it."""
+
+    def enter(phase: Phase) -> None:
+        raise_pending()
+        if on_phase is not None:
+            on_phase(phase)
+
+    return enter

@@ -134,8 +134,8 @@ def read_model(path: Path, flange_frame: str, name: str) -> ArmChain:
             non-numeric attribute), naming the file.
     """
     try:
-        _, root = next(ET.iterparse(path, events=("start",)))
-    except (OSError, ET.ParseError, StopIteration) as exc:
+        root = ET.parse(path).getroot()  # whole: an iterparse left open is closed by a finaliser, later
+    except (OSError, ET.ParseError) as exc:
         raise RobotError(f"the {name} model {path} cannot be read: {exc}") from None
     readers: dict[str, Callable[[Path, str, str], ArmChain]] = {"robot": read_chain, "mujoco": read_mjcf_chain}
     if root.tag not in readers:

@@ -234,6 +234,10 @@ def simulate(
     hooks = [h for h in (on_step, _recorder(plant, rows) if keep_history else None) if h is not None]
     result = run_loop(plant, law, taught.desired, settings, on_step=_fan_out(hooks), progress=progress)
 
+    if keep_history and not rows:  # interrupted before its first cycle: the one sample is where it started
+        m, _ = plant.measure(law.needs)
+        _recorder(plant, rows)(LoopStep(0, 0.0, m, feature_errors(m.features, taught.desired.features), None,
+                                        np.zeros((plant.batch, 6)), result.status))
     final_obs = plant.observe()
     final = feature_errors(final_obs.features, teaching.desired)
     translation, rotation = pose_error(plant.T, T_part_desired)

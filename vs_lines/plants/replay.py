@@ -35,7 +35,7 @@ from vs_lines.geometry.features import LineFeatures, feature_errors
 from vs_lines.geometry.laser import LaserLine, laser_beam
 from vs_lines.geometry.se3 import inverse, pose_error, se3_exp
 from vs_lines.geometry.vectors import Array
-from vs_lines.interrupt import signals_deferred
+from vs_lines.interrupt import raise_pending, signals_deferred
 from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
 from vs_lines.loop.accuracy import (
     CONFIDENCE,
@@ -422,6 +422,7 @@ def replay_frames(replay: Replay, frames: Iterator[Frame], dt: float,
     tens of milliseconds), so the summary's count and the frames handed on agree."""
     try:
         for frame in frames:
+            raise_pending()  # a signal whose exception a finaliser dropped (a video decoder's) ends it here
             with signals_deferred():
                 on_frame(replay.frame(frame, dt))
     except KeyboardInterrupt:
