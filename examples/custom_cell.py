@@ -17,6 +17,7 @@ import math
 
 from vs_lines.config.scenario import Scenario, scenario_from_dict
 from vs_lines.loop.run import run_in_cell, teach_and_servo
+from vs_lines.loop.setups import cell_loop
 
 
 def my_cell(robot: str) -> Scenario:
@@ -44,7 +45,7 @@ def main() -> None:
     if args.summary_only:
         print(json.dumps(run_in_cell(scenario, max_steps=args.max_steps)))
         return
-    run = teach_and_servo(scenario, scenario.cell_loop(max_steps=args.max_steps))  # build, teach, servo
+    run = teach_and_servo(scenario, cell_loop(scenario, max_steps=args.max_steps))  # build, teach, servo
     result, config = run.result, run.config
     print(f"{config.rig.name} ({len(config.rig.joints)} joints) standing at {config.rig.T_world_base[:3, 3].round(3)}"
           f" m: {result.status} after {result.steps} cycles; final {1e3 * result.translation_error_m:.3g} mm, "

@@ -18,6 +18,7 @@ from vs_lines.config.scenario import load_scenario
 from vs_lines.control.laws import LawContext, law_spec
 from vs_lines.control.measurement import Measurement
 from vs_lines.geometry.screw import camera_screw
+from vs_lines.loop.setups import kinematic_setup
 from vs_lines.plants.kinematic_run import simulate
 
 
@@ -46,7 +47,7 @@ def main() -> None:
     scenario = load_scenario(args.scenario)
     print(f"{'law':<12} {'status':<10} {'steps':>6} {'Σ‖u−u*‖':>9} {'Σ‖h−h*‖':>9} {'position error [m]':>18}")
     for law in ("plucker", LINES_ONLY):
-        setup = scenario.kinematic_setup(controller=law, max_steps=args.max_steps)
+        setup = kinematic_setup(scenario, controller=law, max_steps=args.max_steps)
         result = simulate(setup, scenario.desired_pose(), scenario.initial_pose())
         name = law if isinstance(law, str) else law.name
         print(f"{name:<12} {result.status[0]:<10} {result.steps[0]:>6} {result.errors.orientation[0]:>9.1e} "

@@ -25,6 +25,7 @@ from vs_lines import cell as vc
 from vs_lines import robot as vr
 from vs_lines import settings
 from vs_lines.geometry import so3_log
+from vs_lines.loop.setups import cell_config, cell_loop
 from vs_lines.model.arm import READY_Q as READY
 
 XI = np.array([0.03, -0.02, 0.04, 0.10, -0.08, 0.15])  # [m/s, rad/s]
@@ -91,8 +92,8 @@ def servo_figures(profile: str, max_steps: int) -> dict[str, float]:
     from vs_lines.plants import cell_run
 
     scenario = load_scenario("translation")
-    loop = scenario.cell_loop(max_steps=max_steps, render=profile)  # type: ignore[arg-type]
-    config = scenario.cell_config()
+    loop = cell_loop(scenario, max_steps=max_steps, render=profile)  # type: ignore[arg-type]
+    config = cell_config(scenario)
     session = cell_run.open_session(config, loop.profile, loop.imaging, loop.calibration, loop.render_ahead)
     try:
         T_world_part = config.part.T_world_part

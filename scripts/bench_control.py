@@ -19,6 +19,7 @@ from vs_lines.config.scenario import load_scenario
 from vs_lines.control import Gains, plucker_law
 from vs_lines.geometry import LineFeatures, make_pose, so3_exp
 from vs_lines.kinematic import observe
+from vs_lines.loop.setups import kinematic_setup
 from vs_lines.plants.kinematic_run import simulate
 
 
@@ -42,7 +43,7 @@ def main() -> None:
     args = parser.parse_args()
 
     scenario = load_scenario("complex")
-    setup = scenario.kinematic_setup()
+    setup = kinematic_setup(scenario)
     desired_pose, initial_pose = scenario.desired_pose(), scenario.initial_pose()
     single = simulate(setup, desired_pose, initial_pose, keep_history=False)
     teaching = single.teaching

@@ -35,6 +35,7 @@ import numpy as np
 from vs_lines.config.scenario import builtin_scenarios, load_scenario
 from vs_lines.io.progress import SERVOING, Phase
 from vs_lines.loop.run import teach_and_servo
+from vs_lines.loop.setups import cell_loop
 
 #: name: (render profile, render ahead)
 VARIANTS = {"progressive": ("progressive", True), "quality": ("quality", True), "fast": ("fast", True),
@@ -46,7 +47,7 @@ def run_once(name: str, variant: str, max_steps: int | None) -> dict[str, Any]:
     """Teach and servo the built-in scenario ``name`` with ``variant``; its figures."""
     profile, ahead = VARIANTS[variant]
     scenario = load_scenario(name)
-    loop = scenario.cell_loop(max_steps=max_steps, render=profile, render_ahead=ahead)  # type: ignore[arg-type]
+    loop = cell_loop(scenario, max_steps=max_steps, render=profile, render_ahead=ahead)  # type: ignore[arg-type]
     started: list[float] = []
 
     def phase(current: Phase) -> None:

@@ -24,9 +24,9 @@ import numpy as np
 
 from vs_lines import cell as vc
 from vs_lines import robot as vr
-from vs_lines.config.imaging import PRESET, Imaging
 from vs_lines.geometry import project
 from vs_lines.model.arm import READY_Q
+from vs_lines.model.imaging import PRESET, Imaging
 from vs_lines.model.scenery import PRESETS, scene_preset
 from vs_lines.plants.cell_camera import Camera
 from vs_lines.plants.cell_imaging import form_image

@@ -27,6 +27,7 @@ from vs_lines.io.write import write_text
 from vs_lines.kinematic.sensors import LaserPointer
 from vs_lines.kinematic.teach import teach
 from vs_lines.loop.run import CONTROLLERS
+from vs_lines.loop.setups import kinematic_setup
 from vs_lines.plants.kinematic_run import simulate
 from vs_lines.studies.conditions import CONDITIONS
 from vs_lines.studies.report import conditions_table, controller_table, plot_comparison
@@ -73,7 +74,7 @@ BASELINES = tuple(c for c in CONTROLLERS if not c.startswith("plucker") and not 
 def _noise_text(scenario: Scenario, seed: int, runs: int, records: list[dict[str, Any]]) -> str:
     """What limits the paper's law's depth under noise, with k and the baseline from teaching and the errors
     from the runs (the share along u_l from the same runs re-simulated)."""
-    setup = scenario.kinematic_setup()
+    setup = kinematic_setup(scenario)
     k = teach(scenario.desired_pose(), setup.lines, setup.camera, setup.laser).k
     baseline = float(np.linalg.norm((setup.laser or LaserPointer()).origin))
     along, total = along_view_line(scenario, seed, runs, records, "plucker", "noise-1px")

@@ -28,6 +28,7 @@ from vs_lines.config.scenario import scenario_from_dict
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry.camera import intrinsics
 from vs_lines.loop.run import teach_and_servo
+from vs_lines.loop.setups import cell_loop
 
 SPOT_OFFSET_PX = 40.0  #: where the spot sits beside the junction at the taught distance [px]
 BASELINES_M = (0.03, 0.06, 0.10, 0.15)
@@ -50,7 +51,7 @@ def run(baseline_m: float, tilt_deg: float, distance_m: float) -> dict[str, floa
         "laser": {"baseline": baseline_m, "tilt_deg": tilt_deg},
     })
     poses: list[np.ndarray] = []
-    outcome = teach_and_servo(scenario, scenario.cell_loop(),
+    outcome = teach_and_servo(scenario, cell_loop(scenario),
                               on_step=lambda step: poses.append(step.T_world_camera))
     taught, final = outcome.teaching.T_world_camera, poses[-1]
     offset = taught[:3, :3].T @ (final[:3, 3] - taught[:3, 3])  # in the taught camera frame [m]

@@ -20,6 +20,7 @@ import numpy as np
 from vs_lines.config.scenario import load_scenario
 from vs_lines.geometry.se3 import make_pose, so3_exp
 from vs_lines.kinematic.observe import observe
+from vs_lines.loop.setups import kinematic_setup
 from vs_lines.plants.kinematic_run import KinematicSetup, simulate
 
 LAWS = ("plucker", "plucker-visible", "line-ibvs", "line-ibvs-laser", "point-ibvs", "pbvs")
@@ -46,7 +47,7 @@ def starts(setup: KinematicSetup, T_desired: np.ndarray, samples: int, seed: int
 def converged_fraction(law: str, unbounded: bool, samples: int, seed: int) -> np.ndarray:
     """(A, T) converged fraction over the valid starts of each cell (NaN where none is valid)."""
     scenario = load_scenario("complex")
-    setup = scenario.kinematic_setup(controller=law)
+    setup = kinematic_setup(scenario, controller=law)
     if unbounded:
         setup = dataclasses.replace(setup, camera=dataclasses.replace(setup.camera, unbounded=True))
     T_desired = scenario.desired_pose()

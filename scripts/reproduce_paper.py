@@ -32,6 +32,7 @@ from vs_lines.io.provenance import between_markers, stamp
 from vs_lines.io.write import write_text
 from vs_lines.kinematic import orthogonal_trihedron
 from vs_lines.kinematic.observe import image_segments, junction_pixels
+from vs_lines.loop.setups import cell_loop, kinematic_setup
 from vs_lines.plants.kinematic_run import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -86,7 +87,7 @@ def bounds(accuracy: Any) -> tuple[float, float]:
 
 def kinematic_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, Row]:
     """Run in the ideal-camera simulator."""
-    setup = scenario.kinematic_setup(activation=activation)
+    setup = kinematic_setup(scenario, activation=activation)
     desired = scenario.desired_pose()
     result = simulate(setup, desired, scenario.initial_pose())
     h = result.history
@@ -107,7 +108,7 @@ def cell_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, Row]:
     from vs_lines.loop.run import teach_and_servo
     from vs_lines.plants.cell_recording import vision_segments
 
-    loop = scenario.cell_loop(activation=activation)
+    loop = cell_loop(scenario, activation=activation)
     steps: list = []
     result, teaching, config = teach_and_servo(scenario, loop, on_step=steps.append)
     T_part_world = inverse(config.part.T_world_part)

@@ -29,6 +29,7 @@ from vs_lines.control.laws import LawSpec, visible_law
 from vs_lines.control.rotation import CENTRING_GATE_DEG, CENTRING_WEIGHT
 from vs_lines.io.provenance import stamp
 from vs_lines.loop.linearisation import linearise
+from vs_lines.loop.setups import kinematic_setup
 from vs_lines.plants.kinematic_run import simulate
 from vs_lines.studies.sweep import SweepSpec, initial_offset
 
@@ -83,7 +84,7 @@ def rates(kappa: float, gate_deg: float) -> tuple[str, str]:
         "desired": load_scenario("complex").values["desired"],
         "initial": {"translation": [0.0, 0.0, 0.0], "rotation_vector": [0.0, 0.0, 0.0]},
         "control": {"time_constant": 1.0, "activation": "simultaneous"}})
-    lin = linearise(scenario.kinematic_setup(controller=law(kappa, gate_deg)), scenario.desired_pose())
+    lin = linearise(kinematic_setup(scenario, controller=law(kappa, gate_deg)), scenario.desired_pose())
     return ", ".join(f"{r:.3g}" for r in np.real(lin.rates)), f"{lin.coupling:.2g}"
 
 

@@ -30,6 +30,7 @@ from vs_lines.loop.accuracy import (
     tangent_basis,
     unresolved_covariance,
 )
+from vs_lines.loop.setups import kinematic_setup
 from vs_lines.model.part import orthogonal_trihedron
 from vs_lines.plants.kinematic_run import simulate
 from vs_lines.studies.coverage import Condition, coverage_table, run_condition
@@ -90,7 +91,7 @@ def test_a_required_accuracy_below_the_floor_ends_accuracy_not_reached_naming_wh
     from vs_lines.studies.conditions import apply_condition
 
     for mm, expected in ((0.01, "accuracy_not_reached"), (10.0, "converged")):
-        setup = apply_condition(scenario.with_requirement(mm, None).kinematic_setup(), "noise-1px", 3)
+        setup = apply_condition(kinematic_setup(scenario.with_requirement(mm, None)), "noise-1px", 3)
         result = simulate(setup, scenario.desired_pose(), scenario.initial_pose(), keep_history=False)
         assert result.status[0] == expected, result.message[0]
         if expected == "converged":
@@ -105,7 +106,7 @@ def test_a_free_law_states_no_translation_bound():
     """line IBVS leaves the depth along the junction's view line free: its translation bound is None (free
     named), its rotation bound stated; a required translation accuracy can never be met."""
     scenario = load_scenario("complex")
-    setup = scenario.kinematic_setup(controller="line-ibvs")
+    setup = kinematic_setup(scenario, controller="line-ibvs")
     result = simulate(setup, scenario.desired_pose(), scenario.initial_pose(), keep_history=False)
     block = result.accuracy.as_dict(0)
     assert block["translation_m"] is None and block["rotation_deg"] is not None and block["free"]

@@ -11,6 +11,7 @@ from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import CalibrationError, ScenarioError
 from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.geometry.se3 import make_pose, so3_exp
+from vs_lines.loop.setups import cell_config, cell_loop, kinematic_setup
 from vs_lines.vision.calibration_file import read_calibration, write_calibration
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "calibrated_camera"
@@ -79,25 +80,25 @@ def test_a_malformed_file_names_itself_and_its_node(tmp_path, text, message):
 def test_the_scenario_reads_its_calibration_beside_it(tmp_path):
     (tmp_path / "ros.yaml").write_text(ROS)
     scenario = load_scenario(_scenario(tmp_path, 'calibration = "ros.yaml"'))
-    assert scenario.kinematic_setup().camera.pinhole == (530.0, 500.0, 304.5, 254.5)  # the camera is the file's
+    assert kinematic_setup(scenario).camera.pinhole == (530.0, 500.0, 304.5, 254.5)  # the camera is the file's
     assert scenario.imaging().distortion == (-0.2, 0.01, 0.001, -0.002, 0.0)
-    told = scenario.cell_loop().calibration
+    told = cell_loop(scenario).calibration
     assert told is not None and told.pinhole == (530.0, 500.0, 304.5, 254.5) and told.distortion[0] == -0.2
     told = load_scenario(_scenario(tmp_path, 'calibration = "ros.yaml"\nfx = 520.0\nfy = 520.0\ncx = 319.5\n'
                                    'cy = 239.5\ndistortion = [-0.1, 0, 0, 0, 0]\nmount_translation = [0, 0.01, 0.05]'))
-    assert told.kinematic_setup().camera.pinhole == (520.0, 520.0, 319.5, 239.5)  # the camera is the keys'
+    assert kinematic_setup(told).camera.pinhole == (520.0, 520.0, 319.5, 239.5)  # the camera is the keys'
     assert told.imaging().distortion == (-0.1, 0.0, 0.0, 0.0, 0.0)
-    loop = told.cell_loop()
+    loop = cell_loop(told)
     assert loop.calibration is not None and loop.calibration.pinhole == (530.0, 500.0, 304.5, 254.5)  # told
-    np.testing.assert_allclose(told.cell_config().rig.T_flange_camera[:3, 3], [0, 0.01, 0.05])
+    np.testing.assert_allclose(cell_config(told).rig.T_flange_camera[:3, 3], [0, 0.01, 0.05])
 
 
 def test_bad_calibration_settings_are_refused_by_name(tmp_path):
     with pytest.raises(ScenarioError, match=r"\[camera\] calibration = 'nowhere.yaml'.*no such calibration file"):
-        load_scenario(_scenario(tmp_path, 'calibration = "nowhere.yaml"')).cell_loop()
+        cell_loop(load_scenario(_scenario(tmp_path, 'calibration = "nowhere.yaml"')))
     (tmp_path / "big.yaml").write_text(ROS.replace("image_width: 640", "image_width: 800"))
     with pytest.raises(ScenarioError, match="800×480 image, the .camera. is 640×480: set .camera. width = 800"):
-        load_scenario(_scenario(tmp_path, 'calibration = "big.yaml"')).kinematic_setup()
+        kinematic_setup(load_scenario(_scenario(tmp_path, 'calibration = "big.yaml"')))
     with pytest.raises(ScenarioError, match="set only one of them"):
         load_scenario(_scenario(tmp_path, "distortion = [-0.1, 0, 0, 0, 0]",
                                 "distortion = [-0.1, 0, 0, 0, 0]")).imaging()
@@ -115,9 +116,9 @@ def test_the_cli_exits_2_naming_the_file_and_the_node(tmp_path, capsys):
 def test_the_example_files_are_the_cameras_they_say():
     right, nominal = read_calibration(EXAMPLE / "camera.yaml"), read_calibration(EXAMPLE / "nominal.yaml")
     scenario = load_scenario(EXAMPLE / "camera.toml")
-    assert scenario.kinematic_setup().camera.pinhole == right.pinhole
+    assert kinematic_setup(scenario).camera.pinhole == right.pinhole
     assert scenario.imaging().distortion == right.distortion == (-0.2, 0.0, 0.0, 0.0, 0.0)
-    np.testing.assert_allclose(nominal.K, scenario.kinematic_setup().camera.__class__().K, atol=1e-5)
+    np.testing.assert_allclose(nominal.K, kinematic_setup(scenario).camera.__class__().K, atol=1e-5)
 
 
 def test_a_distorting_calibrated_camera_told_its_calibration_converges_in_the_cell(tmp_path):
@@ -128,6 +129,6 @@ def test_a_distorting_calibrated_camera_told_its_calibration_converges_in_the_ce
     keys = ("fx = 530.0\nfy = 500.0\ncx = 304.5\ncy = 254.5\ndistortion = [-0.2, 0, 0, 0, 0]\n"
             f"calibration = {str(EXAMPLE / 'camera.yaml')!r}")
     scenario = load_scenario(_scenario(tmp_path, keys))
-    result = teach_and_servo(scenario, scenario.cell_loop()).result
+    result = teach_and_servo(scenario, cell_loop(scenario)).result
     assert result.status == "converged", result.message
     assert result.translation_error_m < 5e-4 and np.degrees(result.rotation_error_rad) < 0.05

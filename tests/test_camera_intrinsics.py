@@ -11,6 +11,7 @@ from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.camera import project
 from vs_lines.loop.run import teach_and_servo
+from vs_lines.loop.setups import cell_loop, kinematic_setup
 from vs_lines.model.arm import READY_Q
 from vs_lines.plants.kinematic_run import simulate
 from vs_lines.vision import Tracker
@@ -46,20 +47,20 @@ def test_the_render_reproduces_the_configured_intrinsics():
 def test_a_calibrated_camera_servoes_in_both_simulators(tmp_path):
     keys = "fx = 530.0\nfy = 500.0\ncx = 304.5\ncy = 254.5\n"
     scenario = load_scenario(_with_camera(tmp_path, "translation", keys))
-    kinematic = simulate(scenario.kinematic_setup(), scenario.desired_pose(), scenario.initial_pose(),
+    kinematic = simulate(kinematic_setup(scenario), scenario.desired_pose(), scenario.initial_pose(),
                          keep_history=False)
     assert kinematic.status[0] == "converged" and kinematic.translation_error_m[0] < 1e-6
-    result = teach_and_servo(scenario, scenario.cell_loop()).result
+    result = teach_and_servo(scenario, cell_loop(scenario)).result
     assert result.status == "converged", result.message
     assert result.translation_error_m < 5e-4 and np.degrees(result.rotation_error_rad) < 0.05
 
 
 def test_intrinsics_come_together_and_inside_the_image(tmp_path):
     with pytest.raises(ScenarioError, match="add cx, cy"):
-        load_scenario(_with_camera(tmp_path, "translation", "fx = 530.0\nfy = 500.0\n")).kinematic_setup()
+        kinematic_setup(load_scenario(_with_camera(tmp_path, "translation", "fx = 530.0\nfy = 500.0\n")))
     with pytest.raises(ScenarioError, match="outside the 640×480 image"):
-        load_scenario(_with_camera(tmp_path, "complex", "fx = 5.0\nfy = 5.0\ncx = 900.0\ncy = 10.0\n")
-                      ).kinematic_setup()
+        kinematic_setup(load_scenario(_with_camera(tmp_path, "complex", "fx = 5.0\nfy = 5.0\ncx = 900.0\ncy = 10.0\n")
+                      ))
 
 
 @pytest.mark.parametrize("fovy", [5e-324, 1e-320])

@@ -12,6 +12,7 @@ from vs_lines import robot as vr
 from vs_lines.cell.occlusion import arm_occlusion, hidden_points, trihedron_samples
 from vs_lines.config.scenario import load_scenario
 from vs_lines.geometry import project
+from vs_lines.loop.setups import cell_config, cell_loop
 from vs_lines.model.arm import READY_Q
 from vs_lines.plants import cell_run
 from vs_lines.plants.cell_starts import StartCheck
@@ -76,10 +77,10 @@ def test_hidden_samples_are_those_the_image_shows_covered_by_the_arm(former_cell
 def former_session():
     """The complex scenario taught in the former layout (fast profile)."""
     scenario = load_scenario("complex")
-    config = dataclasses.replace(scenario.cell_config(), part=FORMER_PART)
+    config = dataclasses.replace(cell_config(scenario), part=FORMER_PART)
     session = cell_run.open_session(config, "fast", render_ahead=False)  # each frame of its own cycle
     teaching = cell_run.teach(session, config.part.T_world_part @ scenario.desired_pose())
-    yield session, scenario.cell_loop(render="fast", max_steps=100), teaching
+    yield session, cell_loop(scenario, render="fast", max_steps=100), teaching
     session.renderer.close()
 
 

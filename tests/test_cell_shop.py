@@ -17,6 +17,7 @@ from vs_lines.cell.torch import TCP_SITE, TORCH_BODY, T_camera_tcp, view_margin_
 from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import ScenarioError
 from vs_lines.loop.run import teach_and_servo
+from vs_lines.loop.setups import cell_config, cell_loop
 from vs_lines.model.arm import READY_Q
 from vs_lines.model.scenery import scene_preset
 from vs_lines.vision import Tracker
@@ -42,7 +43,7 @@ def test_presets_and_overrides() -> None:
     assert scene_preset("shop", tack_welds=1).tack_welds == 1 and scene_preset("shop").marker_lines == 3
     with pytest.raises(ScenarioError, match="one of clean, shop"):
         scene_preset("factory")
-    assert load_scenario("translation").with_scene("shop").cell_config().scene == SHOP.scene
+    assert cell_config(load_scenario("translation").with_scene("shop")).scene == SHOP.scene
 
 
 def test_clean_is_the_former_cell() -> None:
@@ -153,7 +154,7 @@ def test_vision_tracks_through_the_shop_scene_without_swaps(shop) -> None:
 def test_translation_converges_in_the_shop_scene() -> None:
     """`translation` with ``[scene] preset = "shop"`` reaches the taught pose within 0.5 mm and 0.05°."""
     scenario = load_scenario("translation").with_scene("shop")
-    run = teach_and_servo(scenario, scenario.cell_loop())
+    run = teach_and_servo(scenario, cell_loop(scenario))
     assert run.config.scene.preset == "shop"
     assert run.result.status == "converged", run.result.message
     assert run.result.translation_error_m < 0.5e-3 and np.degrees(run.result.rotation_error_rad) < 0.05

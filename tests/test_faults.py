@@ -21,6 +21,7 @@ from vs_lines.config.scenario import SCHEMA, load_scenario
 from vs_lines.control.laws import LAWS, law_spec
 from vs_lines.errors import OutputError, ScenarioError
 from vs_lines.io import write_json
+from vs_lines.loop.setups import cell_config, cell_loop, kinematic_setup
 from vs_lines.plants import cell_run
 from vs_lines.plants.cell_plant import Camera, CellPlant
 from vs_lines.plants.kinematic_run import simulate
@@ -62,7 +63,7 @@ def test_random_scenarios_load_or_fail_cleanly(tmp_path, document):
     path.write_text(render_toml(document), encoding="utf-8")
     try:
         scenario = load_scenario(path)
-        scenario.desired_pose(), scenario.initial_pose(), scenario.kinematic_setup(), scenario.cell_loop()
+        scenario.desired_pose(), scenario.initial_pose(), kinematic_setup(scenario), cell_loop(scenario)
     except ScenarioError as error:
         assert str(path) in str(error)
 
@@ -102,7 +103,7 @@ def test_ctrl_c_in_the_kinematic_simulator_ends_as_interrupted():
         if done == 10:
             raise KeyboardInterrupt
 
-    result = simulate(scenario.kinematic_setup(), scenario.desired_pose(), scenario.initial_pose(), progress=interrupt)
+    result = simulate(kinematic_setup(scenario), scenario.desired_pose(), scenario.initial_pose(), progress=interrupt)
     assert result.status[0] == "interrupted" and result.steps[0] in (9, 10)  # the step under way may not count
 
 
@@ -113,7 +114,7 @@ def test_ctrl_c_in_the_kinematic_simulator_ends_as_interrupted():
 def taught():
     """A cell session taught at the translation scenario's pose (fast profile), shared by the fault tests."""
     scenario = load_scenario("translation")
-    config, loop = scenario.cell_config(), scenario.cell_loop(render="fast", max_steps=600)
+    config, loop = cell_config(scenario), cell_loop(scenario, render="fast", max_steps=600)
     session = cell_run.open_session(config, "fast", render_ahead=False)  # painted() replaces renderer.render
     T_world_part = config.part.T_world_part
     teaching = cell_run.teach(session, T_world_part @ scenario.desired_pose())

@@ -14,12 +14,13 @@ import pytest
 
 from vs_lines import cell as vc
 from vs_lines.cli import main
-from vs_lines.config.imaging import PRESETS, Imaging
 from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry import intrinsics, project
 from vs_lines.geometry.distortion import distort, folds, normalized_to_pixels, undistort
 from vs_lines.geometry.se3 import make_pose, so3_exp
+from vs_lines.loop.setups import cell_config, cell_loop
+from vs_lines.model.imaging import PRESETS, Imaging
 from vs_lines.plants import cell_run
 from vs_lines.plants.cell_camera import Camera
 from vs_lines.plants.cell_imaging import form_image
@@ -202,8 +203,8 @@ def test_presets_parse_and_keys_override_them(tmp_path):
     scenario = load_scenario(write_scenario(tmp_path, 'preset = "harsh"\nnoise_sigma = 3\nlatency_cycles = 0'))
     harsh = scenario.imaging()
     assert (harsh.noise_sigma, harsh.latency_cycles, harsh.jpeg_quality, harsh.exposure) == (3.0, 0, 70, 0.6)
-    assert scenario.cell_loop(seed=5).imaging == scenario.imaging(seed=5)
-    assert scenario.cell_config().offscreen[0] > 640  # room for the wide render the lens samples
+    assert cell_loop(scenario, seed=5).imaging == scenario.imaging(seed=5)
+    assert cell_config(scenario).offscreen[0] > 640  # room for the wide render the lens samples
     assert load_scenario("translation").with_imaging("industrial").imaging().latency_cycles == 1
 
 
@@ -221,7 +222,7 @@ def test_bad_imaging_values_name_the_key_and_the_fix(tmp_path, imaging, message)
     """Each bad [imaging] value is refused with the file, the key, the value and what it must be."""
     path = write_scenario(tmp_path, imaging)
     with pytest.raises(ScenarioError, match=message):
-        load_scenario(path).cell_loop()
+        cell_loop(load_scenario(path))
 
 
 def test_sweep_imaging_is_for_the_cell(tmp_path, capsys):

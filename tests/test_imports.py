@@ -134,3 +134,30 @@ def test_report_needs_no_heavy_package(tmp_path):
     result = run_blocked(["report", str(results)], tmp_path)
     assert result.returncode == 0, result.stderr
     assert "| plucker | 1/1 (100.0 %) | 9 |" in result.stdout
+
+
+def vs_lines_imports(path: Path) -> set[str]:
+    """Every vs_lines module ``path`` imports, at module level or inside a function."""
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("vs_lines"):
+            found.add(node.module)
+        elif isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names if alias.name.startswith("vs_lines"))
+    return found
+
+
+#: What the scenario's room may read: the declarations it draws its ranges and defaults from, and the plant
+#: registry's names. Never the loop, the plants' glue, the simulators or the studies, which read it.
+CONFIG_MAY_IMPORT = ("vs_lines.config", "vs_lines.errors", "vs_lines.validation", "vs_lines.settings",
+                     "vs_lines.geometry", "vs_lines.control", "vs_lines.model", "vs_lines.vision.calibration_file")
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "vs_lines" / "config").glob("*.py")), ids=lambda p: p.name)
+def test_the_scenario_room_reads_no_room_above_it(path):
+    """config/ imports declarations only (and the registry's plant names, vs_lines.plants, whose front imports
+    the registry alone): the scenario is turned into plain values by the runner (vs_lines.loop.setups), above."""
+    allowed = CONFIG_MAY_IMPORT + ("vs_lines.plants",)
+    above = sorted(m for m in vs_lines_imports(path) if m != "vs_lines" and not m.startswith(allowed)
+                   or m.startswith("vs_lines.plants."))
+    assert not above, f"config/{path.name} imports {above}"

@@ -11,6 +11,7 @@ from vs_lines.control import Gains
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry import look_at, make_pose, project, so3_exp
 from vs_lines.kinematic import IdealCamera, LaserPointer, LineSet, observe, teach
+from vs_lines.loop.setups import kinematic_setup
 from vs_lines.plants.kinematic_run import KinematicSetup, simulate
 
 
@@ -19,7 +20,7 @@ from vs_lines.plants.kinematic_run import KinematicSetup, simulate
 def test_builtin_scenarios_converge_in_the_full_pose(name, activation):
     """translation, rotation, complex × sequential, simultaneous: pose within 1e-6 m and 1e-6 rad (laser depth)."""
     scenario = load_scenario(name)
-    result = simulate(scenario.kinematic_setup(activation=activation), scenario.desired_pose(),
+    result = simulate(kinematic_setup(scenario, activation=activation), scenario.desired_pose(),
                       scenario.initial_pose(), keep_history=False)
     assert result.status[0] == "converged"
     assert result.translation_error_m[0] < 1e-6
@@ -30,7 +31,7 @@ def test_builtin_scenarios_converge_in_the_full_pose(name, activation):
 def test_pure_translation_never_rotates():
     """Partial decoupling: the translation scenario commands ω ≡ 0 (to 1e-12) all along."""
     scenario = load_scenario("translation")
-    result = simulate(scenario.kinematic_setup(), scenario.desired_pose(), scenario.initial_pose())
+    result = simulate(kinematic_setup(scenario), scenario.desired_pose(), scenario.initial_pose())
     assert result.status[0] == "converged"
     assert np.abs(result.history.screw[..., 3:]).max() <= 1e-12
 
@@ -40,7 +41,7 @@ def test_depth_phase_moves_the_camera_on_a_straight_line():
     scenario = load_scenario("rotation")
     desired = scenario.desired_pose()
     initial = desired @ make_pose(np.eye(3), [0.0, 0.0, 0.08])  # right partial pose, 8 cm too far
-    result = simulate(scenario.kinematic_setup(), desired, initial)
+    result = simulate(kinematic_setup(scenario), desired, initial)
     positions = result.history.T_part_camera[:, 0, :3, 3]
     axis = (positions[-1] - positions[0]) / np.linalg.norm(positions[-1] - positions[0])
     offsets = positions - positions[0]
@@ -53,7 +54,7 @@ def test_depth_phase_moves_the_camera_on_a_straight_line():
 def test_laser_spot_moves_on_the_learned_line_and_k_matches_it():
     """Remark 3: spots from any pose lie on the learned line; k has the sign and size of ds/dx at the pose."""
     scenario = load_scenario("complex")
-    setup = scenario.kinematic_setup()
+    setup = kinematic_setup(scenario)
     T_star = scenario.desired_pose()
     taught = teach(T_star, setup.lines, setup.camera, setup.laser)
     assert taught.desired.laser == pytest.approx(0.0, abs=1e-9)
@@ -71,7 +72,7 @@ def test_laser_spot_moves_on_the_learned_line_and_k_matches_it():
 def test_laser_spot_is_where_the_beam_meets_a_plate():
     """The ideal spot is on a plate of the trihedron and on the beam, and it projects to the reported pixel."""
     scenario = load_scenario("translation")
-    setup = scenario.kinematic_setup()
+    setup = kinematic_setup(scenario)
     T = scenario.desired_pose()
     spot = setup.laser.cast(T, setup.lines.faces)
     assert np.isclose(spot, 0.0, atol=1e-12).any()  # on one of the planes x = 0, y = 0 or z = 0
@@ -88,7 +89,7 @@ def test_lines_leaving_the_image_stop_the_run():
     scenario = load_scenario("translation")
     desired = scenario.desired_pose()
     initial = desired @ make_pose(so3_exp(np.array([0.0, 0.9, 0.0])), [0.0, 0.0, 0.0])  # look 52° aside
-    bounded = simulate(scenario.kinematic_setup(), desired, initial, keep_history=False)
+    bounded = simulate(kinematic_setup(scenario), desired, initial, keep_history=False)
     assert bounded.status[0] == "lost_features" and bounded.steps[0] == 0 and bounded.lines_lost[0] >= 1
     unbounded_setup = KinematicSetup(camera=IdealCamera(unbounded=True))
     assert simulate(unbounded_setup, desired, initial, keep_history=False).status[0] == "converged"
@@ -97,7 +98,7 @@ def test_lines_leaving_the_image_stop_the_run():
 def test_step_budget_is_reported():
     """A run out of steps ends as max_steps after exactly that many steps."""
     scenario = load_scenario("complex")
-    result = simulate(scenario.kinematic_setup(max_steps=7), scenario.desired_pose(), scenario.initial_pose())
+    result = simulate(kinematic_setup(scenario, max_steps=7), scenario.desired_pose(), scenario.initial_pose())
     assert result.status[0] == "max_steps" and result.steps[0] == 7
     assert len(result.history.time) == 8
 
@@ -105,7 +106,7 @@ def test_step_budget_is_reported():
 def test_batch_equals_single_runs(rng):
     """A batch of B runs gives the same statuses, steps and final errors as B separate runs."""
     scenario = load_scenario("complex")
-    setup = scenario.kinematic_setup(max_steps=3000)
+    setup = kinematic_setup(scenario, max_steps=3000)
     desired = scenario.desired_pose()
     initial = np.stack([desired @ make_pose(so3_exp(rng.normal(scale=0.3, size=3)), rng.normal(scale=0.05, size=3))
                         for _ in range(4)])
@@ -136,6 +137,6 @@ def test_general_line_sets_converge_with_the_depth_weighted_law(rng):
 def test_teaching_fails_clearly_when_the_laser_misses():
     """A laser aimed away from the part gives a clear error at teaching time, not a silent NaN."""
     scenario = load_scenario("translation")
-    setup = scenario.kinematic_setup()
+    setup = kinematic_setup(scenario)
     with pytest.raises(VsLinesError, match="laser spot misses"):
         teach(scenario.desired_pose(), setup.lines, setup.camera, LaserPointer(direction=np.array([1.0, 0.0, 0.05])))

@@ -18,6 +18,7 @@ from vs_lines.control.line_ibvs import (
 )
 from vs_lines.geometry import make_pose, rho_theta, so3_exp
 from vs_lines.kinematic import IdealCamera, LaserPointer, observe, orthogonal_trihedron
+from vs_lines.loop.setups import kinematic_setup
 
 
 def test_rho_theta_interaction_matrix_matches_camera_motion(rng):
@@ -78,7 +79,7 @@ def test_laser_row_matches_motion_along_the_junction_view_line_and_leaves_out_th
     from vs_lines.plants.kinematic_run import teach_with_floor
 
     scenario = load_scenario("complex")
-    setup = scenario.kinematic_setup()
+    setup = kinematic_setup(scenario)
     T = scenario.desired_pose()
     taught = teach_with_floor(setup, T).teaching
     u_l = taught.desired.junction[0]
@@ -104,6 +105,6 @@ def test_line_ibvs_with_the_laser_converges_in_full_pose():
 
     for name in ("complex", "translation"):
         scenario = load_scenario(name)
-        setup = scenario.kinematic_setup(controller="line-ibvs-laser")
+        setup = kinematic_setup(scenario, controller="line-ibvs-laser")
         result = simulate(setup, scenario.desired_pose(), scenario.initial_pose(), keep_history=False)
         assert result.status[0] == "converged" and result.translation_error_m[0] < 1e-6

@@ -24,6 +24,7 @@ from vs_lines.loop.floor import (
     tolerances_from_floor,
 )
 from vs_lines.loop.loop import STATUSES, LoopSettings, Status, run_loop
+from vs_lines.loop.setups import kinematic_setup
 from vs_lines.plants.kinematic_run import simulate
 from vs_lines.studies.conditions import apply_condition
 
@@ -190,9 +191,9 @@ def test_a_users_law_as_a_plain_function_runs_in_the_loop():
 
     spec = law_spec(fast_pbvs, needs={"pose"}, needs_spot=True, description="PBVS, λ doubled")
     scenario = load_scenario("complex")
-    setup = scenario.kinematic_setup(controller=spec)
+    setup = kinematic_setup(scenario, controller=spec)
     result = simulate(setup, scenario.desired_pose(), scenario.initial_pose(), keep_history=False)
-    reference = simulate(scenario.kinematic_setup(controller="pbvs"), scenario.desired_pose(),
+    reference = simulate(kinematic_setup(scenario, controller="pbvs"), scenario.desired_pose(),
                          scenario.initial_pose(), keep_history=False)
     assert result.status[0] == "converged" and result.translation_error_m[0] < 1e-6
     assert result.steps[0] < 0.7 * reference.steps[0]  # twice the gain: about half the time
@@ -203,7 +204,7 @@ def test_noise_conditions_converge_with_the_default_thresholds(condition):
     """Under pixel noise the floor measured when teaching sets the tolerances and latches: every run of a
     small batch converges (the depth latch opens), and the floor grows with the noise."""
     scenario = load_scenario("complex")
-    setup = apply_condition(scenario.kinematic_setup(), condition, seed=3)
+    setup = apply_condition(kinematic_setup(scenario), condition, seed=3)
     starts = np.stack([scenario.initial_pose()] * 4)
     result = simulate(setup, scenario.desired_pose(), starts, keep_history=False)
     assert np.all(result.status == "converged"), result.message

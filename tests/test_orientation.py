@@ -19,6 +19,7 @@ from vs_lines.geometry.orientation import (
 from vs_lines.geometry.se3 import look_at
 from vs_lines.kinematic import IdealCamera, observe, orthogonal_trihedron
 from vs_lines.kinematic.sensors import LaserPointer
+from vs_lines.loop.setups import kinematic_setup
 
 LINES, CAMERA, LASER = orthogonal_trihedron(), IdealCamera(unbounded=True), LaserPointer()
 
@@ -126,7 +127,7 @@ def test_the_loop_stops_the_mirrored_reading_as_ambiguous_view():
     from vs_lines.plants.kinematic_run import simulate
 
     scenario = load_scenario("complex")
-    setup = scenario.kinematic_setup(max_steps=3000)
+    setup = kinematic_setup(scenario, max_steps=3000)
     setup = dataclasses.replace(setup, perturbation=Perturbation(pixel_noise_px=1e-6),
                                 camera=dataclasses.replace(setup.camera, unbounded=True))
     desired = scenario.desired_pose()

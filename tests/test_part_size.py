@@ -7,6 +7,7 @@ import pytest
 from vs_lines import cell as vc
 from vs_lines.config.scenario import scenario_from_dict
 from vs_lines.errors import ScenarioError
+from vs_lines.loop.setups import cell_config
 
 BASE = {"desired": {"distance": 0.6, "view_direction": [-1, -1, -1], "up": [0, 0, 1]},
         "initial": {"translation": [0, 0, 0], "rotation_vector": [0, 0, 0]}}
@@ -22,7 +23,7 @@ def _down(cell: vc.Cell, x: float, y: float) -> float:
 
 def test_plate_size_and_thickness_shape_the_cells_plates_and_its_truth():
     scenario = scenario_from_dict({**BASE, "part": {"plate_size": 0.3, "thickness": 0.01}})
-    config = scenario.cell_config()
+    config = cell_config(scenario)
     assert config.part.plate_size == 0.3 and config.scene.plate_thickness == 0.01
     cell = vc.make_cell(config)
     assert _down(cell, 0.28, 0.1) == pytest.approx(0.3, abs=1e-9)  # on the floor plate
@@ -33,8 +34,8 @@ def test_plate_size_and_thickness_shape_the_cells_plates_and_its_truth():
 
 def test_thickness_is_set_once_and_plate_size_is_validated():
     with pytest.raises(ScenarioError, match="keep one"):
-        scenario_from_dict({**BASE, "part": {"thickness": 0.01}, "scene": {"plate_thickness": 0.02}}).cell_config()
+        cell_config(scenario_from_dict({**BASE, "part": {"thickness": 0.01}, "scene": {"plate_thickness": 0.02}}))
     with pytest.raises(ScenarioError, match="thickness"):
         scenario_from_dict({**BASE, "part": {"thickness": 0.2}})
     with pytest.raises(ScenarioError, match="plate_size"):
-        scenario_from_dict({**BASE, "part": {"plate_size": 3.0}}).cell_config()
+        cell_config(scenario_from_dict({**BASE, "part": {"plate_size": 3.0}}))

@@ -12,6 +12,7 @@ from vs_lines.errors import ScenarioError
 from vs_lines.geometry import inverse, se3_exp
 from vs_lines.kinematic import observe
 from vs_lines.kinematic.perturb import Measurer, Perturbation, adjoint
+from vs_lines.loop.setups import kinematic_setup
 from vs_lines.plants.kinematic_run import simulate
 from vs_lines.studies.conditions import apply_condition
 
@@ -19,7 +20,7 @@ from vs_lines.studies.conditions import apply_condition
 @pytest.fixture(scope="module")
 def complex_case():
     scenario = load_scenario("complex")
-    return scenario, scenario.kinematic_setup(), scenario.desired_pose(), scenario.initial_pose()
+    return scenario, kinematic_setup(scenario), scenario.desired_pose(), scenario.initial_pose()
 
 
 def run(setup, desired, initial, condition: str, seed: int = 0):

@@ -144,7 +144,7 @@ NOT_PLANT_NAMES = (
     ("settings.py", 'DRIVING = Spec("choice", "physics", choices=("physics", "kinematic"))'),
     ("cell/config.py", 'driving: Literal["physics", "kinematic"]'),
     ("cell/state.py", 'cell.config.driving == "kinematic"'),
-    ("config/scenario.py", 'driving: Literal["physics", "kinematic"]'),
+    ("loop/setups.py", 'driving: Literal["physics", "kinematic"]'),
 )
 QUOTED_NAME = re.compile(r"""(["'])(kinematic|mujoco)\1""")
 

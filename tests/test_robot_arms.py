@@ -18,6 +18,7 @@ from vs_lines.cell.config import PLACEMENT_SHARE, default_view_eye, placed_base
 from vs_lines.cli import main
 from vs_lines.config.scenario import load_scenario
 from vs_lines.geometry import pose_error, so3_log
+from vs_lines.loop.setups import cell_config, cell_loop
 
 ARMS = ("ur3", "ur10", "panda")
 TRANSLATION = Path(load_scenario("translation").source)
@@ -126,7 +127,7 @@ def test_the_default_view_is_reachable_by_every_placed_arm() -> None:
     """IK reaches the default desired view for each arm, standing where the scenario places it."""
     scenario = load_scenario("translation")
     for model in ("ur3", "ur10", "panda"):
-        config = scenario.with_robot(model).cell_config()
+        config = cell_config(scenario.with_robot(model))
         robot = vr.load_robot(config.rig)
         target = vc.default_desired_pose(config)
         q = vr.solve_ik(robot, target, robot.ready_q)
@@ -166,7 +167,7 @@ def test_translation_converges_with_the_redundant_panda() -> None:
     from vs_lines.loop.run import teach_and_servo
 
     scenario = load_scenario("translation").with_robot("panda")
-    run = teach_and_servo(scenario, scenario.cell_loop())
+    run = teach_and_servo(scenario, cell_loop(scenario))
     assert run.config.rig.name == "Panda" and len(run.config.rig.joints) == 7
     assert run.result.status == "converged", run.result.message
     assert run.result.translation_error_m < 0.5e-3 and np.degrees(run.result.rotation_error_rad) < 0.05
@@ -179,7 +180,7 @@ def test_the_torch_camera_and_laser_ride_every_arms_flange(model: str) -> None:
     from vs_lines.cell.torch import TCP_SITE, T_camera_tcp
     from vs_lines.model.scenery import scene_preset
 
-    config = load_scenario("translation").with_robot(model).with_scene("shop").cell_config()
+    config = cell_config(load_scenario("translation").with_robot(model).with_scene("shop"))
     cell, robot = vc.make_cell(config), vr.load_robot(config.rig)
     target = vc.default_desired_pose(config)
     vc.set_joint_positions(cell, vr.solve_ik(robot, target, robot.ready_q))

@@ -23,6 +23,7 @@ from vs_lines.cli import main
 from vs_lines.config.scenario import load_scenario
 from vs_lines.geometry import pose_error
 from vs_lines.geometry.se3 import so3_exp
+from vs_lines.loop.setups import cell_config
 
 TRANSLATION = Path(load_scenario("translation").source)
 #: The site the fixture adds on ``tool0``: 10 cm out, 1 cm aside, pitched by 0.4 rad.
@@ -184,9 +185,9 @@ def test_without_velocity_actuators_the_limit_must_be_given(tmp_path: Path, caps
     err = capsys.readouterr().err
     assert "[robot] velocity_limit is needed: the bare model" in err and "add [robot] velocity_limit = " in err
     scenario.write_text(TRANSLATION.read_text() + robot + "velocity_limit = 2.5\n")
-    np.testing.assert_array_equal(load_scenario(scenario).cell_config().rig.velocity_limit, np.full(6, 2.5))
+    np.testing.assert_array_equal(cell_config(load_scenario(scenario)).rig.velocity_limit, np.full(6, 2.5))
     scenario.write_text(TRANSLATION.read_text() + robot + "velocity_limit = [1, 2, 3, 4, 5, 6]\n")
-    assert vr.load_robot(load_scenario(scenario).cell_config().rig).velocity_limit.tolist() == [1, 2, 3, 4, 5, 6]
+    assert vr.load_robot(cell_config(load_scenario(scenario)).rig).velocity_limit.tolist() == [1, 2, 3, 4, 5, 6]
     for bad, message in (("[1, 2]", "must be one number > 0 or 6 numbers > 0 [rad/s]"),
                          ("-1", "velocity_limit = -1: must be a finite number, or a list of them, each > 0")):
         scenario.write_text(TRANSLATION.read_text() + robot + f"velocity_limit = {bad}\n")

@@ -12,6 +12,7 @@ import pytest
 from vs_lines.config.scenario import SCHEMA, builtin_scenarios, load_scenario
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry import pose_error
+from vs_lines.loop.setups import cell_config, kinematic_setup
 
 VALID = """
 name = "mine"
@@ -93,7 +94,7 @@ def test_library_errors_get_the_scenario_context(section, key, value, message):
     values[section][key] = value
     broken = dataclasses.replace(scenario, source="SRC", values=values)
     with pytest.raises(ScenarioError, match=message):
-        broken.kinematic_setup()
+        kinematic_setup(broken)
 
 
 def test_the_schema_takes_ranges_and_defaults_from_the_library():
@@ -148,10 +149,10 @@ def test_part_pose_in_the_cell_comes_from_the_scenario(tmp_path):
     source = Path(load_scenario("translation").source).read_text()
     moved = tmp_path / "moved.toml"
     moved.write_text(source + "\n[part]\nposition = [0.9, 0.45, 0.12]\nrotation_vector = [0.0, 0.0, 3.0]\n")
-    part = load_scenario(moved).cell_config().part
+    part = cell_config(load_scenario(moved)).part
     np.testing.assert_allclose(part.position, [0.9, 0.45, 0.12])
     np.testing.assert_allclose(part.rotation_vector, [0.0, 0.0, 3.0])
-    default = load_scenario("translation").cell_config().part
+    default = cell_config(load_scenario("translation")).part
     np.testing.assert_allclose(default.position, [0.95, 0.5, 0.1])
     bad = tmp_path / "bad.toml"
     bad.write_text(source + "\n[part]\nposition = [1, 2]\n")

@@ -13,6 +13,7 @@ from vs_lines.cli import main
 from vs_lines.config.scenario import load_scenario
 from vs_lines.control.laws import law_spec
 from vs_lines.loop.run import teach_and_servo
+from vs_lines.loop.setups import cell_loop
 from vs_lines.plants import cell_run
 
 POSITION_TOL_M, ANGLE_TOL_DEG, LASER_TOL_PX = 0.5e-3, 0.05, 0.2
@@ -28,7 +29,7 @@ def servo_in_cell(name: str, render: str | None = None):
         positions.append(step.T_world_camera[:3, 3])
         omegas.append(np.abs(step.command.screw[3:]).max())
 
-    result = teach_and_servo(scenario, scenario.cell_loop(render=render), on_step=log).result
+    result = teach_and_servo(scenario, cell_loop(scenario, render=render), on_step=log).result
     return result, np.array(positions), np.array(omegas)
 
 
@@ -80,7 +81,7 @@ def test_a_baseline_servoes_from_rendered_images():
     """The baselines run in the cell from the same frames (PBVS: the pose from the §4.4 edge directions and
     the calibrated laser) and reach the taught pose."""
     scenario = load_scenario("complex")
-    result = teach_and_servo(scenario, scenario.cell_loop(controller="pbvs")).result
+    result = teach_and_servo(scenario, cell_loop(scenario, controller="pbvs")).result
     assert result.status == "converged", result.message
     assert np.degrees(result.rotation_error_rad) < ANGLE_TOL_DEG
     assert result.translation_error_m < POSITION_TOL_M and result.errors.laser_px < LASER_TOL_PX
@@ -90,7 +91,7 @@ def test_line_ibvs_in_the_cell_stops_when_its_lines_settle_and_names_what_it_lea
     """(ρ, θ) line IBVS controls 5 DoF: from rendered images it converges on its lines (no laser) and the
     summary names the depth along u̲_l as free."""
     scenario = load_scenario("translation")
-    run = teach_and_servo(scenario, scenario.cell_loop(controller="line-ibvs", max_steps=2000))
+    run = teach_and_servo(scenario, cell_loop(scenario, controller="line-ibvs", max_steps=2000))
     assert run.result.status == "converged", run.result.message
     assert run.result.steps < 2000 and np.degrees(run.result.rotation_error_rad) < ANGLE_TOL_DEG
     assert "u_l" in law_spec("line-ibvs").free
@@ -102,7 +103,7 @@ def test_sensor_noise_converges_at_its_floor(tmp_path):
     path = tmp_path / "noisy.toml"
     path.write_text(Path(load_scenario("translation").source).read_text() + "\n[imaging]\nnoise_sigma = 5.0\n")
     scenario = load_scenario(path)
-    run = teach_and_servo(scenario, scenario.cell_loop())
+    run = teach_and_servo(scenario, cell_loop(scenario))
     assert run.result.status == "converged", run.result.message
     assert run.teaching.floor.orientation > 5e-4 and run.result.tolerances.orientation == run.teaching.floor.orientation
     assert run.result.translation_error_m < POSITION_TOL_M
@@ -115,7 +116,7 @@ def test_an_industrial_camera_converges_on_translation(tmp_path):
     path = tmp_path / "industrial.toml"
     path.write_text(Path(load_scenario("translation").source).read_text() + '\n[imaging]\npreset = "industrial"\n')
     scenario = load_scenario(path)
-    run = teach_and_servo(scenario, scenario.cell_loop())
+    run = teach_and_servo(scenario, cell_loop(scenario))
     assert run.result.status == "converged", run.result.message
     assert run.result.translation_error_m < POSITION_TOL_M
     assert np.degrees(run.result.rotation_error_rad) < ANGLE_TOL_DEG

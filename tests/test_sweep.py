@@ -17,6 +17,7 @@ import pytest
 from vs_lines.cli import main
 from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import ScenarioError
+from vs_lines.loop.setups import cell_config, cell_loop
 from vs_lines.studies import sweep as sweep_module
 from vs_lines.studies.sweep import SweepSpec, initial_offset, read_results, sweep
 
@@ -169,7 +170,7 @@ def test_the_servo_finds_a_part_that_is_not_where_the_cell_says():
     from vs_lines.plants import cell_run
 
     scenario = load_scenario("translation")
-    config, loop = scenario.cell_config(), scenario.cell_loop()
+    config, loop = cell_config(scenario), cell_loop(scenario)
     session = cell_run.open_session(config, loop.profile, loop.imaging, render_ahead=loop.render_ahead)
     try:
         T_world_part = config.part.T_world_part

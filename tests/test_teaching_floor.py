@@ -8,11 +8,12 @@ from vs_lines.geometry.se3 import so3_log
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.teach import DITHER_FRAMES, DITHER_PX, dither_rotations, teaching_poses
 from vs_lines.loop.floor import teaching_floor
+from vs_lines.loop.setups import kinematic_setup
 
 
 def _taught():
     scenario = load_scenario("complex")
-    setup = scenario.kinematic_setup()
+    setup = kinematic_setup(scenario)
     T = scenario.desired_pose()
     return setup, T, observe(T, setup.lines, setup.camera, setup.laser, None)
 

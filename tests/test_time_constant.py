@@ -13,6 +13,7 @@ from vs_lines.control.gains import time_constant_gains
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry import inverse, so3_log
 from vs_lines.loop.run import run_scenario
+from vs_lines.loop.setups import kinematic_setup
 
 OFFSETS = {  # a small initial error on one DoF: translation [m], rotation vector [rad], in the taught frame
     "rotation about x": ([0.0, 0.0, 0.0], [0.05, 0.0, 0.0]),
@@ -87,7 +88,7 @@ def test_the_scenario_key_sets_every_laws_gains():
     scenario = scenario_from_dict({"desired": {"distance": 0.6, "view_direction": [-1, -1, -1], "up": [0, 0, 1]},
                                    "initial": {"translation": [0.0, 0.0, 0.0], "rotation_vector": [0.0, 0.0, 0.0]},
                                    "control": {"time_constant": 0.5}})
-    setup = scenario.kinematic_setup()
+    setup = kinematic_setup(scenario)
     assert setup.baseline.gain == pytest.approx(2.0)
     assert setup.gains.mu_u == pytest.approx(1.0)
     with pytest.raises(ScenarioError, match=r"\[control\] time_constant"):

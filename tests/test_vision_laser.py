@@ -11,6 +11,7 @@ from vs_lines import cell as vc
 from vs_lines import robot as vr
 from vs_lines.cell.spot_marker import spot_rings
 from vs_lines.config.scenario import load_scenario
+from vs_lines.loop.setups import cell_config, cell_loop
 from vs_lines.model.arm import READY_Q
 from vs_lines.plants import cell_run
 from vs_lines.vision import LaserLineLearner, Tracker
@@ -61,8 +62,8 @@ def test_the_spot_is_measured_as_the_camera_moves_along_the_junctions_view_line(
     sub-pixel phase of the render's 8 samples a pixel: there the error the phase leaves (measured: 0.0051 px
     RMS, 0.011 px at most) is held under 0.007 px RMS."""
     scenario = load_scenario("complex")
-    loop = scenario.cell_loop()
-    config = scenario.cell_config()
+    loop = cell_loop(scenario)
+    config = cell_config(scenario)
     session = cell_run.open_session(config, loop.profile, loop.imaging, render_ahead=loop.render_ahead)
     try:
         T_desired = config.part.T_world_part @ scenario.desired_pose()

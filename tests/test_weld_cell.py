@@ -12,6 +12,7 @@ from vs_lines import cell as vc
 from vs_lines.cli import main
 from vs_lines.config.scenario import load_scenario, scenario_from_dict
 from vs_lines.errors import ScenarioError
+from vs_lines.loop.setups import cell_loop
 from vs_lines.plants import cell_run
 from vs_lines.studies import weld as W
 
@@ -23,7 +24,7 @@ def session():
     scenario = load_scenario("complex")
     config = W.weld_cell_config(scenario)
     config = dataclasses.replace(config, part=dataclasses.replace(config.part, seam_sag_m=SAG))
-    loop = scenario.cell_loop(render="fast")
+    loop = cell_loop(scenario, render="fast")
     opened = cell_run.open_session(config, loop.profile, loop.imaging, render_ahead=loop.render_ahead)
     yield opened, loop
     opened.renderer.close()

@@ -11,14 +11,15 @@ from pathlib import Path
 from typing import Any
 
 from vs_lines import __version__
-from vs_lines.config.imaging import PRESET
 from vs_lines.config.scenario import Scenario, builtin_scenarios, load_scenario
 from vs_lines.errors import OutputError, RecordingError, VsLinesError
 from vs_lines.interrupt import exit_status, signal_name, signals_as_exceptions
 from vs_lines.io import check_distinct, check_folder, check_output, dumps, write_json
 from vs_lines.io.progress import SERVOING, SWEEPING, ProgressBar
 from vs_lines.loop.run import CONTROLLERS, RunOutcome, run_in_cell, run_scenario
+from vs_lines.loop.setups import cell_config, cell_loop
 from vs_lines.loop.summary import build_summary, final_errors
+from vs_lines.model.imaging import PRESET
 from vs_lines.model.scenery import PRESETS, scene_preset
 from vs_lines.plants import check_serves, choices, default, plant, plants_help
 from vs_lines.record.viewing import Viewing, add_viewing_args, viewing_from_args
@@ -418,7 +419,7 @@ def _weld(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario).with_scene(args.scene).with_requirement(args.require_mm, args.require_deg)
     scenario.check_plant(args.sim)
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
-    loop = scenario.cell_loop(args.activation, args.max_steps, args.render, args.controller, args.seed)
+    loop = cell_loop(scenario, args.activation, args.max_steps, args.render, args.controller, args.seed)
     try:
         run = run_weld(scenario, settings, loop)
     except KeyboardInterrupt:  # outside the servo loops (which end as interrupted): building, teaching, moving
@@ -432,7 +433,7 @@ def _weld(args: argparse.Namespace) -> int:
     if viewing is not None:
         from vs_lines.studies.weld_recording import record_weld
 
-        camera = scenario.cell_config().camera
+        camera = cell_config(scenario).camera
         record_weld(viewing, run, camera.K, camera.width, camera.height)
     print(dumps(summary))
     _say_what_was_written(summary_path, viewing)

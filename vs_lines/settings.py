@@ -16,6 +16,8 @@ FOVY_DEG = Spec("float", 60.0, 0.0, 179.0, open_low=True, unit="deg")
 #: Image width and height [px]; the vision needs a few pixels per edge, the renderer's buffer caps the size.
 WIDTH_PX = Spec("int", 640, 16, 8192, unit="px")
 HEIGHT_PX = Spec("int", 480, 16, 8192, unit="px")
+#: An infinite image plane (the ideal camera only): no line ever leaves the view.
+UNBOUNDED = Spec("bool", False)
 #: Share of an edge's segment that must project inside the image for the edge to count as seen.
 MIN_VISIBLE_FRACTION = Spec("float", 0.25, 0.0, 1.0, open_low=True)
 
@@ -39,6 +41,8 @@ CALIBRATION_RENDER: Profile = "quality"
 #: ``models/trihedron.xml``'s): at most 2 m, the arm must see and reach the part (the cell's floor is 5 m
 #: across); the kinematic simulator takes the same range.
 PLATE_SIZE_M = Spec("float", 0.4, 0.0, 2.0, open_low=True, unit="m")
+#: The time constant τ_f of the loop's exponential feature filter (:mod:`vs_lines.loop.smoothing`) [s]; 0: none.
+FEATURE_FILTER = Spec("float", 0.0, 0.0, 60.0, unit="s")
 #: Physics time step of the cell [s].
 TIMESTEP_S = Spec("float", 0.002, 0.0, 0.05, open_low=True, open_high=True, unit="s")
 

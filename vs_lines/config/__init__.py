@@ -1,1 +1,1 @@
-"""Scenario declarations, loading and validation; the image-formation presets."""
+"""Scenario declarations, loading and validation."""

@@ -11,48 +11,36 @@ import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal, TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 
 from vs_lines import settings
-from vs_lines.config.imaging import FIELDS as IMAGING
-from vs_lines.config.imaging import PRESET, Imaging
-from vs_lines.config.imaging import PRESETS as IMAGING_PRESETS
 from vs_lines.config.key_table import value_text
 from vs_lines.config.schema import Key, check_plant, validate
 from vs_lines.control.activation import SCHEDULE_FIELDS, ScheduleConfig
 from vs_lines.control.estimates import trihedron_line_depths
 from vs_lines.control.gains import GAIN, TIME_CONSTANT, Gains, time_constant_gains
-from vs_lines.control.laws import BASELINE_FIELDS, BaselineConfig, LawSpec
+from vs_lines.control.laws import BASELINE_FIELDS, BaselineConfig
 from vs_lines.errors import CalibrationError, GeometryError, ScenarioError, VsLinesError
 from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.geometry.camera import camera_matrix
-from vs_lines.geometry.distortion import render_margin
 from vs_lines.geometry.se3 import inverse, look_at, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array, unit
-from vs_lines.kinematic.sensors import IdealCamera, LaserPointer
-from vs_lines.loop.accuracy import Requirement
-from vs_lines.loop.floor import StopOverrides
-from vs_lines.loop.smoothing import FEATURE_FILTER
-from vs_lines.model.arm import ARMS, DEFAULT_ARM, ArmRig, model_file, pose
-from vs_lines.model.part import orthogonal_trihedron
+from vs_lines.model.arm import ARMS, DEFAULT_ARM, model_file
+from vs_lines.model.imaging import FIELDS as IMAGING
+from vs_lines.model.imaging import PRESET, Imaging
+from vs_lines.model.imaging import PRESETS as IMAGING_PRESETS
 from vs_lines.model.resources import data_dir
 from vs_lines.model.scenery import PRESET as SCENE_PRESET
 from vs_lines.model.scenery import PRESET_VALUES as SCENE_PRESETS
 from vs_lines.model.scenery import SCENE, SCENE_DOCS, SceneConfig, scene_preset
 from vs_lines.plants import KINEMATIC, MUJOCO
 from vs_lines.plants import plant as plant_entry
-from vs_lines.plants.cell_loop import CellLoopConfig
-from vs_lines.plants.kinematic_run import KinematicSetup
-
-if TYPE_CHECKING:  # the cell imports MuJoCo: only cell_config() loads it
-    from vs_lines.cell.config import CellConfig
 
 T = TypeVar("T")
 _SCHEDULE = ScheduleConfig()
 _GAINS = Gains()
-_CAMERA = IdealCamera()
 #: [camera] keys of a calibrated camera's intrinsics [px]: all four or none.
 _PINHOLE_KEYS = ("fx", "fy", "cx", "cy")
 _BASELINE = BaselineConfig()
@@ -110,8 +98,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                 "μ_h = 2/(τ Σ 1/h_i*) (eq 49: lateral rates μ_h Σ h̲_i h̲_iᵀ/h_i*), μ_l = 1/τ "
                                 "(eq 53), and [baseline] gain = 1/τ; it replaces mu_u, mu_h, mu_l and [baseline] "
                                 "gain", default=None, optional=True),
-        "feature_filter": Key.of(FEATURE_FILTER, "time constant τ_f of an exponential filter on every measured "
-                                 "feature, for any law (vs_lines/loop/smoothing.py): y ← y + α (m − y), "
+        "feature_filter": Key.of(settings.FEATURE_FILTER, "time constant τ_f of an exponential filter on every "
+                                 "measured feature, for any law (vs_lines/loop/smoothing.py): y ← y + α (m − y), "
                                  "α = 1 − e^(−dt/τ_f), directions renormalised; the stop rule's floor is scaled to "
                                  "the filter's output for white noise, σ √(α/(2 − α)); for noisy cameras (its "
                                  "effect on every law: docs/comparison/report.md); 0: none", default=0.0),
@@ -165,7 +153,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                      doc="the simulated camera's orientation in the flange frame; unset: the "
                                          "calibration's, else the arm's: optical axis along the flange's z, image x "
                                          "along its x (turned 180° about z on the Panda)"),
-        "unbounded": Key("bool", _CAMERA.unbounded, doc="infinite image plane: lines never leave the view"),
+        "unbounded": Key.of(settings.UNBOUNDED, doc="infinite image plane: lines never leave the view"),
         "min_visible_fraction": Key.of(settings.MIN_VISIBLE_FRACTION, "share of each edge that must stay in the "
                                        "image, else lost_features"),
     },
@@ -248,7 +236,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "imaging": {
         "preset": Key.of(PRESET, "the eye-in-hand camera's image formation in the cell: the ideal render, a good "
-                         "machine-vision camera or a cheap one (vs_lines/config/imaging.py; the README's *Scenarios*); "
+                         "machine-vision camera or a cheap one (vs_lines/model/imaging.py; the README's *Scenarios*); "
                          "each key below overrides the preset's value"),
         "noise_sigma": _imaging("noise_sigma", "shot + read sensor noise, σ at mid-grey: variance σ²(¼ + ¾ s/128) "
                                 "at signal s; fresh each frame, seeded by `--seed`"),
@@ -332,30 +320,6 @@ class Scenario:
         i = self.values["initial"]
         return self.desired_pose() @ make_pose(so3_exp(np.asarray(i["rotation_vector"])), i["translation"])
 
-    def kinematic_setup(self, activation: str | None = None, max_steps: int | None = None,
-                        controller: str | LawSpec = "plucker") -> KinematicSetup:
-        """The ideal-camera simulator's setup, with optional overrides from the command line."""
-        c, cam, las, run = (self.values[k] for k in ("control", "camera", "laser", "run"))
-        laser = self._build("laser", LaserPointer.mounted, las["baseline"], las["tilt_deg"],
-                            keys={"baseline_m": "[laser] baseline"}) if las["enabled"] else None
-        camera = self._build("camera", IdealCamera, cam["fovy"], cam["width"], cam["height"], cam["unbounded"],
-                             cam["min_visible_fraction"], self._pinhole(), keys={"fovy_deg": "[camera] fovy"})
-        baseline = self._baseline()
-        return self._build("", KinematicSetup,
-            lines=orthogonal_trihedron(self.values["part"]["plate_size"]), camera=camera, laser=laser,
-            gains=self._gains(), schedule=self.schedule(activation),
-            translation_law=c["translation_law"], controller=controller, baseline=baseline, dt=run["dt"],
-            max_steps=max_steps if max_steps is not None else run["max_steps"],
-            overrides=self.stop_overrides(), settle_steps=run["settle_steps"], feature_filter=c["feature_filter"],
-            requirement=self.requirement(),
-        )
-
-    def requirement(self) -> Requirement:
-        """The accuracy a run must state before it may end converged ([control] required_accuracy_mm, _deg)."""
-        c = self.values["control"]
-        mm, deg = c["required_accuracy_mm"], c["required_accuracy_deg"]
-        return Requirement(None if mm is None else 1e-3 * mm, deg)
-
     def with_requirement(self, mm: float | None, deg: float | None) -> Scenario:
         """This scenario requiring ``mm`` [mm] and ``deg`` [deg] of stated accuracy where given (the command
         line's --require-mm, --require-deg), validated as the [control] keys are."""
@@ -374,7 +338,7 @@ class Scenario:
                 raise ScenarioError(f"{self.source}: [part] thickness and [scene] plate_thickness both set the "
                                     "plates' thickness: keep one")
             values["plate_thickness"] = thickness
-        return self._build("scene", scene_preset, values.pop("preset"), **values)
+        return self.build("scene", scene_preset, values.pop("preset"), **values)
 
     def with_scene(self, preset: str | None) -> Scenario:
         """This scenario with its [scene] preset replaced (``--scene``; None: unchanged); the keys the file sets
@@ -384,76 +348,24 @@ class Scenario:
         SCENE_PRESET.check(preset, "--scene", ScenarioError)
         return dataclasses.replace(self, values={**self.values, "scene": {**self.values["scene"], "preset": preset}})
 
-    def cell_config(self, driving: Literal["physics", "kinematic"] | None = None) -> CellConfig:
-        """The MuJoCo cell: the scenario's camera, laser, [scene] and [part] pose, and the arm rig."""
-        from vs_lines.cell.config import CameraConfig, CellConfig, LaserConfig, PartConfig  # MuJoCo: cell only
-
-        cam, las, cell = self.values["camera"], self.values["laser"], self.values["cell"]
-        camera = self._build("camera", CameraConfig, cam["fovy"], cam["width"], cam["height"], self._pinhole(),
-                             keys={"fovy_deg": "[camera] fovy"})
-        laser = self._build("laser", LaserConfig, baseline_m=las["baseline"], tilt_deg=las["tilt_deg"],
-                            keys={"baseline_m": "[laser] baseline"})
-        width, height = cam["width"], cam["height"]  # a distorting lens samples a wider ideal render
-        mx, my = render_margin(self.imaging().distortion, camera.K, width, height)
-        placed: dict[str, Any] = {k: np.array(v) for k, v in self.values["part"].items()
-                                  if k in ("position", "rotation_vector") and v is not None}
-        part = self._build("part", PartConfig, **placed, seam_sag_m=self.values["part"]["seam_sag_mm"] / 1e3,
-                           plate_size=self.values["part"]["plate_size"], keys={"seam_sag_m": "[part] seam_sag_mm"})
-        return self._build("cell", CellConfig, camera=camera, laser=laser, driving=driving or cell["driving"],
-                           part=part, scene=self.scene(), rig=self.rig(part.T_world_part),
-                           offscreen=(max(640, width + 2 * mx), max(480, height + 2 * my)))
-
-    def rig(self, T_world_part: Array) -> ArmRig:
-        """The [robot] arm standing where the scenario puts it (default: :func:`vs_lines.cell.placed_base` for
-        the part at ``T_world_part``)."""
-        from vs_lines.cell.config import placed_base  # MuJoCo: cell only
-
-        robot = self.values["robot"]
-        position = robot["base_position"]
-        base = self._build("robot", pose, (0.0, 0.0, 0.0) if position is None else position,
-                           so3_exp(np.asarray(robot["base_rotation_vector"], dtype=float)))
-        speeds = () if robot["velocity_limit"] is None else robot["velocity_limit"]
-        model = robot["model"] if robot["model"] in ARMS else str(self.relative_path(robot["model"]))
-        rig = self._build("robot", ArmRig, T_world_base=base, model=model,
-                          flange_frame=robot["flange_frame"], velocity_limit=speeds)
-        rig = dataclasses.replace(rig, T_flange_camera=self._mount(rig.default_mount()))
-        if position is None:
-            rig = dataclasses.replace(rig, T_world_base=placed_base(rig, T_world_part))
-        return rig
-
     def with_robot(self, model: str | None) -> Scenario:
         """This scenario with [robot] model = ``model`` (``--robot``; None: unchanged); its flange frame the
         named arm's unless the file sets one."""
         if model is None:
             return self
-        self._build("robot", model_file, model, keys={"model": "--robot"})
+        self.build("robot", model_file, model, keys={"model": "--robot"})
         model = model if model in ARMS else str(Path(model).expanduser().resolve())  # from the working folder
         return dataclasses.replace(self, values={**self.values, "robot": {**self.values["robot"], "model": model}})
-
-    def cell_loop(self, activation: str | None = None, max_steps: int | None = None,
-                  render: settings.Profile | None = None, controller: str | LawSpec = "plucker",
-                  seed: int = 0, render_ahead: bool | None = None) -> CellLoopConfig:
-        """The closed loop's settings in the cell, with optional overrides from the command line."""
-        cell, run = (self.values[k] for k in ("cell", "run"))
-        return CellLoopConfig(
-            gains=self._gains(), schedule=self.schedule(activation), controller=controller,
-            baseline=self._baseline(),
-            dt=run["dt"], max_steps=max_steps if max_steps is not None else cell["max_steps"],
-            overrides=self.stop_overrides(), settle_steps=run["settle_steps"], profile=render or cell["render"],
-            render_ahead=cell["render_ahead"] if render_ahead is None else render_ahead,
-            imaging=self.imaging(seed), lost_cycles=cell["lost_cycles"], calibration=self.calibration(),
-            feature_filter=self.values["control"]["feature_filter"], requirement=self.requirement(),
-        )
 
     def imaging(self, seed: int = 0) -> Imaging:
         """The camera's image formation: [imaging] preset with the keys the scenario sets, the noise seeded by
         ``seed``; a distortion that folds over inside the [camera]'s image is refused."""
         values, cam = self.values["imaging"], self.values["camera"]
         overrides = {key: values[key] for key in IMAGING} | {"distortion": self._distortion()}
-        imaging = self._build("imaging", Imaging.from_preset, values["preset"], seed, **overrides)
-        K = self._build("camera", camera_matrix, cam["fovy"], cam["width"], cam["height"], self._pinhole(),
+        imaging = self.build("imaging", Imaging.from_preset, values["preset"], seed, **overrides)
+        K = self.build("camera", camera_matrix, cam["fovy"], cam["width"], cam["height"], self.pinhole(),
                         keys={"fovy_deg": "[camera] fovy"})
-        self._build("imaging", imaging.check_lens, K, cam["width"], cam["height"])
+        self.build("imaging", imaging.check_lens, K, cam["width"], cam["height"])
         return imaging
 
     def relative_path(self, path: str) -> Path:
@@ -511,7 +423,7 @@ class Scenario:
         calibration = self.calibration()
         return calibration.distortion if calibration is not None else None
 
-    def _mount(self, arm_default: Array) -> Array:
+    def mount(self, arm_default: Array) -> Array:
         """T_flange_camera (4, 4) of the simulated camera: [camera] mount_translation and mount_rotation_vector,
         each else the calibration's, else the arm's default mount ``arm_default``."""
         cam, calibration = self.values["camera"], self.calibration()
@@ -529,32 +441,28 @@ class Scenario:
         imaging = {**self.values["imaging"], "preset": preset}
         return dataclasses.replace(self, values={**self.values, "imaging": imaging})
 
-    def stop_overrides(self) -> StopOverrides:
-        """The tolerances and latches this scenario sets itself (None where the noise floor sets them)."""
-        c, run = self.values["control"], self.values["run"]
-        return StopOverrides(run["tol_orientation"], run["tol_image"], run["tol_laser_px"],
-                             c["translation_threshold"], c["depth_threshold"])
-
-    def _gains(self) -> Gains:
+    def gains(self) -> Gains:
+        """The law's gains: from [control] time_constant at the taught pose's depths, else μ_u, μ_h, μ_l."""
         c = self.values["control"]
         if c["time_constant"] is not None:
             depths = trihedron_line_depths(inverse(self.desired_pose()))
             return time_constant_gains(c["time_constant"], depths)
-        return self._build("control", Gains, c["mu_u"], c["mu_h"], c["mu_l"])
+        return self.build("control", Gains, c["mu_u"], c["mu_h"], c["mu_l"])
 
-    def _baseline(self) -> BaselineConfig:
+    def baseline(self) -> BaselineConfig:
+        """The baseline laws' settings ([baseline]; its gain 1/τ when [control] time_constant is set)."""
         c, base = self.values["control"], self.values["baseline"]
         gain = base["gain"] if c["time_constant"] is None else 1.0 / c["time_constant"]
-        return self._build("baseline", BaselineConfig, gain, base["interaction_at"])
+        return self.build("baseline", BaselineConfig, gain, base["interaction_at"])
 
     def schedule(self, activation: str | None = None) -> ScheduleConfig:
         """The activation schedule of [control]; its latches keep their design defaults here, the loop raises
         them to the noise floor unless the scenario sets them (:meth:`stop_overrides`)."""
         c = self.values["control"]
-        return self._build("control", ScheduleConfig, activation or c["activation"], ramp_time=c["ramp_time"],
+        return self.build("control", ScheduleConfig, activation or c["activation"], ramp_time=c["ramp_time"],
                            keys={"mode": "[control] activation"})
 
-    def _pinhole(self) -> tuple[float, float, float, float] | None:
+    def pinhole(self) -> tuple[float, float, float, float] | None:
         """[camera] (fx, fy, cx, cy), else the calibration's, or None (from fovy); all four or none."""
         cam = self.values["camera"]
         given = [cam[name] for name in _PINHOLE_KEYS]
@@ -566,8 +474,8 @@ class Scenario:
             raise ScenarioError(f"{self.source}: [camera] fx, fy, cx, cy come together: add {', '.join(missing)}")
         return tuple(float(v) for v in given)  # type: ignore[return-value]
 
-    def _build(self, section: str, factory: Callable[..., T], *args: Any, keys: Mapping[str, str] | None = None,
-               **kwargs: Any) -> T:
+    def build(self, section: str, factory: Callable[..., T], *args: Any, keys: Mapping[str, str] | None = None,
+              **kwargs: Any) -> T:
         """``factory(*args, **kwargs)``; a library error it raises becomes a :class:`ScenarioError` that names
         this file and the ``[section] key`` its field comes from (``keys`` maps a field to its ``"[section] key"``
         where the names differ)."""

@@ -19,7 +19,8 @@ from vs_lines.geometry.se3 import transform_points
 from vs_lines.geometry.vectors import Array, unit
 from vs_lines.validation import Spec, check_fields
 
-_CAMERA_FIELDS = {**settings.CAMERA, "unbounded": Spec("bool"), "min_visible_fraction": settings.MIN_VISIBLE_FRACTION}
+_CAMERA_FIELDS = {**settings.CAMERA, "unbounded": settings.UNBOUNDED,
+                  "min_visible_fraction": settings.MIN_VISIBLE_FRACTION}
 _POINT = Spec("vec3", unit="m")
 #: Samples along each segment for the field-of-view test.
 _FOV_SAMPLES = 16
@@ -38,7 +39,7 @@ class IdealCamera:
     fovy_deg: float = settings.FOVY_DEG.default
     width: int = settings.WIDTH_PX.default
     height: int = settings.HEIGHT_PX.default
-    unbounded: bool = False
+    unbounded: bool = settings.UNBOUNDED.default
     min_visible_fraction: float = settings.MIN_VISIBLE_FRACTION.default
     pinhole: tuple[float, float, float, float] | None = None  #: (fx, fy, cx, cy) [px]: replaces fovy
 

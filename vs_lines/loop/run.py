@@ -18,6 +18,7 @@ from vs_lines.interrupt import raise_pending
 from vs_lines.io.progress import BUILDING, SERVOING, TEACHING, Phase
 from vs_lines.kinematic.teach import TEACH_STEPS_M
 from vs_lines.loop.accuracy import accuracy_block
+from vs_lines.loop.setups import cell_config, cell_loop, kinematic_setup
 from vs_lines.loop.summary import build_summary, final_errors, laser_summary, stop_rule_summary
 from vs_lines.plants import KINEMATIC, MUJOCO, check_serves, choices
 from vs_lines.plants.cell_loop import CellLoopConfig
@@ -63,7 +64,7 @@ def run_scenario(
                             "run_in_cell for the cell")
     scenario.check_plant(sim)
     law = law_spec(controller)
-    setup = scenario.kinematic_setup(activation=activation, max_steps=max_steps, controller=controller)
+    setup = kinematic_setup(scenario, activation=activation, max_steps=max_steps, controller=controller)
     desired = scenario.desired_pose()
     result = simulate(setup, desired, scenario.initial_pose(), progress=progress)
     errors = result.errors
@@ -94,7 +95,7 @@ def run_in_cell(
     ``record`` is a .rrd path or a live viewer; ``on_phase`` hears each phase start, ``progress`` its counts."""
     scenario.check_plant(MUJOCO)
     law = law_spec(controller)
-    loop = scenario.cell_loop(activation, max_steps, render, law, seed)
+    loop = cell_loop(scenario, activation, max_steps, render, law, seed)
     try:
         run = teach_and_servo(scenario, loop, record=record, progress=progress, on_phase=on_phase)
     except RecordingError as error:  # the run ended, its recording failed: the summary is still the caller's
@@ -141,7 +142,7 @@ def teach_and_servo(
     from vs_lines.plants.cell_recording import CellRecorder
 
     phase = _phases(on_phase)
-    config = scenario.cell_config()
+    config = cell_config(scenario)
     phase(BUILDING)
     session = cell_run.open_session(config, loop.profile, loop.imaging, loop.calibration, loop.render_ahead)
     recorder, failed = None, None

@@ -20,13 +20,13 @@ import math
 
 import numpy as np
 
+from vs_lines import settings
 from vs_lines.control.measurement import Measurement
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.vectors import Array
 from vs_lines.validation import Spec
 
-#: The filter's time constant τ_f [s]; 0: no filter.
-FEATURE_FILTER = Spec("float", 0.0, 0.0, 60.0, unit="s")
+FEATURE_FILTER = settings.FEATURE_FILTER  #: the filter's time constant τ_f [s]; 0: no filter
 
 _UNIT = ("h", "u", "junction")  #: the unit directions of LineFeatures
 _FIELDS = ("spot_px", "points_xy", "points_depth", "line_depth", "T_camera_part")

@@ -1,2 +1,2 @@
 """Descriptions as plain values: the arm (URDF/MJCF, chain, flange), the part as 3D lines, the scene's
-presets, the shipped files."""
+and imaging presets, the shipped files."""

@@ -23,7 +23,7 @@ import numpy as np
 from vs_lines import cell as vc
 from vs_lines import settings
 from vs_lines.cell.render import Profile
-from vs_lines.config.imaging import Imaging
+from vs_lines.model.imaging import Imaging
 from vs_lines.plants.cell_imaging import LensMap, form_image, lens_map
 
 

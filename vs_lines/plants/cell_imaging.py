@@ -1,5 +1,5 @@
 """Image formation in the cell: from the ideal render to the frame a real camera gives
-(:mod:`vs_lines.config.imaging` has the settings, the order of the steps and the presets).
+(:mod:`vs_lines.model.imaging` has the settings, the order of the steps and the presets).
 
 Distortion: the ideal render is taken wider than the image, with the same focal length
 (:class:`LensMap`), so that every pixel of the distorted image has its ideal point inside it; each output pixel
@@ -14,7 +14,6 @@ from typing import NamedTuple
 import cv2
 import numpy as np
 
-from vs_lines.config.imaging import MID_GREY, READ_SHARE, Imaging
 from vs_lines.geometry.distortion import (
     normalized_to_pixels,
     pixels_to_normalized,
@@ -22,6 +21,7 @@ from vs_lines.geometry.distortion import (
     undistort,
 )
 from vs_lines.geometry.vectors import Array
+from vs_lines.model.imaging import MID_GREY, READ_SHARE, Imaging
 from vs_lines.vision.image import encode_jpeg
 
 

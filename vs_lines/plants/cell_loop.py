@@ -5,13 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from vs_lines import settings
-from vs_lines.config.imaging import Imaging
 from vs_lines.control.activation import ScheduleConfig
 from vs_lines.control.gains import Gains
 from vs_lines.control.laws import BaselineConfig, LawSpec
 from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.loop.accuracy import Requirement
 from vs_lines.loop.floor import StopOverrides
+from vs_lines.model.imaging import Imaging
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,6 @@ import numpy as np
 from vs_lines import cell as vc
 from vs_lines import robot as vr
 from vs_lines.cell.torch import torch_axis
-from vs_lines.config.imaging import Imaging
 from vs_lines.control.depth import identify_depth_gain
 from vs_lines.control.law import PluckerCommand
 from vs_lines.control.laws import LawContext, LawSpec, law_spec
@@ -65,6 +64,7 @@ from vs_lines.loop.floor import (
 )
 from vs_lines.loop.loop import LoopSettings, LoopStep, run_loop
 from vs_lines.loop.smoothing import smoothing_factor
+from vs_lines.model.imaging import Imaging
 from vs_lines.model.part import orthogonal_trihedron
 from vs_lines.plants.cell_camera import Camera
 from vs_lines.plants.cell_loop import CellLoopConfig

@@ -27,6 +27,7 @@ from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.geometry.camera import intrinsics, project
 from vs_lines.geometry.se3 import inverse, look_at, pose_error, so3_exp, transform_points
 from vs_lines.geometry.vectors import Array
+from vs_lines.loop.setups import cell_config, cell_loop
 from vs_lines.plants.cell_camera import Camera
 from vs_lines.settings import CALIBRATION_RENDER, Profile
 from vs_lines.vision.chessboard import find_corners, fit_hand_eye, fit_intrinsics
@@ -100,8 +101,8 @@ def calibrate(scenario: Scenario, views: int = VIEWS, board: Board | None = None
     if not MIN_VIEWS <= views <= MAX_VIEWS:
         raise CalibrationError(f"views = {views}: must be {MIN_VIEWS} to {MAX_VIEWS} arm poses")
     board = board or Board()
-    config = dataclasses.replace(scenario.cell_config(), board=board)
-    loop = scenario.cell_loop(render=profile, seed=seed)
+    config = dataclasses.replace(cell_config(scenario), board=board)
+    loop = cell_loop(scenario, render=profile, seed=seed)
     told = loop.calibration
     mount = (told.T_flange_camera if told is not None and told.T_flange_camera is not None
              else config.rig.default_mount())

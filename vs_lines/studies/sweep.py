@@ -27,7 +27,6 @@ from typing import Any
 
 import numpy as np
 
-from vs_lines.config.imaging import Imaging
 from vs_lines.config.scenario import Scenario
 from vs_lines.control.laws import LAWS
 from vs_lines.errors import ScenarioError, VsLinesError
@@ -37,6 +36,8 @@ from vs_lines.io import ResultsFile
 from vs_lines.kinematic.observe import observe
 from vs_lines.kinematic.sensors import LaserPointer
 from vs_lines.loop.accuracy import accuracy_block
+from vs_lines.loop.setups import cell_config, cell_loop, kinematic_setup, requirement
+from vs_lines.model.imaging import Imaging
 from vs_lines.plants import KINEMATIC, PlantEntry, check_serves, choices, plant
 from vs_lines.plants.kinematic_run import KinematicSetup, simulate
 from vs_lines.studies import pool
@@ -116,7 +117,7 @@ class SweepSpec:
 
     def setup(self, controller: str) -> KinematicSetup:
         """The kinematic setup of ``controller`` (with the image borders removed if ``unbounded``)."""
-        setup = apply_condition(self.scenario.kinematic_setup(controller=controller), self.condition, self.seed)
+        setup = apply_condition(kinematic_setup(self.scenario, controller=controller), self.condition, self.seed)
         if self.unbounded:
             setup = dataclasses.replace(setup, camera=dataclasses.replace(setup.camera, unbounded=True))
         return setup
@@ -205,7 +206,7 @@ def run_chunk_in_cell(spec: SweepSpec, controller: str, runs: list[int]) -> list
     from vs_lines.plants.cell_starts import StartCheck
 
     scenario = spec.cell_scenario()
-    config, loop = scenario.cell_config(), scenario.cell_loop(controller=controller, seed=spec.seed)
+    config, loop = cell_config(scenario), cell_loop(scenario, controller=controller, seed=spec.seed)
     session = cell_run.open_session(config, loop.profile, loop.imaging, loop.calibration, loop.render_ahead)
     records: list[dict[str, Any]] = []
     try:
@@ -260,11 +261,11 @@ def _identity(spec: SweepSpec, controller: str, run: int) -> dict[str, Any]:
         identity["min_rotation_deg"] = spec.min_rotation_deg
     if spec.part_placement_error != (0.0, 0.0):
         identity["part_placement_error"] = list(spec.part_placement_error)
-    required = spec.scenario.requirement()
+    required = requirement(spec.scenario)
     if required.given:  # only when set, so that results files from before the option still resume
         identity["required_accuracy"] = [required.translation_m, required.rotation_deg]
     if spec.plant.renders:
-        part = spec.scenario.cell_config().part
+        part = cell_config(spec.scenario).part
         identity |= {"part_position": part.position.tolist(), "part_rotation_vector": part.rotation_vector.tolist(),
                      "scene": spec.scenario.values["scene"]["preset"]}
         imaging = spec.cell_scenario().imaging()

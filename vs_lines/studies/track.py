@@ -14,16 +14,15 @@ from typing import Any
 import numpy as np
 
 from vs_lines.config.scenario import Scenario
-from vs_lines.control.laws import LawContext, law_spec
+from vs_lines.control.laws import law_spec
 from vs_lines.errors import ReplayError
 from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.interrupt import signals_deferred
 from vs_lines.io.results import ResultsFile
+from vs_lines.loop.setups import replay_settings
 from vs_lines.plants.replay import (
-    Camera,
     FrameOutcome,
     Replay,
-    ReplaySettings,
     camera_of,
     replay_frames,
     track_summary,
@@ -47,23 +46,6 @@ class TrackRequest:
     topic: str | None = None
     results: Path | None = None
     record: Path | None = None
-
-
-def replay_settings(scenario: Scenario) -> ReplaySettings:
-    """The scenario, read once, as the plain values a replay takes."""
-    setup = scenario.kinematic_setup()
-    given = scenario.calibration()
-    if given is not None:
-        camera = Camera.of(given, "[camera] calibration")
-    else:
-        ideal = setup.camera
-        camera = Camera(ideal.K, tuple(scenario.values["camera"]["distortion"] or (0.0,) * 5), ideal.width,
-                        ideal.height, "[camera]")
-    laser = scenario.values["laser"]
-    return ReplaySettings(scenario.name, camera, (laser["baseline"], laser["tilt_deg"]) if laser["enabled"] else None,
-                          float(scenario.values["part"]["plate_size"]), scenario.desired_pose(),
-                          LawContext(setup.gains, setup.baseline, 1.0), scenario.schedule(),
-                          scenario.stop_overrides(), float(scenario.values["run"]["dt"]))
 
 
 def taught_image(request: TrackRequest, source: Source) -> tuple[np.ndarray, Source]:

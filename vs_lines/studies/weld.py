@@ -44,6 +44,7 @@ from vs_lines.geometry.se3 import inverse, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.loop.floor import Tolerances
 from vs_lines.loop.loop import LoopSettings, LoopStep, run_loop
+from vs_lines.loop.setups import cell_config
 from vs_lines.plants import cell_run
 from vs_lines.plants.cell_loop import CellLoopConfig
 from vs_lines.plants.weld_plant import SeamModel, SeamPlant, seam_law
@@ -112,7 +113,7 @@ class WeldSettings:
 def weld_cell_config(scenario: Scenario) -> vc.CellConfig:
     """The scenario's cell with the torch on the flange and the part at the welding station (unless the
     scenario places it)."""
-    config = scenario.cell_config()
+    config = cell_config(scenario)
     part = config.part
     if scenario.values["part"]["position"] is None:
         part = dataclasses.replace(part, position=np.array(WELD_STATION))
