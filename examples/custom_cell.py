@@ -16,7 +16,8 @@ import json
 import math
 
 from vs_lines.config.scenario import Scenario, scenario_from_dict
-from vs_lines.loop.run import run_in_cell, teach_and_servo
+from vs_lines.loop.run import run_in_cell
+from vs_lines.loop.run_cell import teach_and_servo
 from vs_lines.loop.setups import cell_loop
 
 

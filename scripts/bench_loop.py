@@ -34,7 +34,7 @@ import numpy as np
 
 from vs_lines.config.scenario import builtin_scenarios, load_scenario
 from vs_lines.io.progress import SERVOING, Phase
-from vs_lines.loop.run import teach_and_servo
+from vs_lines.loop.run_cell import teach_and_servo
 from vs_lines.loop.setups import cell_loop
 
 #: name: (render profile, render ahead)

@@ -27,7 +27,7 @@ from vs_lines import settings
 from vs_lines.config.scenario import scenario_from_dict
 from vs_lines.errors import VsLinesError
 from vs_lines.geometry.camera import intrinsics
-from vs_lines.loop.run import teach_and_servo
+from vs_lines.loop.run_cell import teach_and_servo
 from vs_lines.loop.setups import cell_loop
 
 SPOT_OFFSET_PX = 40.0  #: where the spot sits beside the junction at the taught distance [px]

@@ -105,7 +105,7 @@ def kinematic_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, 
 
 def cell_trace(scenario: Scenario, activation: str | None) -> tuple[Trace, Row]:
     """Run in the MuJoCo cell from rendered images."""
-    from vs_lines.loop.run import teach_and_servo
+    from vs_lines.loop.run_cell import teach_and_servo
     from vs_lines.plants.cell_recording import vision_segments
 
     loop = cell_loop(scenario, activation=activation)

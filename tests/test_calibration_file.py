@@ -124,7 +124,7 @@ def test_the_example_files_are_the_cameras_they_say():
 def test_a_distorting_calibrated_camera_told_its_calibration_converges_in_the_cell(tmp_path):
     """fx ≠ fy, the principal point 15 px off centre, k1 = −0.2: rendered wide and distorted, undistorted by
     the vision with the calibration it is told, servoed back to the taught pose."""
-    from vs_lines.loop.run import teach_and_servo
+    from vs_lines.loop.run_cell import teach_and_servo
 
     keys = ("fx = 530.0\nfy = 500.0\ncx = 304.5\ncy = 254.5\ndistortion = [-0.2, 0, 0, 0, 0]\n"
             f"calibration = {str(EXAMPLE / 'camera.yaml')!r}")

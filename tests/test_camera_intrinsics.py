@@ -10,7 +10,7 @@ from vs_lines import robot as vr
 from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.camera import project
-from vs_lines.loop.run import teach_and_servo
+from vs_lines.loop.run_cell import teach_and_servo
 from vs_lines.loop.setups import cell_loop, kinematic_setup
 from vs_lines.model.arm import READY_Q
 from vs_lines.plants.kinematic_run import simulate

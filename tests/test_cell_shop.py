@@ -16,7 +16,7 @@ from vs_lines.cell.spot_marker import SPOT_RINGS
 from vs_lines.cell.torch import TCP_SITE, TORCH_BODY, T_camera_tcp, view_margin_deg
 from vs_lines.config.scenario import load_scenario
 from vs_lines.errors import ScenarioError
-from vs_lines.loop.run import teach_and_servo
+from vs_lines.loop.run_cell import teach_and_servo
 from vs_lines.loop.setups import cell_config, cell_loop
 from vs_lines.model.arm import READY_Q
 from vs_lines.model.scenery import scene_preset

@@ -163,3 +163,41 @@ def test_no_plant_name_is_compared_outside_the_registry():
                                                     for where, text in NOT_PLANT_NAMES):
                 found.append(f"vs_lines/{relative}:{number}: {line.strip()}")
     assert not found, "plant names outside vs_lines/plants (ask the registry):\n" + "\n".join(found)
+
+
+@pytest.mark.parametrize("name", names())
+def test_each_plant_names_the_module_that_runs_it(name):
+    """One runner for every plant: the registry names each plant's runner module, which exposes
+    run(scenario, request) -> RunOutcome, the one signature vs_lines.loop.run.run calls."""
+    import importlib
+    import inspect
+
+    module = importlib.import_module(plant(name).runner)
+    assert list(inspect.signature(module.run).parameters) == ["scenario", "request"]
+
+
+def test_the_runner_dispatches_through_the_registry(monkeypatch):
+    """vs_lines.loop.run.run asks the registry which module runs the plant (and whether the command takes it):
+    a plant's entry pointing elsewhere runs there; a plant the command does not take is refused with the
+    registry's reason; the replay plant without frames says what it needs."""
+    import dataclasses
+    import types
+
+    from vs_lines.errors import ReplayError
+    from vs_lines.loop import run as runner
+    from vs_lines.plants import registry
+
+    scenario = load_scenario("translation")
+    seen = []
+    fake = types.ModuleType("fake_runner")
+    fake.run = lambda scenario, request: seen.append((scenario.name, request.max_steps)) or "ran"  # type: ignore
+    monkeypatch.setitem(sys.modules, "fake_runner", fake)
+    entries = dict(registry.PLANTS)
+    entries[KINEMATIC] = dataclasses.replace(entries[KINEMATIC], runner="fake_runner")
+    monkeypatch.setattr(registry, "PLANTS", entries)
+    assert runner.run(scenario, KINEMATIC, runner.RunRequest(max_steps=3)) == "ran"
+    assert seen == [("translation", 3)]
+    with pytest.raises(ScenarioError, match="no actuator"):
+        runner.run(scenario, REPLAY)
+    with pytest.raises(ReplayError, match="recorded frames"):
+        runner.run(scenario, REPLAY, command="track")

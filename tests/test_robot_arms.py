@@ -164,7 +164,7 @@ def test_translation_converges_with_the_redundant_panda() -> None:
     """`translation` with the 7-joint Panda (null-space posture term, locked fingers) reaches the taught pose
     within 0.5 mm and 0.05° from rendered images. (The UR10's runs and `complex` are measured in the README and
     kept out of the suite for its time: each costs 10–30 s.)"""
-    from vs_lines.loop.run import teach_and_servo
+    from vs_lines.loop.run_cell import teach_and_servo
 
     scenario = load_scenario("translation").with_robot("panda")
     run = teach_and_servo(scenario, cell_loop(scenario))

@@ -12,7 +12,7 @@ import pytest
 from vs_lines.cli import main
 from vs_lines.config.scenario import load_scenario
 from vs_lines.control.laws import law_spec
-from vs_lines.loop.run import teach_and_servo
+from vs_lines.loop.run_cell import teach_and_servo
 from vs_lines.loop.setups import cell_loop
 from vs_lines.plants import cell_run
 

@@ -15,8 +15,8 @@ from vs_lines.config.scenario import Scenario, builtin_scenarios, load_scenario
 from vs_lines.errors import OutputError, RecordingError, VsLinesError
 from vs_lines.interrupt import exit_status, signal_name, signals_as_exceptions
 from vs_lines.io import check_distinct, check_folder, check_output, dumps, write_json
-from vs_lines.io.progress import SERVOING, SWEEPING, ProgressBar
-from vs_lines.loop.run import CONTROLLERS, RunOutcome, run_in_cell, run_scenario
+from vs_lines.io.progress import SWEEPING, ProgressBar
+from vs_lines.loop.run import CONTROLLERS, Frames, RunRequest, run
 from vs_lines.loop.setups import cell_config, cell_loop
 from vs_lines.loop.summary import build_summary, final_errors
 from vs_lines.model.imaging import PRESET
@@ -319,9 +319,10 @@ def _run(args: argparse.Namespace) -> int:
     if viewing is not None:
         viewing.check_reachable()
     bar = ProgressBar(f"{scenario.name} ({args.sim})")
+    request = RunRequest(args.controller, args.activation, args.max_steps, args.seed, args.render, viewing,
+                         progress=bar, on_phase=bar.phase)
     try:
-        outcome = (_servo_kinematic(args, scenario, bar) if entry.batched
-                   else _servo_in_cell(args, scenario, viewing, bar))
+        summary = run(scenario, args.sim, request).summary
     except RecordingError as error:  # the run ended but its recording failed: the summary still goes out
         if error.summary is not None:
             _deliver(error.summary, summary_path, viewing)
@@ -331,12 +332,7 @@ def _run(args: argparse.Namespace) -> int:
         raise
     finally:
         bar.close()
-    summary = outcome if isinstance(outcome, dict) else outcome.summary
     _deliver(summary, summary_path, viewing)
-    if viewing is not None and isinstance(outcome, RunOutcome):  # after the summary: a failed recording
-        from vs_lines.plants.kinematic_recording import record_kinematic_run  # imports rerun: only when recording
-
-        record_kinematic_run(viewing, outcome.setup, outcome.result, outcome.T_part_desired)  # must not cost it
     _say_what_was_written(summary_path, viewing)
     if viewing is not None and viewing.mode == "serve":
         from vs_lines.record import keep_serving  # imports rerun, which is already serving
@@ -374,12 +370,6 @@ def _check_outputs(scenario: Scenario, outputs: dict[str, Path | None]) -> None:
     check_distinct(outputs, scenario.input_files())
 
 
-def _servo_kinematic(args: argparse.Namespace, scenario: Scenario, bar: ProgressBar) -> RunOutcome:
-    bar.phase(SERVOING)
-    return run_scenario(scenario, args.sim, args.controller, args.activation, args.max_steps, args.seed,
-                        progress=bar)
-
-
 def _deliver(summary: dict[str, Any], summary_path: Path | None, viewing: Viewing | None) -> None:
     """Write the summary to its file and print it (on stderr when the recording streams to stdout); printed
     even when the file could not be written, so the run's result is never lost."""
@@ -389,12 +379,6 @@ def _deliver(summary: dict[str, Any], summary_path: Path | None, viewing: Viewin
             write_json(summary_path, summary)
     finally:
         print(dumps(summary), file=sys.stderr if live_stdout else sys.stdout)
-
-
-def _servo_in_cell(args: argparse.Namespace, scenario: Scenario, viewing: Viewing | None,
-                   bar: ProgressBar) -> dict[str, Any]:
-    return run_in_cell(scenario, args.activation, args.max_steps, args.render, args.seed, viewing, progress=bar,
-                       controller=args.controller, on_phase=bar.phase)
 
 
 def _say_what_was_written(summary_path: Path | None, viewing: Viewing | None) -> None:
@@ -512,8 +496,7 @@ def _calibrate(args: argparse.Namespace) -> int:
 
 
 def _track(args: argparse.Namespace) -> int:
-    from vs_lines.studies.track import TrackRequest, run_track  # OpenCV: only here
-    from vs_lines.vision.calibration_file import read_calibration
+    from vs_lines.vision.calibration_file import read_calibration  # OpenCV: only here
 
     scenario = load_scenario(args.scenario)
     inputs = {"SOURCE": args.source, "--taught": args.taught, "--calibration": args.calibration}
@@ -522,11 +505,12 @@ def _track(args: argparse.Namespace) -> int:
         check_output(path, option)
     check_distinct(outputs, {**inputs, **scenario.input_files()})
     calibration = read_calibration(args.calibration) if args.calibration is not None else None
-    request = TrackRequest(args.source, scenario, args.controller, calibration, args.taught, args.topic,
-                           args.results, args.record)
+    frames = Frames(args.source, args.taught, calibration, args.topic, args.results)
     bar = ProgressBar(f"track {args.source.name}")
+    request = RunRequest(args.controller, record=args.record, frames=frames,
+                         progress=lambda done, total: bar(done, total or done))
     try:
-        summary = run_track(request, progress=lambda done, total: bar(done, total or done))
+        summary = run(scenario, args.sim, request, command="track").summary
     finally:
         bar.close()
     if summary["status"] == "interrupted":

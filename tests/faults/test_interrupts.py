@@ -59,7 +59,7 @@ def test_a_cell_run_interrupted_writes_its_summary(tmp_path, signum, status, aft
 
 def test_ctrl_c_before_the_first_cycle_still_writes_the_summary(tmp_path, monkeypatch, capsys):
     """Ctrl-C while teaching (before the loop): exit 130, summary `interrupted`, 0 steps, no traceback."""
-    from vs_lines.loop import run
+    from vs_lines.loop import run_kinematic as run
 
     def teaching_interrupted(*args, **kwargs):
         raise KeyboardInterrupt
@@ -225,7 +225,7 @@ def test_a_run_whose_signal_was_dropped_while_building_ends_interrupted(tmp_path
     """SIGTERM taken in a finaliser before the loop (CI saw one in a URDF parser's iterator closed by the
     garbage collector, and the run went on servoing): the loop's first cycle ends it, exit 143, summary
     interrupted and naming SIGTERM, the recording holding the one sample where it started."""
-    from vs_lines.loop import run
+    from vs_lines.loop import run_kinematic as run
 
     simulate = run.simulate
 

@@ -4,7 +4,8 @@ A plant is what the loop servoes: a sensor (features with their measured noise),
 camera by a screw (or none), and ground truth where one exists (for reports only). Every command that takes a
 plant (``--sim``) asks this registry which plants serve it, and code that behaves differently per plant asks
 the plant's entry what it decides (``entry.renders``, ``entry.has_arm``, ``entry.batched``, ...), never its
-name. Adding a plant is adding an entry here and answering those questions.
+name. Adding a plant is adding an entry here, answering those questions, and naming the module that runs it
+(``runner``: teach, servo, summary, recording, as :mod:`vs_lines.loop.run` asks).
 
 This module imports the standard library and :mod:`vs_lines.errors` only, so that the kinematic path stays
 importable without MuJoCo, Pinocchio, OpenCV or rerun.
@@ -33,6 +34,9 @@ class PlantEntry:
 
     name: str
     doc: str  #: one line for ``--help``
+    #: the module that runs it: ``run(scenario, request) -> RunOutcome`` (:mod:`vs_lines.loop.run`), imported
+    #: by the runner only when the plant runs (a name here, so that the registry stays light)
+    runner: str
     serves: tuple[str, ...]  #: the commands (of :data:`COMMANDS`) that take this plant
     #: why each command of :data:`COMMANDS` it does not serve refuses it (one sentence, with the fix)
     refusals: dict[str, str] = field(default_factory=dict, hash=False)
@@ -80,7 +84,7 @@ _TRACK = "track reads recorded frames (the replay plant): record with --record a
 PLANTS: Final = MappingProxyType({entry.name: entry for entry in (
     PlantEntry(
         KINEMATIC, "the ideal camera moved by the screw, exact features of the part's 3D lines (numpy only; fast, "
-        "batched)", serves=("run", "sweep"),
+        "batched)", "vs_lines.loop.run_kinematic", serves=("run", "sweep"),
         refusals={
             "weld": "the kinematic plant has no arm or torch to weld with: weld in the cell, --sim mujoco",
             "calibrate": "the kinematic plant's ideal camera is exact: there is nothing to calibrate",
@@ -90,11 +94,11 @@ PLANTS: Final = MappingProxyType({entry.name: entry for entry in (
         feature_conditions=True, sweep_batch=50),
     PlantEntry(
         MUJOCO, "the welding cell: the eye-in-hand camera rendered by MuJoCo, the arm through Pinocchio",
-        serves=("run", "sweep", "weld", "calibrate", "snapshot"), refusals={"track": _TRACK},
+        "vs_lines.loop.run_cell", serves=("run", "sweep", "weld", "calibrate", "snapshot"), refusals={"track": _TRACK},
         renders=True, has_arm=True, keeps_outputs=True),
     PlantEntry(
         REPLAY, "recorded frames (images, a video, a vs-lines .rrd) fed to the vision and a law, no actuator",
-        serves=("track",),
+        "vs_lines.loop.run_replay", serves=("track",),
         refusals={
             **dict.fromkeys(("run", "sweep", "weld"), "the replay plant has no actuator: run the vision and a law "
                             "on recorded frames with `vs-lines track SOURCE`"),

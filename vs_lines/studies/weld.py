@@ -299,7 +299,7 @@ def run_weld(scenario: Scenario, settings: WeldSettings, loop: CellLoopConfig,
     (unknown to the robot), reach the junction from the scenario's initial pose, then weld (or play back) the
     seams. Its summary is the reach phase's (as ``vs-lines run``'s) with ``weld``, ``seams`` and ``welded``
     (every chosen seam welded) added."""
-    from vs_lines.loop.run import cell_summary  # the reach phase's summary, as `vs-lines run` writes it
+    from vs_lines.loop.run_cell import cell_summary  # the reach phase's summary, as `vs-lines run` writes it
 
     config = weld_cell_config(scenario)
     session = cell_run.open_session(config, loop.profile, loop.imaging, loop.calibration, loop.render_ahead)

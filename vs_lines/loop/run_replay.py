@@ -1,4 +1,5 @@
-"""``vs-lines track SOURCE``: open the source, teach from the taught frame, replay every frame
+"""The replay plant's runner (the registry's ``runner`` for ``replay``; ``vs-lines track SOURCE``): open the
+recorded frames, teach from the taught frame, run the vision and the law on every frame
 (:mod:`vs_lines.plants.replay`), and keep what it found: one results line per frame (appended and flushed as it
 goes, so an interrupted replay keeps the frames done), the summary, the recording.
 """
@@ -7,7 +8,6 @@ from __future__ import annotations
 
 import contextlib
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -16,9 +16,10 @@ import numpy as np
 from vs_lines.config.scenario import Scenario
 from vs_lines.control.laws import law_spec
 from vs_lines.errors import ReplayError
-from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.interrupt import signals_deferred
+from vs_lines.io.progress import SERVOING
 from vs_lines.io.results import ResultsFile
+from vs_lines.loop.run import Frames, RunOutcome, RunRequest, phases
 from vs_lines.loop.setups import replay_settings
 from vs_lines.plants.replay import (
     FrameOutcome,
@@ -28,27 +29,14 @@ from vs_lines.plants.replay import (
     track_summary,
 )
 from vs_lines.plants.replay_sources import Frame, Source, open_source
+from vs_lines.record.viewing import Viewing
 from vs_lines.vision.decode import read_image
 
 #: Results lines are flushed to disk every this many frames (and at the end, however it ends).
 FLUSH_EVERY = 25
 
 
-@dataclass(frozen=True)
-class TrackRequest:
-    """What the command line asks of a replay."""
-
-    source: Path
-    scenario: Scenario
-    controller: str = "plucker"
-    calibration: CameraCalibration | None = None
-    taught: Path | None = None
-    topic: str | None = None
-    results: Path | None = None
-    record: Path | None = None
-
-
-def taught_image(request: TrackRequest, source: Source) -> tuple[np.ndarray, Source]:
+def taught_image(request: Frames, source: Source) -> tuple[np.ndarray, Source]:
     """The taught frame: ``--taught``, else the one a vs-lines recording carries, else the source's first frame
     (which is then still replayed as frame 0)."""
     if request.taught is not None:
@@ -73,26 +61,37 @@ def taught_image(request: TrackRequest, source: Source) -> tuple[np.ndarray, Sou
     return first.image, source
 
 
-def run_track(request: TrackRequest, progress: Callable[[int, int | None], None] | None = None
-              ) -> dict[str, Any]:
-    """Replay ``request``'s source; returns the summary (status ``tracked``, ``lost_features`` or
-    ``interrupted``). The results lines and the recording are written as it goes."""
-    source = open_source(request.source, request.topic)
-    image, source = taught_image(request, source)
-    settings = replay_settings(request.scenario)
-    camera = camera_of(settings.camera, request.calibration, source)
+def run(scenario: Scenario, request: RunRequest) -> RunOutcome:
+    """Replay ``request.frames`` with ``scenario``'s part, camera and law; the summary's status is ``tracked``,
+    ``lost_features`` or ``interrupted``; the outcome's result is the ``Replay``. The results lines and the
+    recording are written as it goes."""
+    frames = request.frames
+    if frames is None:
+        raise ReplayError("the replay plant runs on recorded frames: give a SOURCE (vs-lines track SOURCE)")
+    source = open_source(frames.source, frames.topic)
+    image, source = taught_image(frames, source)
+    settings = replay_settings(scenario)
+    camera = camera_of(settings.camera, frames.calibration, source)
     if image.shape[:2] != (camera.height, camera.width):
         raise ReplayError(f"the taught frame is {image.shape[1]}×{image.shape[0]}, the camera "
                           f"({camera.source}) {camera.width}×{camera.height}: give the camera's --calibration")
-    replay = Replay(source, settings, law_spec(request.controller), camera, image)
-    dt = settings.dt
+    law = law_spec(request.controller)
+    replay = Replay(source, settings, law, camera, image)
+    phases(request.on_phase)(SERVOING)
+    status = _replay_all(replay, source, frames.results, request.record, request.progress)
+    return RunOutcome(track_summary(replay, status, law.name), replay, settings, settings.T_part_desired)
+
+
+def _replay_all(replay: Replay, source: Source, results_path: Path | None, record: Path | Viewing | None,
+                progress: Callable[[int, int | None], None] | None) -> str:
+    """Every frame through ``replay``, each results line flushed in batches, each frame recorded; the status."""
     recorder = None
-    if request.record is not None:
+    if record is not None:
         from vs_lines.plants.replay_recording import TrackRecorder  # rerun: only when recording
 
-        recorder = TrackRecorder(request.record, replay)
+        recorder = TrackRecorder(record, replay)
     pending: list[dict[str, Any]] = []
-    with _results(request.results) as results:
+    with _results(results_path) as results:
 
         def flush() -> None:
             with signals_deferred():  # written and forgotten together: a signal here neither loses nor repeats
@@ -109,13 +108,13 @@ def run_track(request: TrackRequest, progress: Callable[[int, int | None], None]
                 progress(outcome.record["frame"] + 1, source.count)
 
         try:
-            status = replay_frames(replay, _checked(source, camera.width, camera.height), dt, on_frame)
+            return replay_frames(replay, _checked(source, replay.camera.width, replay.camera.height),
+                                 replay.settings.dt, on_frame)
         finally:
             if results is not None:
                 flush()
             if recorder is not None:
                 recorder.close()
-    return track_summary(replay, status, request.controller)
 
 
 def _checked(source: Source, width: int, height: int) -> Any:
