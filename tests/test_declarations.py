@@ -157,3 +157,33 @@ def test_a_bare_screw_is_reported_in_the_paper_screw_of_geometry_screw(rng):
     u = rng.normal(size=(2, 3, 3))
     turned = np.einsum("bij,bnj->bni", so3_exp(Omega[0:2] * 0.1), u)
     np.testing.assert_allclose(propagate_directions(u, screw, 0.1), turned, atol=1e-15)
+
+
+#: The options that override one scenario key, and the key: their help and choices come from its declaration.
+OVERRIDES = {"--render": ("cell", "render"), "--activation": ("control", "activation"),
+             "--scene": ("scene", "preset"), "--imaging": ("imaging", "preset"), "--robot": ("robot", "model"),
+             "--require-mm": ("control", "required_accuracy_mm"),
+             "--require-deg": ("control", "required_accuracy_deg")}
+
+
+def test_the_options_that_override_a_scenario_key_take_its_declaration():
+    """On every command (calibrate's --render and snapshot's --scene excepted, which are not overrides: they
+    have their own defaults), an option that overrides a scenario key offers the key's choices and says the
+    key, its unit and its documentation: --help is written from the declaration, never beside it."""
+    from vs_lines.cli import _parser
+
+    commands = next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction))
+    seen = 0
+    for name, command in commands.choices.items():
+        for action in command._actions:
+            flag = next((f for f in action.option_strings if f in OVERRIDES), None)
+            if flag is None or (name, flag) in {("calibrate", "--render"), ("snapshot", "--scene")}:
+                continue
+            section, key = OVERRIDES[flag]
+            declared = SCHEMA[section][key]
+            assert tuple(action.choices or ()) == declared.choices, (name, flag)
+            shown = " ".join(action.help.replace("%%", "%").split())
+            assert f"[{section}] {key}" in shown and " ".join(declared.doc.split()) in shown, (name, flag)
+            assert action.default is None, (name, flag)  # the scenario's value unless given
+            seen += 1
+    assert seen >= 12  # run (6), weld (5), sweep (4): the check saw them

@@ -11,7 +11,8 @@ from pathlib import Path
 from typing import Any
 
 from vs_lines import __version__
-from vs_lines.config.scenario import Scenario, builtin_scenarios, load_scenario
+from vs_lines.config.key_table import value_text
+from vs_lines.config.scenario import SCHEMA, Scenario, builtin_scenarios, load_scenario
 from vs_lines.errors import OutputError, RecordingError, VsLinesError
 from vs_lines.interrupt import exit_status, signal_name, signals_as_exceptions
 from vs_lines.io import check_distinct, check_folder, check_output, dumps, write_json
@@ -19,7 +20,6 @@ from vs_lines.io.progress import SWEEPING, ProgressBar
 from vs_lines.loop.run import CONTROLLERS, Frames, RunRequest, run
 from vs_lines.loop.setups import cell_config, cell_loop
 from vs_lines.loop.summary import build_summary, final_errors
-from vs_lines.model.imaging import PRESET
 from vs_lines.model.scenery import PRESETS, scene_preset
 from vs_lines.plants import check_serves, choices, default, plant, plants_help
 from vs_lines.record.viewing import Viewing, add_viewing_args, viewing_from_args
@@ -96,12 +96,10 @@ def _add_run(commands: Any) -> None:
     run = commands.add_parser("run", help="servo one scenario and print its JSON summary")
     run.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
     _add_sim(run, "run")
-    run.add_argument("--render", choices=RENDER.choices, help="render profile in the cell (default: the "
-                     "scenario's [cell] render)")
+    _override(run, "--render", "cell", "render")
     run.add_argument("--controller", choices=CONTROLLERS, default="plucker",
                      help="control law (default: %(default)s): " + _laws_help())
-    run.add_argument("--activation", choices=("sequential", "simultaneous", "smooth"),
-                     help="override the scenario's activation schedule")
+    _override(run, "--activation", "control", "activation")
     run.add_argument("--summary", type=Path, default=None,
                      help=f"also write the JSON summary to this file (default in the cell: {CELL_SUMMARY})")
     run.add_argument("--max-steps", type=_positive_int, help="override the scenario's step budget")
@@ -109,10 +107,8 @@ def _add_run(commands: Any) -> None:
                      "scenarios are deterministic)")
     add_viewing_args(run, f"default in the cell: {CELL_RECORDING}; a kinematic run records only when asked")
     _add_requirement_args(run)
-    run.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (the cell's "
-                     "surroundings; default: the scenario's, clean)")
-    run.add_argument("--robot", metavar="NAME|PATH", help="override the scenario's [robot] model in the cell: "
-                     "ur3, ur5, ur10, panda or a URDF or MJCF path (default: the scenario's, ur5)")
+    _override(run, "--scene", "scene", "preset")
+    _override(run, "--robot", "robot", "model", metavar="NAME|PATH")
     run.set_defaults(command=_run)
 
 
@@ -122,17 +118,15 @@ def _add_weld(commands: Any) -> None:
                                "JSON summary with its `seams`")
     weld.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
     _add_sim(weld, "weld")
-    weld.add_argument("--render", choices=RENDER.choices, help="render profile (default: the scenario's [cell] "
-                      "render)")
+    _override(weld, "--render", "cell", "render")
     weld.add_argument("--controller", choices=CONTROLLERS, default="plucker", help="law of the reach phase")
-    weld.add_argument("--activation", choices=("sequential", "simultaneous", "smooth"),
-                      help="override the scenario's activation schedule")
+    _override(weld, "--activation", "control", "activation")
     weld.add_argument("--summary", type=Path, default=None, help=f"also write the JSON summary to this file "
                       f"(default: {WELD_SUMMARY})")
     weld.add_argument("--max-steps", type=_positive_int, help="override the reach phase's step budget")
     weld.add_argument("--seed", type=_seed, default=0, help="random seed, recorded in the summary")
     add_viewing_args(weld, f"default: {WELD_RECORDING}: the part, the true seams, the beads and the errors")
-    weld.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset")
+    _override(weld, "--scene", "scene", "preset")
     _add_requirement_args(weld)
     weld.add_argument("--speed", type=float, default=10.0, metavar="MM_S", help="travel speed [mm/s] (default: "
                       "%(default)s)")
@@ -167,13 +161,12 @@ def _add_sweep(commands: Any) -> None:
     sweep.add_argument("--controller", action="append", choices=CONTROLLERS,
                        help="law to sweep; repeat for several (default: plucker)")
     _add_sim(sweep, "sweep")
-    sweep.add_argument("--scene", choices=PRESETS, help="override the scenario's [scene] preset (--sim mujoco)")
+    _override(sweep, "--scene", "scene", "preset")
     _add_requirement_args(sweep)
     sweep.add_argument("--unbounded", action="store_true", help="no image borders (for very large rotations)")
     sweep.add_argument("--condition", default="nominal", help="robustness condition of the kinematic simulator: "
                        + ", ".join(CONDITIONS).replace("%", "%%"))
-    sweep.add_argument("--imaging", choices=PRESET.choices, help="camera preset of --sim mujoco, replacing the "
-                       "scenario's [imaging] preset (its own [imaging] keys still override it)")
+    _override(sweep, "--imaging", "imaging", "preset")
     sweep.add_argument("--workers", type=_positive_int, help="parallel processes (default: one per CPU)")
     sweep.add_argument("--backend", choices=("local", "ray"), default="local",
                        help="local worker processes, or Ray tasks (RAY_ADDRESS or a local Ray instance)")
@@ -286,10 +279,19 @@ def _seed(text: str) -> int:
 
 def _add_requirement_args(parser: argparse.ArgumentParser) -> None:
     """--require-mm and --require-deg: the scenario's [control] required_accuracy_mm and _deg."""
-    parser.add_argument("--require-mm", type=float, metavar="MM", help="servo until the stated translation "
-                        "bound is within MM [mm], else end accuracy_not_reached (default: the scenario's [control] "
-                        "required_accuracy_mm, none)")
-    parser.add_argument("--require-deg", type=float, metavar="DEG", help="the same for the rotation bound [deg]")
+    _override(parser, "--require-mm", "control", "required_accuracy_mm", metavar="MM", type=float)
+    _override(parser, "--require-deg", "control", "required_accuracy_deg", metavar="DEG", type=float)
+
+
+def _override(parser: argparse.ArgumentParser, flag: str, section: str, key: str, **options: Any) -> None:
+    """``flag``: this run's [section] key, in place of the scenario's; its choices, unit and meaning from the
+    key's one declaration (:data:`vs_lines.config.scenario.SCHEMA`), its value checked there too."""
+    declared = SCHEMA[section][key]
+    unit = f" [{declared.unit}]" if declared.unit else ""
+    default = "none" if declared.default is None else value_text(declared.default)
+    text = (f"[{section}] {key}{unit} for this run: {declared.doc} (default: the scenario's; the built-in "
+            f"default is {default})")
+    parser.add_argument(flag, choices=declared.choices or None, help=text.replace("%", "%%"), **options)
 
 
 def _metres_degrees(text: str) -> tuple[float, float]:
