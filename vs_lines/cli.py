@@ -17,10 +17,7 @@ from vs_lines.errors import OutputError, RecordingError, VsLinesError
 from vs_lines.interrupt import exit_status, signal_name, signals_as_exceptions
 from vs_lines.io import check_distinct, check_folder, check_output, dumps, write_json
 from vs_lines.io.progress import SWEEPING, ProgressBar
-from vs_lines.loop.run import CONTROLLERS, Frames, RunRequest, run
-from vs_lines.loop.setups import cell_config, cell_loop
-from vs_lines.loop.summary import build_summary, final_errors
-from vs_lines.model.scenery import PRESETS, scene_preset
+from vs_lines.loop.run import CONTROLLERS, Frames, RunRequest, interrupted_summary, run
 from vs_lines.plants import check_serves, choices, default, plant, plants_help
 from vs_lines.record.viewing import Viewing, add_viewing_args, viewing_from_args
 from vs_lines.settings import CALIBRATION_RENDER, RENDER
@@ -188,7 +185,9 @@ def _add_snapshot(commands: Any) -> None:
     """`vs-lines snapshot`: the cell's two pictures."""
     snapshot = commands.add_parser("snapshot", help="write camera.png (eye-in-hand view) and cell.png (overview)")
     snapshot.add_argument("--out", type=Path, default=Path("."), help="output folder (default: %(default)s)")
-    snapshot.add_argument("--scene", choices=PRESETS, default="clean", help="[scene] preset (default: %(default)s)")
+    scene = SCHEMA["scene"]["preset"]
+    snapshot.add_argument("--scene", choices=scene.choices, default=scene.default,
+                          help="[scene] preset (default: %(default)s)")
     _add_sim(snapshot, "snapshot")
     snapshot.set_defaults(command=_snapshot)
 
@@ -330,7 +329,7 @@ def _run(args: argparse.Namespace) -> int:
             _deliver(error.summary, summary_path, viewing)
         raise
     except KeyboardInterrupt:  # building or teaching (the loop itself ends as interrupted): say so, then exit
-        _deliver(_interrupted_summary(args, args.sim, scenario, bar.current.name), summary_path, viewing)
+        _deliver(interrupted_summary(scenario, args.sim, request, bar.current.name), summary_path, viewing)
         raise
     finally:
         bar.close()
@@ -348,16 +347,6 @@ def _run_status(status: str) -> int:
     if status == "interrupted":
         return exit_status()
     return EXIT_CONVERGED if status == "converged" else EXIT_NOT_CONVERGED
-
-
-def _interrupted_summary(args: argparse.Namespace, sim: str, scenario: Scenario, phase: str) -> dict[str, Any]:
-    """The summary of a run interrupted before its first cycle (while ``phase``): status interrupted, no
-    figures."""
-    activation = args.activation or scenario.values["control"]["activation"]
-    final = final_errors(*[float("nan")] * 5)
-    message = f"interrupted ({signal_name()}) before the first servo cycle (while {phase})"
-    return build_summary(scenario.name, sim, args.controller, activation, args.seed, "interrupted", 0, 0.0,
-                         final, {}, 0, message=message)
 
 
 def _recording(viewing: Viewing | None) -> Path | None:
@@ -405,23 +394,20 @@ def _weld(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario).with_scene(args.scene).with_requirement(args.require_mm, args.require_deg)
     scenario.check_plant(args.sim)
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
-    loop = cell_loop(scenario, args.activation, args.max_steps, args.render, args.controller, args.seed)
+    request = RunRequest(args.controller, args.activation, args.max_steps, args.seed, args.render, viewing)
     try:
-        run = run_weld(scenario, settings, loop)
+        summary = run_weld(scenario, settings, request).summary
+    except RecordingError as error:  # the weld ended, its recording failed: its figures still go out
+        if error.summary is not None:
+            _deliver(error.summary, summary_path, viewing)
+        raise
     except KeyboardInterrupt:  # outside the servo loops (which end as interrupted): building, teaching, moving
-        summary = _interrupted_summary(args, args.sim, scenario, "building the cell, teaching or moving to a seam")
+        summary = interrupted_summary(scenario, args.sim, request, "building the cell, teaching or moving to a seam")
         summary.update(seams=[{"seam": name, "status": "not_welded", "message": "interrupted"}
                               for name in settings.seams], welded=False)
         _deliver(summary, summary_path, viewing)
         raise
-    summary = run.summary
-    write_json(summary_path, summary)  # first: a recording that fails must not lose the weld's figures
-    if viewing is not None:
-        from vs_lines.studies.weld_recording import record_weld
-
-        camera = cell_config(scenario).camera
-        record_weld(viewing, run, camera.K, camera.width, camera.height)
-    print(dumps(summary))
+    _deliver(summary, summary_path, viewing)
     _say_what_was_written(summary_path, viewing)
     if summary["status"] == "interrupted":
         return exit_status()
@@ -475,10 +461,9 @@ def _report(args: argparse.Namespace) -> int:
 
 def _snapshot(args: argparse.Namespace) -> int:
     check_folder(args.out, "--out")
-    from vs_lines.cell.config import CellConfig  # imports MuJoCo and Pinocchio: only here
-    from vs_lines.studies.snapshot import write_snapshots
+    from vs_lines.studies.snapshot import write_snapshots  # imports MuJoCo and Pinocchio: only here
 
-    for path in write_snapshots(args.out, CellConfig(scene=scene_preset(args.scene))).values():
+    for path in write_snapshots(args.out, scene=args.scene).values():
         print(path)
     return EXIT_CONVERGED
 

@@ -19,13 +19,14 @@ from typing import Any, NamedTuple, Protocol
 import numpy as np
 
 from vs_lines.config.scenario import Scenario
-from vs_lines.control.laws import LAWS, LawSpec
+from vs_lines.control.laws import LAWS, LawSpec, law_spec
 from vs_lines.errors import ScenarioError
 from vs_lines.geometry.calibration import CameraCalibration
 from vs_lines.geometry.vectors import Array
-from vs_lines.interrupt import raise_pending
+from vs_lines.interrupt import raise_pending, signal_name
 from vs_lines.io.progress import Phase
 from vs_lines.kinematic.teach import TEACH_STEPS_M
+from vs_lines.loop.summary import build_summary, final_errors
 from vs_lines.plants import KINEMATIC, MUJOCO, check_serves, choices, default
 from vs_lines.record.viewing import Viewing
 from vs_lines.settings import Profile
@@ -137,6 +138,15 @@ def run_in_cell(
     .rrd path or a live viewer; ``on_phase`` hears each phase start, ``progress`` its counts."""
     return run(scenario, MUJOCO, RunRequest(controller, activation, max_steps, seed, render, record, progress,
                                             on_phase)).summary
+
+
+def interrupted_summary(scenario: Scenario, plant: str, request: RunRequest, phase: str) -> dict[str, Any]:
+    """The summary of a run interrupted before its first servo cycle (while ``phase``): status interrupted,
+    no figures (NaN errors, 0 steps), the signal named."""
+    activation = request.activation or scenario.values["control"]["activation"]
+    message = f"interrupted ({signal_name()}) before the first servo cycle (while {phase})"
+    return build_summary(scenario.name, plant, law_spec(request.controller).name, activation, request.seed,
+                         "interrupted", 0, 0.0, final_errors(*[float("nan")] * 5), {}, 0, message=message)
 
 
 def phases(on_phase: Callable[[Phase], None] | None) -> Callable[[Phase], None]:

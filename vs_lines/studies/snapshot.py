@@ -4,6 +4,7 @@ PNG files. Here in ``servo`` because it needs both the cell (MuJoCo) and the arm
 
 from __future__ import annotations
 
+import dataclasses
 import pathlib
 
 from vs_lines.cell.config import CellConfig
@@ -12,14 +13,19 @@ from vs_lines.cell.render import make_renderer
 from vs_lines.cell.scene import EYE_CAMERA, OVERVIEW_CAMERA
 from vs_lines.cell.state import make_cell, set_joint_positions
 from vs_lines.cell.views import default_desired_pose
+from vs_lines.model.scenery import scene_preset
 from vs_lines.robot import load_robot, solve_ik
 from vs_lines.vision.image import write_png
 
 
-def write_snapshots(out_dir: pathlib.Path, config: CellConfig | None = None) -> dict[str, pathlib.Path]:
+def write_snapshots(out_dir: pathlib.Path, config: CellConfig | None = None, scene: str | None = None
+                    ) -> dict[str, pathlib.Path]:
     """Write ``camera.png`` (eye-in-hand view at the default desired pose, the camera's resolution) and
-    ``cell.png`` (overview, same size) into ``out_dir`` (created if needed); returns {name: path}."""
+    ``cell.png`` (overview, same size) into ``out_dir`` (created if needed) of the cell ``config`` (default:
+    the built-in one, around it the ``scene`` preset if given); returns {name: path}."""
     config = config or CellConfig()
+    if scene is not None:
+        config = dataclasses.replace(config, scene=scene_preset(scene))
     cell = make_cell(config)
     robot = load_robot(config.rig)
     set_joint_positions(cell, solve_ik(robot, default_desired_pose(config), robot.ready_q))

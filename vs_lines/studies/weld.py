@@ -24,6 +24,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -36,7 +37,7 @@ from vs_lines.config.scenario import Scenario
 from vs_lines.control.laws import LawContext
 from vs_lines.control.measurement import Measurement, unmeasured
 from vs_lines.control.seam import WeldGeometry, beam_hit, camera_on_seam, plate_normals, weld_geometry
-from vs_lines.errors import ScenarioError
+from vs_lines.errors import RecordingError, ScenarioError
 from vs_lines.geometry.camera import project
 from vs_lines.geometry.features import LineFeatures
 from vs_lines.geometry.laser import laser_beam
@@ -44,10 +45,12 @@ from vs_lines.geometry.se3 import inverse, make_pose, so3_exp
 from vs_lines.geometry.vectors import Array
 from vs_lines.loop.floor import Tolerances
 from vs_lines.loop.loop import LoopSettings, LoopStep, run_loop
-from vs_lines.loop.setups import cell_config
-from vs_lines.plants import cell_run
+from vs_lines.loop.run import RunRequest
+from vs_lines.loop.setups import cell_config, cell_loop
+from vs_lines.plants import MUJOCO, cell_run
 from vs_lines.plants.cell_loop import CellLoopConfig
 from vs_lines.plants.weld_plant import SeamModel, SeamPlant, seam_law
+from vs_lines.record.viewing import Viewing
 from vs_lines.validation import Spec, check_fields
 from vs_lines.vision.seam import SeamTracker
 
@@ -293,14 +296,18 @@ class WeldRun(NamedTuple):
     plate_size: float  #: [m] the seams' length
 
 
-def run_weld(scenario: Scenario, settings: WeldSettings, loop: CellLoopConfig,
+def run_weld(scenario: Scenario, settings: WeldSettings, request: RunRequest,
              on_step: Callable[[LoopStep], None] | None = None) -> WeldRun:
     """Teach the scenario's view of the part at its nominal pose, move the part by ``settings.part_offset``
     (unknown to the robot), reach the junction from the scenario's initial pose, then weld (or play back) the
     seams. Its summary is the reach phase's (as ``vs-lines run``'s) with ``weld``, ``seams`` and ``welded``
-    (every chosen seam welded) added."""
+    (every chosen seam welded) added. ``request`` holds the reach phase's law and overrides and where the
+    recording goes (written once the summary is: a failed one carries it, :class:`RecordingError`)."""
     from vs_lines.loop.run_cell import cell_summary  # the reach phase's summary, as `vs-lines run` writes it
 
+    scenario.check_plant(MUJOCO)
+    loop = cell_loop(scenario, request.activation, request.max_steps, request.render, request.controller,
+                     request.seed)
     config = weld_cell_config(scenario)
     session = cell_run.open_session(config, loop.profile, loop.imaging, loop.calibration, loop.render_ahead)
     try:
@@ -327,4 +334,18 @@ def run_weld(scenario: Scenario, settings: WeldSettings, loop: CellLoopConfig,
                        "part_position": [round(float(v), 4) for v in T_nominal[:3, 3]]}
     summary["seams"] = [seam_summary(w, settings, T_true, sag, config.part.plate_size) for w in welds] + skipped
     summary["welded"] = all(s["status"] == "welded" for s in summary["seams"])
-    return WeldRun(summary, welds, T_true, sag, settings, config.part.plate_size)
+    run = WeldRun(summary, welds, T_true, sag, settings, config.part.plate_size)
+    if request.record is not None:
+        _record(request.record, run, config.camera)
+    return run
+
+
+def _record(target: Path | Viewing, run: WeldRun, camera: vc.CameraConfig) -> None:
+    """Record the weld; a recording that fails carries the weld's summary (the caller still writes it)."""
+    from vs_lines.studies.weld_recording import record_weld  # rerun: only when recording
+
+    try:
+        record_weld(target, run, camera.K, camera.width, camera.height)
+    except RecordingError as error:
+        error.summary = run.summary
+        raise
