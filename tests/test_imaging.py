@@ -119,6 +119,17 @@ def test_defocus_blurs_a_step_as_a_gaussian():
     assert np.abs(blurred[8, :, 0] - expected).max() <= 1.0
 
 
+def test_each_formation_step_is_timed():
+    """form_image reports the time of each step it took (the cell plant's timing_ms.formation_<step>), and
+    only those: blur, noise, quantise here; the ideal camera takes none."""
+    image = np.full((48, 64, 3), 90, np.uint8)
+    timing: dict[str, float] = {}
+    form_image(image, Imaging(blur_sigma_px=1.0, noise_sigma=2.0), None, np.random.default_rng(0), timing)
+    assert set(timing) == {"blur", "noise", "quantise"} and all(ms >= 0.0 for ms in timing.values())
+    untouched: dict[str, float] = {}
+    assert form_image(image, Imaging(), None, np.random.default_rng(0), untouched) is image and not untouched
+
+
 def test_sensor_noise_is_shot_plus_read_fresh_and_seeded():
     """σ = 4 at mid-grey: the spread at grey 40 and 200 is σ √(¼ + ¾ s/128) within 3 %, unbiased; two frames
     differ, the same seed repeats them."""

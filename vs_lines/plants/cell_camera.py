@@ -44,6 +44,7 @@ class Camera:
         self.rng = np.random.default_rng(imaging.seed)
         self._in_flight: deque[np.ndarray | Future[np.ndarray]] = deque()  # renders taken, not yet delivered
         self._flushed = True
+        self.formation_ms: dict[str, float] = {}  #: the last frame's image formation, by step [ms]
 
     @property
     def delay(self) -> int:
@@ -59,7 +60,8 @@ class Camera:
             self._in_flight.append(self.renderer.render_async() if self.render_ahead else self.renderer.render())
         taken = self._in_flight.popleft()
         render = taken.result() if isinstance(taken, Future) else taken
-        return form_image(render, self.imaging, self.lens, self.rng)
+        self.formation_ms = {}
+        return form_image(render, self.imaging, self.lens, self.rng, self.formation_ms)
 
     def flush(self) -> None:
         """Drop the frames in flight: the next frame is of the cell as it is now (the arm put there, at rest)."""

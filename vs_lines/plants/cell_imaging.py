@@ -4,11 +4,18 @@
 Distortion: the ideal render is taken wider than the image, with the same focal length
 (:class:`LensMap`), so that every pixel of the distorted image has its ideal point inside it; each output pixel
 p_d then takes the render's grey at K' · undistort(K⁻¹ p_d) (``cv2.remap``, bilinear), K' the render's
-intrinsics (the image's principal point shifted by the margin).
+intrinsics (the image's principal point shifted by the margin). The float map is kept: OpenCV's fixed-point form
+(``cv2.convertMaps``, 1/32-pixel interpolation weights) remaps about 1 ms faster, and its edges are the float
+map's within 0.007 px, but it moved the laser spot by 0.014 px on the harsh lens's test view, three times the
+spot's own noise (0.003–0.005 px).
+
+Each step's time is kept when asked (``timing``): ``lens``, ``blur``, ``exposure``, ``noise``, ``quantise``,
+``jpeg`` [ms]; the cell plant reports their medians per servo cycle as ``timing_ms.formation_<step>``.
 """
 
 from __future__ import annotations
 
+import time
 from typing import NamedTuple
 
 import cv2
@@ -75,25 +82,49 @@ def jpeg_round_trip(image: np.ndarray, quality: int) -> np.ndarray:
     return np.ascontiguousarray(decoded[..., ::-1])
 
 
-def form_image(render: np.ndarray, imaging: Imaging, lens: LensMap | None, rng: np.random.Generator) -> np.ndarray:
-    """The frame (H, W, 3) uint8 the camera gives of the ideal ``render`` (the wide one when ``lens``)."""
+def form_image(render: np.ndarray, imaging: Imaging, lens: LensMap | None, rng: np.random.Generator,
+               timing: dict[str, float] | None = None) -> np.ndarray:
+    """The frame (H, W, 3) uint8 the camera gives of the ideal ``render`` (the wide one when ``lens``); each
+    step's duration [ms] in ``timing[step]`` when given."""
     ideal = (imaging.noise_sigma == 0 and imaging.exposure == 1 and imaging.blur_sigma_px == 0
              and imaging.jpeg_quality == 0)
     if lens is None and ideal:
         return render
+    lap = _Laps(timing)
     if lens is not None:  # on the 8-bit render: as exact as the render, and a third faster than on floats
         render = cv2.remap(render, lens.map_x, lens.map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        lap("lens")
         if ideal:
             return render
     signal = render.astype(np.float32)
     if imaging.blur_sigma_px > 0:
         signal = np.asarray(cv2.GaussianBlur(signal, (0, 0), imaging.blur_sigma_px, borderType=cv2.BORDER_REPLICATE),
                             dtype=np.float32)
+        lap("blur")
     if imaging.exposure != 1:
         signal *= np.float32(imaging.exposure)
         np.minimum(signal, 255.0, out=signal)
+        lap("exposure")
     if imaging.noise_sigma > 0:
         signal += sensor_noise(signal, imaging.noise_sigma, rng)
+        lap("noise")
     np.clip(np.rint(signal, out=signal), 0.0, 255.0, out=signal)
     frame = signal.astype(np.uint8)
-    return jpeg_round_trip(frame, imaging.jpeg_quality) if imaging.jpeg_quality > 0 else frame
+    lap("quantise")
+    if imaging.jpeg_quality > 0:
+        frame = jpeg_round_trip(frame, imaging.jpeg_quality)
+        lap("jpeg")
+    return frame
+
+
+class _Laps:
+    """Each call sets ``timing[step]`` to the time since the last one [ms] (nothing without a ``timing``)."""
+
+    def __init__(self, timing: dict[str, float] | None) -> None:
+        self.timing, self.last = timing, time.perf_counter()
+
+    def __call__(self, step: str) -> None:
+        if self.timing is not None:
+            now = time.perf_counter()
+            self.timing[step] = (now - self.last) * 1e3
+            self.last = now

@@ -94,6 +94,8 @@ class CellPlant:
         t2 = time.perf_counter()
         self.timing["render"].append(self.camera.renderer.last_draw_ms)
         self.timing["frame"].append((t1 - t0) * 1e3)
+        for step, ms in self.camera.formation_ms.items():
+            self.timing.setdefault(f"formation_{step}", []).append(ms)
         self.timing["vision"].append((t2 - t1) * 1e3)
         if complete:
             self._previous = (features.u, np.zeros(6))
