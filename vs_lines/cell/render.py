@@ -48,6 +48,7 @@ import mujoco
 import numpy as np
 
 from vs_lines import settings
+from vs_lines.cell.culling import HIDDEN_GROUP, cullable, visible_geoms
 from vs_lines.cell.errors import CellError, RenderBackendError
 from vs_lines.cell.frames import Cell
 from vs_lines.cell.scene import EYE_CAMERA, OVERVIEW_CAMERA
@@ -205,22 +206,39 @@ class CellRenderer:
         self.gl.shutdown()
 
     def _update_scene(self) -> None:
-        """The cell's current state into the scene (CPU only: no GL), planes drawn last."""
+        """The cell's current state into the scene (CPU only: no GL), planes drawn last; without shadows, the
+        geoms wholly outside the view left out (:mod:`vs_lines.cell.culling`: the same image, fewer vertices)."""
+        self._fill_scene()
+        shadows = self.profile == "quality"
+        model = self.cell.model
+        if cullable(model, shadows):
+            hidden = ~visible_geoms(self.renderer.scene.camera[0], self.renderer.width, self.renderer.height,
+                                    self.cell.data.geom_xpos, model.geom_rbound) & (model.geom_rbound > 0.0)
+            if hidden.any():  # planes (rbound 0: unbounded) are always drawn
+                groups = model.geom_group.copy()
+                model.geom_group[hidden] = HIDDEN_GROUP
+                try:
+                    self._fill_scene()
+                finally:
+                    model.geom_group[:] = groups
+        scene = self.renderer.scene
+        scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
+        draw_planes_last(scene)
+
+    def _fill_scene(self) -> None:
+        """MuJoCo's scene update from the cell's state, with the wide frustum of a distorting lens."""
         if self.lens is None:
             self.renderer.update_scene(self.cell.data, camera=self.camera, scene_option=self.option)
-        else:  # the scene's frustum is taken from the model's camera when the scene is updated
-            index = self.cell.model.camera(self.camera).id
-            saved = {name: np.copy(getattr(self.cell.model, name)[index]) for name in self.lens}
-            try:
-                for name, value in self.lens.items():
-                    getattr(self.cell.model, name)[index] = value
-                self.renderer.update_scene(self.cell.data, camera=self.camera, scene_option=self.option)
-            finally:
-                for name, value in saved.items():
-                    getattr(self.cell.model, name)[index] = value
-        scene = self.renderer.scene
-        scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = self.profile == "quality"
-        draw_planes_last(scene)
+            return
+        index = self.cell.model.camera(self.camera).id  # the scene's frustum is the model camera's
+        saved = {name: np.copy(getattr(self.cell.model, name)[index]) for name in self.lens}
+        try:
+            for name, value in self.lens.items():
+                getattr(self.cell.model, name)[index] = value
+            self.renderer.update_scene(self.cell.data, camera=self.camera, scene_option=self.option)
+        finally:
+            for name, value in saved.items():
+                getattr(self.cell.model, name)[index] = value
 
     def _jittered(self) -> Callable[[], np.ndarray]:
         """Shift the scene's samples to the next offset of :data:`JITTER`; the draw for the GL thread."""
