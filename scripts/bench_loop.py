@@ -31,6 +31,7 @@ import json
 import math
 import os
 import time
+from pathlib import Path
 from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: it picks its GL backend then
@@ -38,7 +39,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: it picks
 import numpy as np
 
 from vs_lines.config.scenario import builtin_scenarios, load_scenario
+from vs_lines.io import write_text
 from vs_lines.io.progress import SERVOING, Phase
+from vs_lines.io.provenance import stamp
 from vs_lines.loop.run_cell import teach_and_servo
 from vs_lines.loop.setups import cell_loop
 from vs_lines.model.imaging import PRESET
@@ -107,6 +110,8 @@ def main() -> None:
     parser.add_argument("--scenario", action="append", help="a built-in scenario; repeat (default: all)")
     parser.add_argument("--max-steps", type=int, help="override each scenario's step budget in the cell")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON on the last line")
+    parser.add_argument("--write", type=Path, metavar="PAGE.md",
+                        help="also write the per-stage table, stamped with the commit and date, to this page")
     args = parser.parse_args()
     cases = {_label(v, i, c): (v, i, c) for v, i, c in itertools.product(args.variant or ["progressive", "quality"],
                                                                         args.imaging or [None], args.scene or [None])}
@@ -122,6 +127,8 @@ def main() -> None:
     report: dict[str, Any] = {"cases": {case: summarise(runs[case]) for case in cases}}
     first = report["cases"][next(iter(cases))]["cycles_per_s_median"]
     report["cycles_per_s_ratio"] = {c: first / report["cases"][c]["cycles_per_s_median"] for c in list(cases)[1:]}
+    if args.write is not None:
+        write_text(args.write, stage_table(report, names))
     if args.json:
         print(json.dumps(report))
         return
@@ -132,6 +139,32 @@ def main() -> None:
               f"{figures['converged']}/{figures['runs']} converged")
     ratios = {case: round(ratio, 2) for case, ratio in report["cycles_per_s_ratio"].items()}
     print("cycles/s ratio (the first case over each):", ratios)
+
+
+#: The stages of a cycle, in the order of the table's columns (those no case had are left out).
+STAGES = ("render", "formation_lens", "formation_blur", "formation_exposure", "formation_noise",
+          "formation_quantise", "formation_jpeg", "vision", "control", "robot", "physics", "cycle")
+
+
+def stage_table(report: dict[str, Any], names: list[str]) -> str:
+    """The page of :func:`main`'s ``report``: per case its cycles/s, its ratio to the first case and each
+    stage's median [ms] (the render in the GL thread, the rest in the loop's: with rendering ahead a cycle
+    takes the longer of the two, not their sum), stamped."""
+    cases = report["cases"]
+    stages = [s for s in STAGES if any(s in c["stages_ms_median"] for c in cases.values())]
+    first = next(iter(cases))
+    lines = ["# The closed loop's stages per camera and scene", "",
+             f"Written by `scripts/bench_loop.py --write` ({stamp()}); scenarios: {', '.join(names)}; medians "
+             "over the scenarios of each run's per-cycle medians; the cases alternated A/B per scenario. The "
+             "render runs in its GL thread while the loop measures the last frame, so a cycle takes the "
+             "longer of the render and the rest, not their sum.", "",
+             "| case | cycles/s | ratio to " + first + " | " + " | ".join(f"{s} [ms]" for s in stages) + " |",
+             "|---|---|---|" + "---|" * len(stages)]
+    for case, figures in cases.items():
+        ratio = figures["cycles_per_s_median"] and cases[first]["cycles_per_s_median"] / figures["cycles_per_s_median"]
+        cells = [f"{figures['stages_ms_median'][s]:.2f}" if s in figures["stages_ms_median"] else "–" for s in stages]
+        lines.append(f"| {case} | {figures['cycles_per_s_median']:.1f} | {ratio:.2f} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
 
 
 def _label(variant: str, imaging: str | None, scene: str | None) -> str:
