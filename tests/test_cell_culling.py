@@ -67,3 +67,23 @@ def test_nothing_is_culled_with_shadows_or_a_mirror():
     assert not culling.cullable(cell.model, shadows=True)
     cell.model.mat_reflectance[0] = 0.3
     assert not culling.cullable(cell.model, shadows=False)
+
+
+def test_the_frustum_tested_is_the_one_drawn():
+    """MuJoCo's scene holds two eyes ±ipd/2 apart along the camera's x axis even in mono; a mono render draws
+    with their average, the camera itself: culling with one eye cut the laser spot at the edge of the weld's
+    close-up view (3.4 cm off at 7 cm), so the camera tested must be the eye camera's own pose."""
+    config = vc.CellConfig()
+    session = cell_run.open_session(config, "fast", Imaging())
+    try:
+        cell_run.go_to(session, vc.default_desired_pose(config))
+        renderer = session.camera.renderer
+        renderer.render()
+        scene, cell = renderer.renderer.scene, session.cell
+        camera = culling.drawn_camera(scene)
+        index = cell.model.camera(renderer.camera).id
+        np.testing.assert_allclose(camera.pos, cell.data.cam_xpos[index], atol=1e-6)
+        np.testing.assert_allclose(camera.forward, -cell.data.cam_xmat[index].reshape(3, 3)[:, 2], atol=1e-6)
+        assert np.linalg.norm(np.asarray(scene.camera[0].pos) - cell.data.cam_xpos[index]) > 0.01  # one eye is off
+    finally:
+        session.renderer.close()

@@ -31,6 +31,13 @@ def cullable(model: mujoco.MjModel, shadows: bool) -> bool:
     return not shadows and not bool(np.any(model.mat_reflectance > 0.0))
 
 
+def drawn_camera(scene: mujoco.MjvScene) -> mujoco.MjvGLCamera:
+    """The camera a mono render draws with: the average of the scene's two eyes (MuJoCo places them ±ipd/2
+    along the camera's x axis even without stereo, 3.4 cm apart by default: either eye alone would cull what
+    lies near one side of the view)."""
+    return mujoco.mjv_averageCamera(scene.camera[0], scene.camera[1])
+
+
 def visible_geoms(scene_camera: mujoco.MjvGLCamera, width: int, height: int, centres: Array, radii: Array) -> Array:
     """(N,) bool: the spheres (``centres`` (N, 3) [m], ``radii`` (N,) [m], world) that reach into the
     frustum of ``scene_camera`` (a ``width`` × ``height`` image [px], widened by :data:`MARGIN_PX`)."""

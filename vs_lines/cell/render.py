@@ -48,7 +48,7 @@ import mujoco
 import numpy as np
 
 from vs_lines import settings
-from vs_lines.cell.culling import HIDDEN_GROUP, cullable, visible_geoms
+from vs_lines.cell.culling import HIDDEN_GROUP, cullable, drawn_camera, visible_geoms
 from vs_lines.cell.errors import CellError, RenderBackendError
 from vs_lines.cell.frames import Cell
 from vs_lines.cell.scene import EYE_CAMERA, OVERVIEW_CAMERA
@@ -212,7 +212,7 @@ class CellRenderer:
         shadows = self.profile == "quality"
         model = self.cell.model
         if cullable(model, shadows):
-            hidden = ~visible_geoms(self.renderer.scene.camera[0], self.renderer.width, self.renderer.height,
+            hidden = ~visible_geoms(drawn_camera(self.renderer.scene), self.renderer.width, self.renderer.height,
                                     self.cell.data.geom_xpos, model.geom_rbound) & (model.geom_rbound > 0.0)
             if hidden.any():  # planes (rbound 0: unbounded) are always drawn
                 groups = model.geom_group.copy()
