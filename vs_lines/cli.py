@@ -392,7 +392,6 @@ def _weld(args: argparse.Namespace) -> int:
     settings = WeldSettings(speed_m_s=args.speed / 1e3, seams=tuple(args.seams.split(",")), playback=args.playback,
                             part_offset=args.part_offset)
     scenario = load_scenario(args.scenario).with_scene(args.scene).with_requirement(args.require_mm, args.require_deg)
-    scenario.check_plant(args.sim)
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
     request = RunRequest(args.controller, args.activation, args.max_steps, args.seed, args.render, viewing)
     try:

@@ -36,13 +36,13 @@ from vs_lines.vision.decode import read_image
 FLUSH_EVERY = 25
 
 
-def taught_image(request: Frames, source: Source) -> tuple[np.ndarray, Source]:
+def taught_image(frames: Frames, source: Source) -> tuple[np.ndarray, Source]:
     """The taught frame: ``--taught``, else the one a vs-lines recording carries, else the source's first frame
     (which is then still replayed as frame 0)."""
-    if request.taught is not None:
-        image = read_image(request.taught)
+    if frames.taught is not None:
+        image = read_image(frames.taught)
         if image is None:
-            raise ReplayError(f"--taught {request.taught}: not an image OpenCV can read")
+            raise ReplayError(f"--taught {frames.taught}: not an image OpenCV can read")
         return image, source
     if source.taught_image is not None:
         return source.taught_image, source
