@@ -161,7 +161,8 @@ def test_translation_converges_in_the_shop_scene() -> None:
 
 
 def test_scene_options_of_the_command_line(tmp_path, capsys) -> None:
-    """`snapshot --scene shop` writes both views; `--scene` on a kinematic sweep or run is bad input (exit 2)."""
+    """`snapshot --scene shop` writes both views; `--scene` on a kinematic sweep or run, and `--imaging` on a
+    kinematic run, are bad input (exit 2)."""
     from vs_lines.cli import main
 
     assert main(["snapshot", "--scene", "shop", "--out", str(tmp_path)]) == 0
@@ -169,3 +170,5 @@ def test_scene_options_of_the_command_line(tmp_path, capsys) -> None:
     assert main(["sweep", "--scene", "shop", "--runs", "1", "--results", str(tmp_path / "r.jsonl")]) == 2
     assert main(["run", "--sim", "kinematic", "--scene", "shop"]) == 2
     assert "the scene is the cell's" in capsys.readouterr().err
+    assert main(["run", "--sim", "kinematic", "--imaging", "harsh"]) == 2
+    assert "--imaging harsh: the image formation is the cell camera's" in capsys.readouterr().err

@@ -54,6 +54,17 @@ def test_a_known_total_shows_a_bar_and_a_true_eta():
     assert "ETA" not in bar.line()
 
 
+def test_an_unknown_total_shows_the_count_and_rate_only():
+    """A replayed stream whose frame count is not known (total None): cycles done and cycles/s, no bar, no
+    ETA, and no error (comparing a count with None raised TypeError)."""
+    clock = Clock()
+    bar = ProgressBar("track", FakeTerminal(), width=4, clock=clock)
+    bar.phase(SERVOING)
+    clock.now = 2.0
+    bar(50, None)
+    assert bar.line() == "track: servoing 50 cycles · 2.0 s · 25 cycles/s"
+
+
 def test_each_phase_keeps_a_line_with_its_own_duration():
     """Building, teaching and servoing each end on their own line, timed from their own start."""
     stream, clock = FakeTerminal(), Clock()

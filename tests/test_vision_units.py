@@ -11,14 +11,16 @@ import numpy as np
 import pytest
 
 from vs_lines.errors import VsLinesError
+from vs_lines.geometry import LaserLine
 from vs_lines.vision import DEFAULT_SHADES, DetectConfig, EdgeConfig, LaserLineLearner, PlateShades, VisionError
 from vs_lines.vision.config import SpotConfig
 from vs_lines.vision.detect import detect_forks
 from vs_lines.vision.edges import edge_offsets, robust_fit_offsets
 from vs_lines.vision.identity import identify, sector_shades
 from vs_lines.vision.image import check_image
+from vs_lines.vision.lens import Lens
 from vs_lines.vision.lines2d import junction_point, line_through
-from vs_lines.vision.spot import detect_spot, track_spot
+from vs_lines.vision.spot import detect_spot, laser_band, track_spot
 
 
 def blurred_step(edges: np.ndarray, low: float, high: float, sigma: float, half: int) -> np.ndarray:
@@ -102,6 +104,58 @@ def test_spot_centroid_is_sub_pixel_and_tracking_agrees_with_detection(rng) -> N
         assert np.linalg.norm(spot.pixel - centre) < 0.05
         assert np.allclose(track_spot(image, centre + rng.uniform(-4, 4, 2), config).pixel, spot.pixel)
     assert np.all(np.isnan(detect_spot(np.full((120, 160, 3), 90, np.uint8), config).pixel))
+
+
+def dim_spot_on_noise(rng, centre: np.ndarray, peak: float, sigma: float, decoy: np.ndarray | None = None,
+                      shape: tuple[int, int] = (240, 320)) -> np.ndarray:
+    """A grey image with Gaussian noise σ ``sigma`` [grey levels] and a blurred red spot whose redness peaks at
+    ``peak``; a brighter red ``decoy`` disc elsewhere where given."""
+    y, x = np.mgrid[0:shape[0], 0:shape[1]].astype(float)
+    image = np.empty(shape + (3,))
+    image[...] = (100.0, 105.0, 105.0)
+    image[..., 0] += (peak + 5.0) * np.exp(-((x - centre[0]) ** 2 + (y - centre[1]) ** 2) / (2 * 3.0**2))
+    if decoy is not None:
+        image[..., 0] += 120.0 * ((x - decoy[0]) ** 2 + (y - decoy[1]) ** 2 <= 9.0)
+    image += rng.normal(0.0, sigma, image.shape)
+    return np.clip(np.rint(image), 0, 255).astype(np.uint8)
+
+
+def test_on_the_learned_laser_line_a_dim_spot_is_found_and_a_red_decoy_off_it_is_not(rng) -> None:
+    """A spot of peak redness 40 (under the 60 threshold) in σ = 4 noise, with a brighter red disc 60 px off
+    the laser line: the whole-image detection takes the decoy; the band's detection takes the spot, within
+    0.3 px, its core above half its contrast (a threshold below 60), and tracking with that threshold keeps the
+    spot (within 0.3 px), where tracking at 60 loses it."""
+    config = SpotConfig()
+    line = LaserLine(origin=np.array([40.0, 100.0]), direction=np.array([math.cos(0.1), math.sin(0.1)]))
+    band = laser_band((240, 320), line)
+    for s in (60.0, 150.0, 240.0):
+        centre = line.origin + s * line.direction
+        image = dim_spot_on_noise(rng, centre, 40.0, 4.0, decoy=centre + np.array([0.0, 60.0]))
+        assert np.linalg.norm(detect_spot(image, config).pixel - (centre + [0.0, 60.0])) < 1.0  # the decoy
+        spot = detect_spot(image, config, band)
+        assert np.linalg.norm(spot.pixel - centre) < 0.3, (spot, centre)
+        assert spot.threshold < config.min_redness
+        tracked = track_spot(image, spot.pixel + 2.0, config, spot.threshold, band)
+        assert np.linalg.norm(tracked.pixel - centre) < 0.3 and tracked.threshold == spot.threshold
+        assert not np.linalg.norm(track_spot(image, spot.pixel + 2.0, config).pixel - centre) < 1.0  # at 60: lost
+    quiet = dim_spot_on_noise(rng, np.array([-50.0, -50.0]), 0.0, 4.0)  # no spot: the noise is not one
+    assert np.isnan(detect_spot(quiet, config, band).pixel).all()
+
+
+def test_the_laser_band_follows_the_line_through_the_lens() -> None:
+    """The band of a line in ideal pixels, seen through a barrel lens (k1 = −0.3), holds the image pixels of
+    the line's points and not those 2 band widths away."""
+    K = np.array([[300.0, 0.0, 160.0], [0.0, 300.0, 120.0], [0.0, 0.0, 1.0]])
+    lens = Lens(K, (-0.3, 0.0, 0.0, 0.0, 0.0))
+    line = LaserLine(origin=np.array([20.0, 30.0]), direction=np.array([0.8, 0.6]))
+    band = laser_band((240, 320), line, lens)
+    s = np.linspace(10.0, 300.0, 40)
+    for offset, inside in ((0.0, 1), (40.0, 0)):
+        ideal = line.origin + s[:, None] * line.direction + offset * np.array([-0.6, 0.8])
+        x, y = lens.to_image(ideal[:, 0], ideal[:, 1])
+        kept = (x >= 0) & (x < 319) & (y >= 0) & (y < 239)
+        assert kept.sum() > 10
+        assert np.all(band[np.round(y[kept]).astype(int), np.round(x[kept]).astype(int)] == inside)
 
 
 def test_laser_line_learner_fits_the_spots_line_and_skips_unseen_spots(rng) -> None:

@@ -105,6 +105,7 @@ def _add_run(commands: Any) -> None:
     add_viewing_args(run, f"default in the cell: {CELL_RECORDING}; a kinematic run records only when asked")
     _add_requirement_args(run)
     _override(run, "--scene", "scene", "preset")
+    _override(run, "--imaging", "imaging", "preset")
     _override(run, "--robot", "robot", "model", metavar="NAME|PATH")
     run.set_defaults(command=_run)
 
@@ -124,6 +125,7 @@ def _add_weld(commands: Any) -> None:
     weld.add_argument("--seed", type=_seed, default=0, help="random seed, recorded in the summary")
     add_viewing_args(weld, f"default: {WELD_RECORDING}: the part, the true seams, the beads and the errors")
     _override(weld, "--scene", "scene", "preset")
+    _override(weld, "--imaging", "imaging", "preset")
     _add_requirement_args(weld)
     weld.add_argument("--speed", type=float, default=10.0, metavar="MM_S", help="travel speed [mm/s] (default: "
                       "%(default)s)")
@@ -306,16 +308,17 @@ def _metres_degrees(text: str) -> tuple[float, float]:
 
 def _run(args: argparse.Namespace) -> int:
     entry = plant(args.sim)
-    if args.scene is not None and not entry.renders:
-        raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; use --sim "
-                           + " or ".join(choices("run", renders=True)))
+    for flag, value, whose in (("--scene", args.scene, "the scene is the cell's"),
+                               ("--imaging", args.imaging, "the image formation is the cell camera's")):
+        if value is not None and not entry.renders:
+            raise VsLinesError(f"{flag} {value}: {whose}; use --sim " + " or ".join(choices("run", renders=True)))
     if args.robot is not None and not entry.has_arm:
         raise VsLinesError(f"--robot {args.robot}: the arm is the cell's; use --sim "
                            + " or ".join(choices("run", has_arm=True)))
     summary_path = args.summary or (CELL_SUMMARY if entry.keeps_outputs else None)
     viewing = viewing_from_args(args, CELL_RECORDING if entry.keeps_outputs else None)
     scenario = load_scenario(args.scenario).with_requirement(args.require_mm, args.require_deg)
-    scenario = scenario.with_scene(args.scene).with_robot(args.robot)
+    scenario = scenario.with_scene(args.scene).with_imaging(args.imaging).with_robot(args.robot)
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
     if viewing is not None:
         viewing.check_reachable()
@@ -391,7 +394,8 @@ def _weld(args: argparse.Namespace) -> int:
     viewing = viewing_from_args(args, WELD_RECORDING)
     settings = WeldSettings(speed_m_s=args.speed / 1e3, seams=tuple(args.seams.split(",")), playback=args.playback,
                             part_offset=args.part_offset)
-    scenario = load_scenario(args.scenario).with_scene(args.scene).with_requirement(args.require_mm, args.require_deg)
+    scenario = load_scenario(args.scenario).with_scene(args.scene).with_imaging(args.imaging)
+    scenario = scenario.with_requirement(args.require_mm, args.require_deg)
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
     request = RunRequest(args.controller, args.activation, args.max_steps, args.seed, args.render, viewing)
     try:

@@ -435,8 +435,11 @@ class Scenario:
             T[:3, :3] = so3_exp(np.asarray(cam["mount_rotation_vector"]))
         return T
 
-    def with_imaging(self, preset: str) -> Scenario:
-        """This scenario with [imaging] preset = ``preset`` (the keys it sets itself still override it)."""
+    def with_imaging(self, preset: str | None) -> Scenario:
+        """This scenario with [imaging] preset = ``preset`` (``--imaging``; None: unchanged); the keys it sets
+        itself still override it."""
+        if preset is None:
+            return self
         PRESET.check(preset, "--imaging", ScenarioError)
         imaging = {**self.values["imaging"], "preset": preset}
         return dataclasses.replace(self, values={**self.values, "imaging": imaging})

@@ -46,7 +46,7 @@ class ProgressBar:
         self.enabled = self.stream.isatty()
         self._phase = SERVOING
         self._start = self._last = clock()
-        self._counts: tuple[int, int] | None = None
+        self._counts: tuple[int, int | None] | None = None  # total None: not known (a stream)
         self._drawn = False
 
     @property
@@ -61,10 +61,10 @@ class ProgressBar:
         self._start = self.clock()
         self._draw()
 
-    def __call__(self, done: int, total: int) -> None:
+    def __call__(self, done: int, total: int | None) -> None:
         now = self.clock()
         self._counts = (done, total)
-        if now - self._last >= REDRAW_S or done >= total:
+        if now - self._last >= REDRAW_S or (total is not None and done >= total):
             self._draw()
 
     def close(self) -> None:
@@ -79,7 +79,7 @@ class ProgressBar:
             done, total = self._counts
             rate = done / elapsed
             parts.append(f"{rate:.3g} {self._phase.unit}/s")
-            if not self._phase.capped and done < total:
+            if not self._phase.capped and total is not None and done < total:
                 parts.append(f"ETA {format_duration((total - done) / rate)}")
         return " · ".join(parts)
 
@@ -88,6 +88,8 @@ class ProgressBar:
             return ""
         done, total = self._counts
         unit = self._phase.unit
+        if total is None:
+            return f" {done} {unit}"
         if self._phase.capped:
             return f" {done} {unit} (cap {total})"
         filled = min(self.width, int(self.width * done / max(total, 1)))

@@ -107,7 +107,7 @@ def run_scenario(
     activation: str | None = None,
     max_steps: int | None = None,
     seed: int = 0,
-    progress: Callable[[int, int], None] | None = None,
+    progress: Callable[[int, int | None], None] | None = None,
 ) -> RunOutcome:
     """:func:`run` on a batched plant (the kinematic one) with these overrides; its ``result`` is the
     ``SimulationResult``.
@@ -130,7 +130,7 @@ def run_in_cell(
     render: Profile | None = None,
     seed: int = 0,
     record: Path | Viewing | None = None,
-    progress: Callable[[int, int], None] | None = None,
+    progress: Callable[[int, int | None], None] | None = None,
     controller: str | LawSpec = "plucker",
     on_phase: Callable[[Phase], None] | None = None,
 ) -> dict[str, Any]:

@@ -20,6 +20,7 @@ from vs_lines.record import (
     open_recording,
     paths,
 )
+from vs_lines.record.viewing import Viewing
 from vs_lines.vision.image import encode_jpeg
 from vs_lines.vision.result import vision_segments
 
@@ -30,7 +31,7 @@ JPEG_QUALITY = 80
 class TrackRecorder:
     """Records every frame of a replay that the vision measured."""
 
-    def __init__(self, path: Path, replay: Replay) -> None:
+    def __init__(self, path: Path | Viewing, replay: Replay) -> None:
         self.replay = replay
         from vs_lines.record.blueprint import replay_blueprint
 

@@ -33,7 +33,7 @@ from vs_lines.vision.image import check_image, image_problem
 from vs_lines.vision.lens import Lens
 from vs_lines.vision.lines2d import complex_directions, directions_of, junction_point
 from vs_lines.vision.result import EDGE_NAMES, Status, VisionResult, failure
-from vs_lines.vision.spot import NO_SPOT, detect_spot, edges_off_spot, track_spot
+from vs_lines.vision.spot import NO_SPOT, detect_spot, edges_off_spot, laser_band, track_spot
 
 _MAX_REFINED = 3  # most forks refined per detection, best matching first
 _GROW_PX = 24.0  # how much farther than last frame each edge is searched [px]
@@ -67,11 +67,13 @@ class Tracker:
         self._rays: Rays | None = None
         self._previous: Rays | None = None  # the rays one frame earlier, for a constant-velocity prediction
         self._spot: Array = NO_SPOT.pixel
+        self._spot_threshold: float | None = None  # the redness the tracked spot was detected with
+        self._band: tuple[LaserLine, tuple[int, int], np.ndarray] | None = None  # the laser line's band, cached
         self._edges = self.config.edges  # the edge search, kept off this frame's spot (larger up close)
 
     def reset(self) -> None:
         """Forget the tracked lines and spot: the next frame runs a detection."""
-        self._rays, self._previous, self._spot = None, None, NO_SPOT.pixel
+        self._rays, self._previous, self._spot, self._spot_threshold = None, None, NO_SPOT.pixel, None
 
     def teach(self, image: np.ndarray, result: VisionResult) -> PlateShades:
         """Take the plate shades of ``image`` at ``result`` (its x, y, z identities) as the reference."""
@@ -198,11 +200,23 @@ class Tracker:
             return False
         return not cyclic or bool((pairs.imag < _COLLINEAR).all())
 
+    def _spot_band(self, shape: tuple[int, int]) -> np.ndarray | None:
+        """The band of the image around the learned laser line where the spot can be (None before it is
+        learned); computed once per line and image size."""
+        if self.laser_line is None:
+            return None
+        if self._band is None or self._band[0] is not self.laser_line or self._band[1] != shape:
+            self._band = (self.laser_line, shape, laser_band(shape, self.laser_line, self.lens))
+        return self._band[2]
+
     def _find_spot(self, image: np.ndarray) -> Array:
-        """The spot in ideal pixels (tracked in the image's own pixels)."""
-        spot = (track_spot(image, self._spot, self.config.spot) if np.all(np.isfinite(self._spot))
-                else detect_spot(image, self.config.spot))
+        """The spot in ideal pixels (tracked in the image's own pixels; detected on the learned laser line's
+        band once there is one)."""
+        band = self._spot_band(image.shape[:2])
+        spot = (track_spot(image, self._spot, self.config.spot, self._spot_threshold, band)
+                if np.all(np.isfinite(self._spot)) else detect_spot(image, self.config.spot, band))
         self._spot = spot.pixel
+        self._spot_threshold = spot.threshold if math.isfinite(spot.threshold) else None
         self._edges = edges_off_spot(self.config.edges, spot)
         return self.lens.to_ideal(spot.pixel) if self.lens is not None else spot.pixel
 
