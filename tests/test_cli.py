@@ -154,6 +154,19 @@ def test_version_option_prints_the_version(capsys):
     assert info.value.code == 0 and capsys.readouterr().out.strip() == f"vs-lines {vs_lines.__version__}"
 
 
+def test_the_version_is_pyprojects_and_the_changelogs_newest_release():
+    """One version: pyproject.toml declares it, the installed package reports it (`--version`), and it is the
+    newest release CHANGELOG.md describes (Keep a Changelog: `## [X.Y.Z] - date` under `## [Unreleased]`)."""
+    import re
+    import tomllib
+
+    root = Path(__file__).resolve().parents[1]
+    declared = tomllib.loads((root / "pyproject.toml").read_text(encoding="utf-8"))["project"]["version"]
+    changelog = (root / "CHANGELOG.md").read_text(encoding="utf-8")
+    releases = re.findall(r"^## \[(\d+\.\d+\.\d+)\] - \d{4}-\d{2}-\d{2}$", changelog, re.MULTILINE)
+    assert vs_lines.__version__ == declared == releases[0]
+
+
 def test_version_and_python_dash_m(tmp_path):
     """`vs-lines --version` prints vs_lines.__version__; `python -m vs_lines` is the same program."""
     root = Path(__file__).resolve().parents[1]

@@ -1,4 +1,5 @@
-"""The examples in examples/ and the Python blocks of the README run as documented (short budgets here)."""
+"""The examples in examples/ and the Python blocks of the README and the docs run as documented (short budgets
+here)."""
 
 from __future__ import annotations
 
@@ -80,23 +81,33 @@ def test_the_batch_study_says_when_matplotlib_is_missing(tmp_path):
     assert not (tmp_path / "study.png").exists()
 
 
-def readme_python_blocks() -> list[str]:
-    """The ```python blocks of the README, in order."""
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    return re.findall(r"^```python\n(.*?)^```", text, re.MULTILINE | re.DOTALL)
+#: The pages whose ```python blocks are run: the README and every page of the docs site.
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
 
 
-def test_the_readme_has_python_examples():
-    """Sanity: the extraction finds the README's Python blocks."""
-    assert len(readme_python_blocks()) >= 3
+def python_blocks(page: Path) -> list[str]:
+    """The ```python blocks of ``page``, in order."""
+    return re.findall(r"^```python\n(.*?)^```", page.read_text(encoding="utf-8"), re.MULTILINE | re.DOTALL)
 
 
-def test_the_readme_python_blocks_run(tmp_path):
-    """Every ```python block of the README runs, in order, as one session (later blocks use earlier names)."""
-    script = tmp_path / "readme.py"
-    script.write_text("\n".join(readme_python_blocks()), encoding="utf-8")
+BLOCKS = [(page, i, block) for page in PAGES for i, block in enumerate(python_blocks(page))]
+
+
+def test_the_readme_and_the_docs_have_python_examples():
+    """Sanity: the extraction finds the README's block and the Python API page's."""
+    pages = {page.name for page, _, _ in BLOCKS}
+    assert {"README.md", "python.md", "recordings.md"} <= pages and len(BLOCKS) >= 8
+
+
+@pytest.mark.parametrize("page, index, block", BLOCKS,
+                         ids=[f"{page.relative_to(ROOT)}:{index + 1}" for page, index, _ in BLOCKS])
+def test_every_python_block_of_the_readme_and_the_docs_runs_alone(page, index, block, tmp_path):
+    """Each ```python block runs on its own, in a fresh interpreter and an empty folder: a reader can paste any
+    one of them."""
+    script = tmp_path / "block.py"
+    script.write_text(block, encoding="utf-8")
     result = run_python([str(script)], tmp_path)
-    assert result.returncode == 0, result.stderr
+    assert result.returncode == 0, f"{page.name} block {index + 1}:\n{result.stderr}"
 
 
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.py")), ids=lambda p: p.name)

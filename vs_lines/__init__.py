@@ -5,7 +5,12 @@ Rooms, dependency direction down only (see docs/architecture.md):
 -> ``loop`` -> ``studies`` -> ``cli`` (``config``, ``record`` and ``io`` beside them).
 """
 
+from importlib.metadata import PackageNotFoundError, version
+
 from vs_lines.errors import VsLinesError
 
 __all__ = ["VsLinesError"]
-__version__ = "0.1.0"
+try:  # the one declaration is pyproject.toml's, as the installed package's metadata carries it
+    __version__ = version("vs-lines")
+except PackageNotFoundError:  # run from a source tree that was never installed
+    __version__ = "0+unknown"

@@ -61,5 +61,5 @@ LASER_BASELINE_M = Spec("float", 0.06, 0.0, 0.5, open_low=True, unit="m")
 LASER_TILT_DEG = Spec("float", 3.0, -60.0, 60.0, unit="deg")
 #: Outer radius of the rendered laser spot [m]: the rim of its Gaussian beam profile, whose 1/e² radius is 0.76
 #: of it (:mod:`vs_lines.cell.spot_marker`); ≈ 5 px at the taught 0.6 m, where it is measured to ≈ 0.003–0.005 px
-#: (more through a longer lens: the README's *Depth from the laser*).
+#: (more through a longer lens: docs/realism.md, *Depth from the laser*).
 LASER_SPOT_RADIUS_M = Spec("float", 0.008, 0.0, 0.05, open_low=True, unit="m")

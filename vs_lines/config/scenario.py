@@ -144,7 +144,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                "T_flange_camera 4×4 [m], as `vs-lines calibrate` writes it) or a ROS CameraInfo "
                                "YAML (distortion_model: plumb_bob); its image size must be width × height. The "
                                "simulated camera is the keys above where they are set, the file's where they are "
-                               "not (the README's *Your camera's calibration*); a missing, unreadable or malformed "
+                               "not (docs/cell.md, *Your camera's calibration*); a missing, unreadable or malformed "
                                "file exits 2 naming the file and the node"),
         "mount_translation": Key("vec3", None, unit="m", optional=True,
                                  doc="the simulated camera's optical centre in the flange frame; unset: the "
@@ -160,7 +160,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "laser": {
         "enabled": Key("bool", True, doc="depth control from the laser spot (§4.2); without it the depth along u_l "
                                          "is free; the cell's laser is always on"),
-        "baseline": Key.of(settings.LASER_BASELINE_M, "laser origin along the camera's +x axis (the README's "
+        "baseline": Key.of(settings.LASER_BASELINE_M, "laser origin along the camera's +x axis (docs/realism.md, "
                            "*Depth from the laser*)"),
         "tilt_deg": Key.of(settings.LASER_TILT_DEG, "beam tilt about the camera's y axis, towards the optical axis"),
     },
@@ -172,7 +172,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                  default=_BASELINE.interaction_at),
     },
     "cell": {
-        "render": Key.of(settings.RENDER, "render profile in the MuJoCo cell (the README's *Render profiles*): "
+        "render": Key.of(settings.RENDER, "render profile in the MuJoCo cell (docs/realism.md, *Render profiles*): "
                          "progressive one sample per pixel and frame at 8 sub-pixel offsets in turn, the frames "
                          "of a view held still averaged (8-sample anti-aliasing at a third of quality's render "
                          "time); quality 8× multisampling and shadows; fast one sample per pixel"),
@@ -197,12 +197,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
                          doc="the plates' thickness (set it here or in [scene], not both); unset: [scene] "
                              "plate_thickness (its preset's)"),
         "seam_sag_mm": Key("float", 0.0, 0.0, 20.0, unit="mm",
-                           doc="the plates are bent so that each seam's far end sags by this (the seams curve; the "
-                               "README's *Welding the seams*)"),
+                           doc="the plates are bent so that each seam's far end sags by this (the seams curve; "
+                               "docs/welding.md)"),
     },
     "robot": {
         "model": Key("str", DEFAULT_ARM, doc=f"the arm: {', '.join(ARMS)} (from example-robot-data) or a path to a "
-                     ".urdf or an MJCF .xml file (the README's *Another arm*); the MuJoCo scene and the Pinocchio "
+                     ".urdf or an MJCF .xml file (docs/cell.md, *Another arm*); the MuJoCo scene and the Pinocchio "
                      "model are built from the same file; `--robot` on `run` overrides it"),
         "flange_frame": Key("str", "", doc="the frame the camera, laser and torch are mounted on: a link of the "
                             "URDF, a body or a site of the MJCF; empty: the named arm's (tool0 on a UR, "
@@ -232,12 +232,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
                             doc="converged when |s−s*| has settled within this (when the law controls it and the "
                                 "laser is enabled); unset: the noise floor"),
         "settle_steps": Key("int", 10, 1, 100_000, doc="the window of cycles over which the errors must have "
-                                                       "settled (the README's *Stop rules and laws*)"),
+                                                       "settled (docs/cli.md, *Stop rules and laws*)"),
     },
     "imaging": {
         "preset": Key.of(PRESET, "the eye-in-hand camera's image formation in the cell: the ideal render, a good "
-                         "machine-vision camera or a cheap one (vs_lines/model/imaging.py; the README's *Scenarios*); "
-                         "each key below overrides the preset's value"),
+                         "machine-vision camera or a cheap one (vs_lines/model/imaging.py; docs/scenarios.md); each "
+                         "key below overrides the preset's value"),
         "noise_sigma": _imaging("noise_sigma", "shot + read sensor noise, σ at mid-grey: variance σ²(¼ + ¾ s/128) "
                                 "at signal s; fresh each frame, seeded by `--seed`"),
         "exposure": _imaging("exposure", "gain on the irradiance (0.6: under-exposed, > 1 saturates)"),
@@ -251,8 +251,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "scene": {
         "preset": Key.of(SCENE_PRESET, "the cell around the part: the ideal cell, or a shop floor "
-                         "(vs_lines/model/scenery.py; the README's *Shop-floor scene*); the keys below default to the "
-                         "preset's value"),
+                         "(vs_lines/model/scenery.py; docs/realism.md, *Shop-floor scene*); the keys below "
+                         "default to the preset's value"),
         **{name: Key.of(SCENE[name], f"{doc}; unset: the preset's ({_by_preset(SCENE_PRESETS, name)})",
                         default=None, optional=True) for name, doc in SCENE_DOCS.items()},
     },

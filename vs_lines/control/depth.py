@@ -17,7 +17,8 @@ def depth_control(s: Array, s_star: Array, u_l: Array, mu_l: float | Array, k: f
     """Eq (53): V_l = −(μ_l / k)(s − s*) u̲_l, shape (..., 3); zero where the spot is not seen (s NaN).
 
     Args:
-        s, s_star: (...) current and desired laser coordinates [px].
+        s: (...) current laser coordinates [px].
+        s_star: (...) desired laser coordinates [px].
         u_l: (..., 3) unit view line through the junction, camera frame (orthogonal to every h̲_i of the
             trihedron, so V_l lies in the null space of V_h, eq 54).
         mu_l: gain μ_l > 0 [1/s].

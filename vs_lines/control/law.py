@@ -39,7 +39,8 @@ def plucker_law(
     """Ω = μ_u Σ u̲_i × u̲_i*, V = w_h V_h + w_l V_l, returned as the camera screw.
 
     Args:
-        current, desired: the measured and the taught features (same n; batch dimensions broadcast).
+        current: the measured features (batch dimensions broadcast).
+        desired: the taught features (the same n lines).
         gains: μ_u, μ_h, μ_l [1/s].
         k: the identified laser constant of eq (51) [px/m] (see :func:`~vs_lines.control.depth.identify_depth_gain`).
         weights: (w_h, w_l) from the activation schedule, scalars or (...,). V_l is only evaluated where

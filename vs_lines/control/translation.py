@@ -34,7 +34,9 @@ def weighted_translation_control(
     """Eq (45): V = −μ_h Σ_i B_i ε_i h̲_i, shape (..., 3).
 
     Args:
-        u, h, h_star: (..., n, 3) current directions, current and desired image lines.
+        u: (..., n, 3) current directions.
+        h: (..., n, 3) current image lines (interpretation-plane normals).
+        h_star: (..., n, 3) desired image lines.
         mu_h: gain μ_h > 0 [1/s], scalar or (...,).
         weights: the weighting matrices B_i, either scalars b_i (B_i = b_i I₃), shape (..., n), or full
             matrices (..., n, 3, 3). None means B_i = I₃: eq (49) for the orthogonal trihedron (Theorem 3);

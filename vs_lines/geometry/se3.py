@@ -28,7 +28,7 @@ def so3_exp(rotation_vector: Array) -> Array:
 
 
 def so3_log(R: Array) -> Array:
-    """The rotation vector r (..., 3) with exp([r]×) = R, angle in [0, π] [rad]."""
+    """The rotation vector r (..., 3) [rad] with exp([r]×) = R, its angle in [0, π]."""
     R = np.asarray(R, dtype=float)
     cos_theta = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
     theta = np.arccos(cos_theta)

@@ -167,8 +167,12 @@ def log_trajectory(
     """A whole run at once (columnar), S samples.
 
     Args:
-        times: (S,) [s]; T_part_camera: (S, 4, 4); segments_px: (S, n, 2, 2) the lines in the image;
-        junction_px, spot_px: (S, 2) [px] (NaN: not seen); beam: (S, 2, 3) laser origin and spot, part frame;
+        times: (S,) [s].
+        T_part_camera: (S, 4, 4) the camera's poses in the part frame.
+        segments_px: (S, n, 2, 2) the lines in the image.
+        junction_px: (S, 2) [px] (NaN: not seen).
+        spot_px: (S, 2) [px] (NaN: not seen).
+        beam: (S, 2, 3) laser origin and spot, part frame.
         series: time series by entity path (``paths.ROTATION_CONTROL`` ...), each (S,) or (S, k).
     """
     index = [rr.TimeColumn(paths.TIMELINE, duration=times)]
