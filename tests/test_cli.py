@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -58,6 +60,8 @@ def test_run_out_of_steps_exits_1(capsys):
     "argv, message",
     [
         (["run", "--scenario", "nope"], "neither a built-in name"),
+        (["run", "--scenario", "complx"], "did you mean 'complex'?"),
+        (["weld", "--scenario", "translaton"], "did you mean 'translation'?"),
         (["run", "--sim", "kinematic", "--summary", "/nonexistent-dir/s.json"], "--summary"),
         (["run", "--summary", "/nonexistent-dir/s.json"], "--summary"),
         (["run", "--record", "/nonexistent-dir/r.rrd"], "--record"),
@@ -79,10 +83,14 @@ def test_bad_options_exit_2(argv, capsys):
 
 
 def test_scenarios_lists_the_builtins(capsys):
-    """`vs-lines scenarios` prints one line per built-in scenario."""
+    """`vs-lines scenarios` prints one line per built-in scenario, the descriptions in one column (the longest
+    name, complex_equal_gains, used to push its own out of line)."""
     assert main(["scenarios"]) == 0
-    names = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
-    assert {"translation", "rotation", "complex"} <= set(names)
+    lines = capsys.readouterr().out.splitlines()
+    names = [line.split()[0] for line in lines]
+    assert {"translation", "rotation", "complex", "complex_equal_gains"} <= set(names)
+    columns = {len(line) - len(line[len(name):].lstrip()) for line, name in zip(lines, names, strict=True)}
+    assert len(columns) == 1
 
 
 def test_a_closed_output_pipe_ends_quietly_with_141():
@@ -109,7 +117,10 @@ def test_help_lists_every_exit_status(capsys):
                 EXIT_CLOSED_PIPE, EXIT_TERMINATED]
     starts = [line.split()[0] for line in lines if not line.startswith("       ")]  # a long line's rest indented
     assert [int(start) for start in starts] == statuses == [0, 1, 2, 74, 130, 141, 143]
-    assert "accuracy_not_reached" in "".join(lines) and "ambiguous_view" in "".join(lines)
+    text = " ".join(" ".join(lines).split())
+    assert "accuracy_not_reached" in text and "ambiguous_view" in text
+    for command in ("run", "weld", "track", "sweep", "report", "snapshot", "calibrate", "scenarios"):
+        assert re.search(rf"[(:,] ?{command}[),:]", text), command  # every command's meaning of 0 (and 1)
 
 
 def test_snapshot_writes_both_images(tmp_path, capsys):
@@ -179,3 +190,27 @@ def test_version_and_python_dash_m(tmp_path):
             assert result.stdout.strip() == f"vs-lines {vs_lines.__version__}"
         else:
             assert "complex" in result.stdout
+
+
+def test_what_the_commands_write_by_default_is_never_committed():
+    """The default outputs of run, weld and sweep (written where the command runs, the repository's root in the
+    quick start) match a .gitignore pattern, and none is in the repository: the quick start leaves `git status`
+    clean."""
+    import fnmatch
+
+    from vs_lines.cli import CELL_RECORDING, CELL_SUMMARY, WELD_RECORDING, WELD_SUMMARY, _parser
+
+    sweep = next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction)).choices["sweep"]
+    results = next(a.default for a in sweep._actions if "--results" in a.option_strings)
+    patterns = [line.strip() for line in (ROOT / ".gitignore").read_text(encoding="utf-8").splitlines()
+                if line.strip() and not line.startswith("#")]
+    for path in (CELL_SUMMARY, CELL_RECORDING, WELD_SUMMARY, WELD_RECORDING, results):
+        assert any(fnmatch.fnmatch(path.name, pattern) for pattern in patterns), path
+        assert not (ROOT / path).exists() or not _tracked(ROOT / path), path
+
+
+def _tracked(path: Path) -> bool:
+    """Whether git tracks ``path`` (False outside a git checkout)."""
+    done = subprocess.run(["git", "ls-files", "--error-unmatch", path.name], cwd=path.parent, capture_output=True,
+                          check=False)
+    return done.returncode == 0

@@ -186,4 +186,4 @@ def test_the_options_that_override_a_scenario_key_take_its_declaration():
             assert f"[{section}] {key}" in shown and " ".join(declared.doc.split()) in shown, (name, flag)
             assert action.default is None, (name, flag)  # the scenario's value unless given
             seen += 1
-    assert seen >= 17  # run (8), weld (6), sweep (5): the check saw them
+    assert seen >= 18  # run (8), weld (7), sweep (5): the check saw them

@@ -119,9 +119,11 @@ def test_run_takes_every_option_of_rerun_script_add_args():
     (["--connect", "--url", "rerun+http://h:1/proxy"], Viewing("connect", url="rerun+http://h:1/proxy")),
     (["--spawn"], Viewing("spawn")),
     (["--serve"], Viewing("serve")),
+    (["--no-record"], None),
 ])
 def test_options_choose_the_destination(argv, expected):
-    """No option keeps today's file; --save is --record; each live option replaces the file."""
+    """No option keeps today's file; --save is --record; each live option replaces the file; --no-record
+    records nothing."""
     assert viewing_from_args(run_parser().parse_args(argv), Path("vs-lines-run.rrd")) == expected
 
 
@@ -136,7 +138,8 @@ def test_contradictory_options_are_refused(argv, message):
         viewing_from_args(run_parser().parse_args(argv), None)
 
 
-@pytest.mark.parametrize("argv", [["--connect", "--serve"], ["--save", "a.rrd", "--stdout"]])
+@pytest.mark.parametrize("argv", [["--connect", "--serve"], ["--save", "a.rrd", "--stdout"],
+                                  ["--no-record", "--record", "a.rrd"]])
 def test_two_destinations_exit_2(argv, capsys):
     """A recording goes to one place: two destinations are a usage error."""
     with pytest.raises(SystemExit) as stop:

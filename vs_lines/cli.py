@@ -28,9 +28,11 @@ EXIT_WRITE_FAILED = 74  #: EX_IOERR of sysexits.h: an output could not be writte
 EXIT_INTERRUPTED, EXIT_TERMINATED = 128 + 2, 128 + 15  #: 128 + SIGINT (Ctrl-C), 128 + SIGTERM
 EXIT_CLOSED_PIPE = 128 + 13  #: 128 + SIGPIPE, what a shell reports for a writer whose reader went away
 EXIT_STATUS_HELP = f"""exit status:
-  {EXIT_CONVERGED:<3}  converged (run), or the command completed (scenarios, sweep, report, snapshot)
+  {EXIT_CONVERGED:<3}  converged (run), every chosen seam welded (weld), the frames tracked (track), or the
+       command completed (scenarios, sweep, report, snapshot, calibrate)
   {EXIT_NOT_CONVERGED:<3}  run: not converged (max_steps, lost_features, diverged, unreachable, ambiguous_view,
-       accuracy_not_reached)
+       accuracy_not_reached); weld: a chosen seam not welded, or the reach did not converge;
+       track: the frames were not tracked (the summary's status and message say why)
   {EXIT_BAD_INPUT:<3}  bad input: an unknown option, a bad scenario or results file or value, an unwritable path
   {EXIT_WRITE_FAILED:<3}  an output could not be written (full disk, I/O error, read-only): the file is named
   {EXIT_INTERRUPTED:<3}  interrupted (Ctrl-C): the summary written, status interrupted; a sweep keeps its finished runs
@@ -126,6 +128,7 @@ def _add_weld(commands: Any) -> None:
     add_viewing_args(weld, f"default: {WELD_RECORDING}: the part, the true seams, the beads and the errors")
     _override(weld, "--scene", "scene", "preset")
     _override(weld, "--imaging", "imaging", "preset")
+    _override(weld, "--robot", "robot", "model", metavar="NAME|PATH")
     _add_requirement_args(weld)
     weld.add_argument("--speed", type=float, default=10.0, metavar="MM_S", help="travel speed [mm/s] (default: "
                       "%(default)s)")
@@ -395,7 +398,7 @@ def _weld(args: argparse.Namespace) -> int:
     settings = WeldSettings(speed_m_s=args.speed / 1e3, seams=tuple(args.seams.split(",")), playback=args.playback,
                             part_offset=args.part_offset)
     scenario = load_scenario(args.scenario).with_scene(args.scene).with_imaging(args.imaging)
-    scenario = scenario.with_requirement(args.require_mm, args.require_deg)
+    scenario = scenario.with_requirement(args.require_mm, args.require_deg).with_robot(args.robot)
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
     request = RunRequest(args.controller, args.activation, args.max_steps, args.seed, args.render, viewing)
     try:
@@ -418,9 +421,10 @@ def _weld(args: argparse.Namespace) -> int:
 
 
 def _scenarios(args: argparse.Namespace) -> int:
-    for name, path in builtin_scenarios().items():
-        scenario = load_scenario(path)
-        print(f"{name:<16} {scenario.description}")
+    scenarios = builtin_scenarios()
+    width = max(map(len, scenarios))
+    for name, path in scenarios.items():
+        print(f"{name:<{width}}  {load_scenario(path).description}")
     return EXIT_CONVERGED
 
 

@@ -16,6 +16,7 @@ Imports numpy only: every room may use it.
 
 from __future__ import annotations
 
+import difflib
 import math
 import numbers
 import reprlib
@@ -170,3 +171,12 @@ def _is_vector(value: Any, length: int) -> bool:
         return value.shape == (length,) and value.dtype.kind in "iuf" and bool(np.all(np.isfinite(value)))
     return (isinstance(value, (list, tuple)) and len(value) == length
             and all(_is_number(v) and math.isfinite(v) for v in value))
+
+
+def did_you_mean(name: str, options: Any, label: str = "valid") -> str:
+    """' (did you mean …? valid: …)' for a ``name`` that is not one of ``options`` (case-insensitive match;
+    empty options are left out), or ' (valid: …)' when none is close."""
+    names = [str(option) for option in options if option]
+    matches = difflib.get_close_matches(name, names, n=1) or difflib.get_close_matches(name.lower(), names, n=1)
+    listed = ", ".join(names)
+    return f" (did you mean {matches[0]!r}? {label}: {listed})" if matches else f" ({label}: {listed})"

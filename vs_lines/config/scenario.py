@@ -37,6 +37,7 @@ from vs_lines.model.scenery import PRESET_VALUES as SCENE_PRESETS
 from vs_lines.model.scenery import SCENE, SCENE_DOCS, SceneConfig, scene_preset
 from vs_lines.plants import KINEMATIC, MUJOCO
 from vs_lines.plants import plant as plant_entry
+from vs_lines.validation import did_you_mean
 
 T = TypeVar("T")
 _SCHEDULE = ScheduleConfig()
@@ -509,8 +510,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     builtin = builtin_scenarios()
     path = builtin.get(str(name_or_path), Path(name_or_path))
     if not path.is_file():
-        names = ", ".join(builtin)
-        raise ScenarioError(f"scenario {str(name_or_path)!r} is neither a built-in name ({names}) nor a file")
+        raise ScenarioError(f"scenario {str(name_or_path)!r} is neither a built-in name nor a file"
+                            + did_you_mean(str(name_or_path), builtin, "built in"))
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:

@@ -5,7 +5,6 @@ of a file are reported together, one per line."""
 
 from __future__ import annotations
 
-import difflib
 import json
 from dataclasses import dataclass, fields
 from typing import Any
@@ -14,7 +13,7 @@ import numpy as np
 
 from vs_lines.errors import ScenarioError, VsLinesError
 from vs_lines.plants import names
-from vs_lines.validation import Spec
+from vs_lines.validation import Spec, did_you_mean
 
 #: The plants (``--sim``) a key may be honoured by: every registered one, unless the key says otherwise.
 PLANTS = names()
@@ -83,7 +82,7 @@ def validate(data: dict[str, Any], schema: dict[str, dict[str, Key]], source: st
     for name, value in data.items():
         if isinstance(value, dict):
             if name not in schema or name == "":
-                problems.append(f"{source}: unknown section [{name}]{_did_you_mean(name, schema)}")
+                problems.append(f"{source}: unknown section [{name}]{did_you_mean(name, schema)}")
             else:
                 sections[name] = value
         else:
@@ -94,7 +93,7 @@ def validate(data: dict[str, Any], schema: dict[str, dict[str, Key]], source: st
         for key in given:
             if key not in keys:
                 label = f"[{section}] {key}" if section else key
-                problems.append(f"{source}: unknown key {label}{_did_you_mean(key, keys)}")
+                problems.append(f"{source}: unknown key {label}{did_you_mean(key, keys)}")
         result[section] = {}
         for key, spec in keys.items():
             label = f"{source}: [{section}] {key}" if section else f"{source}: {key}"
@@ -109,9 +108,3 @@ def validate(data: dict[str, Any], schema: dict[str, dict[str, Key]], source: st
                 result[section][key] = spec.default
     _raise_all(problems, source)
     return result
-
-
-def _did_you_mean(name: str, options: Any) -> str:
-    matches = difflib.get_close_matches(name, [o for o in options if o], n=1)
-    valid = ", ".join(o for o in options if o)
-    return f" (did you mean {matches[0]!r}? valid: {valid})" if matches else f" (valid: {valid})"

@@ -13,12 +13,12 @@ importable without MuJoCo, Pinocchio, OpenCV or rerun.
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Final
 
 from vs_lines.errors import ScenarioError
+from vs_lines.validation import did_you_mean
 
 #: The commands that take a plant (or could): what :attr:`PlantEntry.serves` is made of.
 COMMANDS: Final = ("run", "sweep", "weld", "calibrate", "snapshot", "track")
@@ -128,7 +128,7 @@ def plant(name: str) -> PlantEntry:
     try:
         return PLANTS[name]
     except (KeyError, TypeError):
-        raise ScenarioError(f"--sim {name!r}: no such plant{_did_you_mean(str(name), names())}") from None
+        raise ScenarioError(f"--sim {name!r}: no such plant{did_you_mean(str(name), names())}") from None
 
 
 def default(command: str) -> str:
@@ -156,7 +156,7 @@ def check_serves(name: str, command: str) -> PlantEntry:
         entry = plant(name)
     except ScenarioError:
         raise ScenarioError(f"{command} --sim {name!r}: no such plant"
-                            f"{_did_you_mean(str(name), choices(command))}") from None
+                            f"{did_you_mean(str(name), choices(command))}") from None
     if not entry.serves_command(command):
         raise ScenarioError(f"{command} --sim {name}: {entry.refusal(command)}"
                             f" (plants for {command}: {', '.join(choices(command)) or 'none'})")
@@ -176,9 +176,3 @@ def _command(command: str) -> str:
     if command not in COMMANDS:
         raise ValueError(f"{command!r} is not a command that takes a plant ({', '.join(COMMANDS)})")
     return command
-
-
-def _did_you_mean(name: str, options: tuple[str, ...]) -> str:
-    matches = difflib.get_close_matches(name.lower(), options, n=1)
-    valid = ", ".join(options)
-    return f" (did you mean {matches[0]!r}? valid: {valid})" if matches else f" (valid: {valid})"

@@ -84,6 +84,7 @@ def add_viewing_args(parser: argparse.ArgumentParser, default_record: str) -> No
     where = group.add_mutually_exclusive_group()
     where.add_argument("--record", "--save", dest="record", type=Path, default=None, metavar="PATH.rrd",
                        help=f"write the rerun recording to this file ({default_record})")
+    where.add_argument("--no-record", action="store_true", help="write no recording (the summary is still written)")
     where.add_argument("--spawn", action="store_true", help="spawn a rerun viewer and watch the run live")
     where.add_argument("--connect", action="store_true",
                        help=f"stream live to a running viewer (at --url, default {DEFAULT_URL})")
@@ -97,7 +98,8 @@ def add_viewing_args(parser: argparse.ArgumentParser, default_record: str) -> No
 
 
 def viewing_from_args(args: argparse.Namespace, default_path: Path | None) -> Viewing | None:
-    """The destination the parsed options ask for; ``default_path`` when none is given (None: no recording).
+    """The destination the parsed options ask for; ``default_path`` when none is given (None: no recording,
+    also with ``--no-record``).
 
     Raises:
         VsLinesError: ``--url`` without ``--connect``, ``--headless`` with ``--spawn``, or ``--stdout`` onto a
@@ -109,6 +111,8 @@ def viewing_from_args(args: argparse.Namespace, default_path: Path | None) -> Vi
         raise VsLinesError("--headless and --spawn: choose one")
     if args.stdout and sys.stdout.isatty():
         raise VsLinesError("--stdout: stdout is a terminal; pipe it into a viewer: vs-lines run --stdout | rerun -")
+    if getattr(args, "no_record", False):
+        return None
     live = next((mode for mode in LIVE_OPTIONS if getattr(args, mode)), None)
     if live is not None:
         return Viewing(cast(Mode, live), url=args.url)
