@@ -34,3 +34,32 @@ def test_the_versions_last_tested_lie_inside_the_declared_ranges():
             continue
         assert requirement.name in pinned, f"constraints.txt does not pin {requirement.name}"
         assert requirement.specifier.contains(pinned[requirement.name]), (requirement, pinned[requirement.name])
+
+
+def test_a_plain_install_is_numpy_alone_and_runs_the_kinematic_plant(tmp_path):
+    """`pip install vs-lines` without extras, in a fresh virtual environment: numpy is its one dependency;
+    `vs-lines run --sim kinematic` and `vs-lines sweep --sim kinematic` work; the cell says which extra it needs
+    (exit 2), never a traceback."""
+    import subprocess
+    import sys
+
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
+    python, cli = venv / "bin" / "python", venv / "bin" / "vs-lines"
+    install = subprocess.run([str(python), "-m", "pip", "install", "-q", str(ROOT)], capture_output=True, text=True,
+                             timeout=600, check=False)
+    assert install.returncode == 0, install.stderr[-3000:]
+    listed = subprocess.run([str(python), "-m", "pip", "list", "--format=freeze"], capture_output=True, text=True,
+                            timeout=120, check=True).stdout
+    names = {line.split("==")[0].lower() for line in listed.splitlines()} - {"pip", "setuptools", "vs-lines"}
+    assert names == {"numpy"}, names
+
+    def vs_lines(*args: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([str(cli), *args], cwd=tmp_path, capture_output=True, text=True, timeout=600,
+                              check=False)
+
+    assert vs_lines("run", "--sim", "kinematic", "--scenario", "translation").returncode == 0
+    swept = vs_lines("sweep", "--sim", "kinematic", "--runs", "2", "--workers", "1", "--results", "r.jsonl")
+    assert swept.returncode == 0, swept.stderr
+    cell = vs_lines("run", "--max-steps", "5")
+    assert cell.returncode == 2 and 'pip install "vs-lines[cell]"' in cell.stderr and "Traceback" not in cell.stderr

@@ -39,6 +39,9 @@ EXIT_STATUS_HELP = f"""exit status:
   {EXIT_CLOSED_PIPE:<3}  the output pipe was closed early (e.g. `vs-lines scenarios | head -1`)
   {EXIT_TERMINATED:<3}  terminated (SIGTERM): as for Ctrl-C"""
 DEFAULT_SCENARIO = "complex"
+#: The extra of pyproject.toml that installs each optional import (`pip install vs-lines` is numpy alone).
+EXTRAS = {"mujoco": "cell", "pinocchio": "cell", "example_robot_data": "cell", "cv2": "cell", "rerun": "record",
+          "av": "replay", "rosbags": "replay", "matplotlib": "figures", "ray": "ray"}
 CELL_SUMMARY, CELL_RECORDING = Path("vs-lines-run.json"), Path("vs-lines-run.rrd")  #: a cell run's defaults
 WELD_SUMMARY, WELD_RECORDING = Path("vs-lines-weld.json"), Path("vs-lines-weld.rrd")  #: a weld's defaults
 
@@ -66,6 +69,13 @@ def _main(argv: list[str] | None) -> int:
         return EXIT_WRITE_FAILED
     except VsLinesError as exc:
         print(f"vs-lines: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except ModuleNotFoundError as exc:
+        extra = EXTRAS.get((exc.name or "").split(".")[0])
+        if extra is None:
+            raise
+        print(f"vs-lines: error: this needs {exc.name}, which vs-lines installs with its {extra!r} extra: "
+              f'pip install "vs-lines[{extra}]" (or "vs-lines[all]")', file=sys.stderr)
         return EXIT_BAD_INPUT
     except BrokenPipeError:
         return _closed_pipe()
