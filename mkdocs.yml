@@ -56,6 +56,7 @@ nav:
   - Development: development.md
   - API reference:
       - reference/index.md
+      - The flat API: reference/api.md
       - Geometry: reference/geometry.md
       - Control: reference/control.md
       - Loop and runner: reference/loop.md

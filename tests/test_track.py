@@ -284,3 +284,20 @@ def test_an_interrupted_replay_keeps_the_frames_done(frames: list, tmp_path: Pat
     assert done["status"] == "interrupted" and 0 < done["frames"] < 400
     lines = [json.loads(line) for line in results.read_text().splitlines()]
     assert [line["frame"] for line in lines] == list(range(done["frames"]))
+
+
+def test_vsl_track_is_vs_lines_track(recording: Path, tmp_path: Path) -> None:
+    """The flat API's track (`import vs_lines as vsl`) gives `vs-lines track`'s summary and results lines, its
+    status a vsl.Status."""
+    import vs_lines as vsl
+
+    result = vsl.track(vsl.load(SCENARIO), recording, results=tmp_path / "api.jsonl")
+    status, lines, summary = _track(str(recording), "--results", str(tmp_path / "cli.jsonl"), "--summary",
+                                    str(tmp_path / "cli.json"))
+    assert status == 0 and result.status is vsl.Status.TRACKED
+    mine = result.to_dict()
+    assert set(mine) == set(summary)
+    for key in set(mine) - {"timing_ms"}:
+        assert json.dumps(mine[key], sort_keys=True) == json.dumps(summary[key], sort_keys=True), key
+    assert [json.loads(x)["pose"] for x in (tmp_path / "api.jsonl").read_text().splitlines()] == \
+        [line["pose"] for line in lines]

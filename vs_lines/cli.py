@@ -21,6 +21,7 @@ from vs_lines.loop.run import CONTROLLERS, Frames, RunRequest, interrupted_summa
 from vs_lines.plants import check_serves, choices, default, plant, plants_help
 from vs_lines.record.viewing import Viewing, add_viewing_args, viewing_from_args
 from vs_lines.settings import CALIBRATION_RENDER, RENDER
+from vs_lines.status import NOT_WELDED, TRACKED
 from vs_lines.studies.conditions import CONDITIONS
 
 EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
@@ -419,7 +420,7 @@ def _weld(args: argparse.Namespace) -> int:
         raise
     except KeyboardInterrupt:  # outside the servo loops (which end as interrupted): building, teaching, moving
         summary = interrupted_summary(scenario, args.sim, request, "building the cell, teaching or moving to a seam")
-        summary.update(seams=[{"seam": name, "status": "not_welded", "message": "interrupted"}
+        summary.update(seams=[{"seam": name, "status": NOT_WELDED, "message": "interrupted"}
                               for name in settings.seams], welded=False)
         _deliver(summary, summary_path, viewing)
         raise
@@ -523,7 +524,7 @@ def _track(args: argparse.Namespace) -> int:
     _say_what_was_written(args.summary, None)
     if summary["status"] == "interrupted":
         return exit_status()
-    return EXIT_CONVERGED if summary["status"] == "tracked" else EXIT_NOT_CONVERGED
+    return EXIT_CONVERGED if summary["status"] == TRACKED else EXIT_NOT_CONVERGED
 
 
 if __name__ == "__main__":

@@ -321,6 +321,19 @@ class Scenario:
         i = self.values["initial"]
         return self.desired_pose() @ make_pose(so3_exp(np.asarray(i["rotation_vector"])), i["translation"])
 
+    @classmethod
+    def load(cls, name_or_path: str | Path) -> Scenario:
+        """A built-in scenario by name, or a TOML file (:func:`load_scenario`)."""
+        return load_scenario(name_or_path)
+
+    def replace(self, *, scene: str | None = None, imaging: str | None = None, robot: str | None = None,
+                require_mm: float | None = None, require_deg: float | None = None) -> Scenario:
+        """This scenario with the command line's overrides: ``scene`` (``--scene``), ``imaging``
+        (``--imaging``), ``robot`` (``--robot``), ``require_mm`` and ``require_deg`` (``--require-mm``,
+        ``--require-deg``); None leaves a key as the scenario sets it."""
+        replaced = self.with_scene(scene).with_imaging(imaging).with_robot(robot)
+        return replaced.with_requirement(require_mm, require_deg)
+
     def with_requirement(self, mm: float | None, deg: float | None) -> Scenario:
         """This scenario requiring ``mm`` [mm] and ``deg`` [deg] of stated accuracy where given (the command
         line's --require-mm, --require-deg), validated as the [control] keys are."""

@@ -46,6 +46,7 @@ from vs_lines.loop.accuracy import (
     tangent_basis,
 )
 from vs_lines.loop.floor import NoiseFloor, StopOverrides, schedule_from_floor
+from vs_lines.loop.loop import Status
 from vs_lines.model.part import orthogonal_trihedron
 from vs_lines.plants.replay_pose import (
     PartView,
@@ -60,10 +61,11 @@ from vs_lines.plants.replay_pose import (
     weighted_inverse,
 )
 from vs_lines.plants.replay_sources import Frame, Source
+from vs_lines.status import TRACKED
 from vs_lines.vision import Tracker, VisionResult
 
 #: Frame statuses, in the results' wording.
-TRACKED, LOST_FEATURES, NO_SPOT, UNREADABLE = "tracked", "lost_features", "no_spot", "unreadable_frame"
+LOST_FEATURES, NO_SPOT, UNREADABLE = Status.LOST_FEATURES.value, "no_spot", "unreadable_frame"
 FRAME_STATUSES = (TRACKED, LOST_FEATURES, NO_SPOT, UNREADABLE)
 #: What a replay's bound is computed from.
 SOURCE = "sequence_noise+taught_frame"

@@ -51,6 +51,7 @@ from vs_lines.plants import MUJOCO, cell_run
 from vs_lines.plants.cell_loop import CellLoopConfig
 from vs_lines.plants.weld_plant import SeamModel, SeamPlant, seam_law
 from vs_lines.record.viewing import Viewing
+from vs_lines.status import NOT_WELDED, WELDED
 from vs_lines.validation import Spec, check_fields
 from vs_lines.vision.seam import SeamTracker
 
@@ -224,8 +225,8 @@ def weld_seam(session: cell_run.CellSession, loop: CellLoopConfig, settings: Wel
         result = run_loop(plant, seam_law(weld, settings.speed_m_s, ramp_cycles=ramp), desired, welding,
                           on_step=truth)
         status, message, steps = str(result.status[0]), str(result.message[0]), int(result.steps[0])
-        status = "welded" if status == "max_steps" else status
-        message = "" if status == "welded" else message
+        status = WELDED if status == "max_steps" else status
+        message = "" if status == WELDED else message
     lift = vr.camera_pose(session.robot, vc.joint_positions(session.cell))
     lift[:3, 3] += settings.lift_m * bisector
     drive_to(session, lift, dt)
@@ -274,7 +275,7 @@ def weld_part(session: cell_run.CellSession, loop: CellLoopConfig, settings: Wel
     for name in settings.seams:
         weld = weld_seam(session, loop, settings, SEAM_NAMES.index(name), T_world_part, on_step)
         welds.append(weld)
-        if weld.status != "welded":
+        if weld.status != WELDED:
             break
     return welds
 
@@ -327,13 +328,13 @@ def run_weld(scenario: Scenario, settings: WeldSettings, request: RunRequest,
     summary = cell_summary(scenario, loop, cell_run.CellRun(result, teaching, config))
     sag = config.part.seam_sag_m
     done = {w.name for w in welds}
-    skipped = [{"seam": name, "status": "not_welded", "message": "an earlier seam or the reach did not succeed"}
+    skipped = [{"seam": name, "status": NOT_WELDED, "message": "an earlier seam or the reach did not succeed"}
                for name in settings.seams if name not in done]
     summary["weld"] = {"playback": settings.playback, "speed_mm_s": settings.speed_m_s * 1e3,
                        "part_offset_m_deg": list(settings.part_offset), "seam_sag_mm": sag * 1e3,
                        "part_position": [round(float(v), 4) for v in T_nominal[:3, 3]]}
     summary["seams"] = [seam_summary(w, settings, T_true, sag, config.part.plate_size) for w in welds] + skipped
-    summary["welded"] = all(s["status"] == "welded" for s in summary["seams"])
+    summary["welded"] = all(s["status"] == WELDED for s in summary["seams"])
     run = WeldRun(summary, welds, T_true, sag, settings, config.part.plate_size)
     if request.record is not None:
         _record(request.record, run, config.camera)
