@@ -214,3 +214,22 @@ def _tracked(path: Path) -> bool:
     done = subprocess.run(["git", "ls-files", "--error-unmatch", path.name], cwd=path.parent, capture_output=True,
                           check=False)
     return done.returncode == 0
+
+
+def test_calibration_option_tells_the_cell_another_file_and_the_summary_names_it(tmp_path, capsys):
+    """`--calibration FILE` replaces the scenario's [camera] calibration (a path from the working folder): the
+    summary's `camera` names the simulated camera and the file it was told, with the file's intrinsics; on the
+    kinematic plant the option is bad input (exit 2)."""
+    calibrated = ROOT / "examples" / "calibrated_camera"
+    nominal = calibrated / "nominal.yaml"
+    summary = tmp_path / "s.json"
+    assert main(["run", "--scenario", str(calibrated / "camera.toml"), "--calibration", os.path.relpath(nominal),
+                 "--max-steps", "3", "--render", "fast", "--no-record", "--summary", str(summary)]) in (0, 1)
+    camera = json.loads(summary.read_text())["camera"]
+    assert (camera["fx"], camera["fy"], camera["cx"], camera["cy"]) == (530.0, 500.0, 304.5, 254.5)
+    told = camera["calibration"]
+    assert told["file"] == str(nominal.resolve()) and abs(told["fx"] - 415.692194) < 1e-6
+    assert told["distortion"] == [0.0] * 5 and told["hand_eye"] is False
+    capsys.readouterr()
+    assert main(["run", "--sim", "kinematic", "--calibration", str(nominal)]) == 2
+    assert "the calibration is the cell camera's" in capsys.readouterr().err

@@ -163,13 +163,14 @@ def test_a_bare_screw_is_reported_in_the_paper_screw_of_geometry_screw(rng):
 OVERRIDES = {"--render": ("cell", "render"), "--activation": ("control", "activation"),
              "--scene": ("scene", "preset"), "--imaging": ("imaging", "preset"), "--robot": ("robot", "model"),
              "--require-mm": ("control", "required_accuracy_mm"),
-             "--require-deg": ("control", "required_accuracy_deg")}
+             "--require-deg": ("control", "required_accuracy_deg"), "--calibration": ("camera", "calibration")}
 
 
 def test_the_options_that_override_a_scenario_key_take_its_declaration():
-    """On every command (calibrate's --render and snapshot's --scene excepted, which are not overrides: they
-    have their own defaults), an option that overrides a scenario key offers the key's choices and says the
-    key, its unit and its documentation: --help is written from the declaration, never beside it."""
+    """On every command (calibrate's --render, snapshot's --scene and track's --calibration excepted, which
+    are not overrides: the first two have their own defaults, the last is the recorded camera's), an option
+    that overrides a scenario key offers the key's choices and says the key, its unit and its documentation:
+    --help is written from the declaration, never beside it."""
     from vs_lines.cli import _parser
 
     commands = next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction))
@@ -177,7 +178,8 @@ def test_the_options_that_override_a_scenario_key_take_its_declaration():
     for name, command in commands.choices.items():
         for action in command._actions:
             flag = next((f for f in action.option_strings if f in OVERRIDES), None)
-            if flag is None or (name, flag) in {("calibrate", "--render"), ("snapshot", "--scene")}:
+            if flag is None or (name, flag) in {("calibrate", "--render"), ("snapshot", "--scene"),
+                                                ("track", "--calibration")}:
                 continue
             section, key = OVERRIDES[flag]
             declared = SCHEMA[section][key]
@@ -186,4 +188,4 @@ def test_the_options_that_override_a_scenario_key_take_its_declaration():
             assert f"[{section}] {key}" in shown and " ".join(declared.doc.split()) in shown, (name, flag)
             assert action.default is None, (name, flag)  # the scenario's value unless given
             seen += 1
-    assert seen >= 18  # run (8), weld (7), sweep (5): the check saw them
+    assert seen >= 21  # run (9), weld (8), sweep (6): the check saw them

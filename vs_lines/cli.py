@@ -119,6 +119,7 @@ def _add_run(commands: Any) -> None:
     _add_requirement_args(run)
     _override(run, "--scene", "scene", "preset")
     _override(run, "--imaging", "imaging", "preset")
+    _override(run, "--calibration", "camera", "calibration", metavar="FILE.yaml")
     _override(run, "--robot", "robot", "model", metavar="NAME|PATH")
     run.set_defaults(command=_run)
 
@@ -139,6 +140,7 @@ def _add_weld(commands: Any) -> None:
     add_viewing_args(weld, f"default: {WELD_RECORDING}: the part, the true seams, the beads and the errors")
     _override(weld, "--scene", "scene", "preset")
     _override(weld, "--imaging", "imaging", "preset")
+    _override(weld, "--calibration", "camera", "calibration", metavar="FILE.yaml")
     _override(weld, "--robot", "robot", "model", metavar="NAME|PATH")
     _add_requirement_args(weld)
     weld.add_argument("--speed", type=float, default=10.0, metavar="MM_S", help="travel speed [mm/s] (default: "
@@ -180,6 +182,7 @@ def _add_sweep(commands: Any) -> None:
     sweep.add_argument("--condition", default="nominal", help="robustness condition of the kinematic simulator: "
                        + ", ".join(CONDITIONS).replace("%", "%%"))
     _override(sweep, "--imaging", "imaging", "preset")
+    _override(sweep, "--calibration", "camera", "calibration", metavar="FILE.yaml")
     sweep.add_argument("--workers", type=_positive_int, help="parallel processes (default: one per CPU)")
     sweep.add_argument("--backend", choices=("local", "ray"), default="local",
                        help="local worker processes, or Ray tasks (RAY_ADDRESS or a local Ray instance)")
@@ -323,7 +326,8 @@ def _metres_degrees(text: str) -> tuple[float, float]:
 def _run(args: argparse.Namespace) -> int:
     entry = plant(args.sim)
     for flag, value, whose in (("--scene", args.scene, "the scene is the cell's"),
-                               ("--imaging", args.imaging, "the image formation is the cell camera's")):
+                               ("--imaging", args.imaging, "the image formation is the cell camera's"),
+                               ("--calibration", args.calibration, "the calibration is the cell camera's")):
         if value is not None and not entry.renders:
             raise VsLinesError(f"{flag} {value}: {whose}; use --sim " + " or ".join(choices("run", renders=True)))
     if args.robot is not None and not entry.has_arm:
@@ -332,7 +336,7 @@ def _run(args: argparse.Namespace) -> int:
     summary_path = args.summary or (CELL_SUMMARY if entry.keeps_outputs else None)
     viewing = viewing_from_args(args, CELL_RECORDING if entry.keeps_outputs else None)
     scenario = load_scenario(args.scenario).with_requirement(args.require_mm, args.require_deg)
-    scenario = scenario.with_scene(args.scene).with_imaging(args.imaging).with_robot(args.robot)
+    scenario = scenario.replace(scene=args.scene, imaging=args.imaging, robot=args.robot, calibration=args.calibration)
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
     if viewing is not None:
         viewing.check_reachable()
@@ -408,8 +412,9 @@ def _weld(args: argparse.Namespace) -> int:
     viewing = viewing_from_args(args, WELD_RECORDING)
     settings = WeldSettings(speed_m_s=args.speed / 1e3, seams=tuple(args.seams.split(",")), playback=args.playback,
                             part_offset=args.part_offset)
-    scenario = load_scenario(args.scenario).with_scene(args.scene).with_imaging(args.imaging)
-    scenario = scenario.with_requirement(args.require_mm, args.require_deg).with_robot(args.robot)
+    scenario = load_scenario(args.scenario).replace(scene=args.scene, imaging=args.imaging, robot=args.robot,
+                                                    calibration=args.calibration, require_mm=args.require_mm,
+                                                    require_deg=args.require_deg)
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
     request = RunRequest(args.controller, args.activation, args.max_steps, args.seed, args.render, viewing)
     try:
@@ -442,10 +447,12 @@ def _scenarios(args: argparse.Namespace) -> int:
 def _sweep(args: argparse.Namespace) -> int:
     from vs_lines.studies.sweep import SweepSpec, balanced_chunk, sweep
 
-    if args.scene is not None and not plant(args.sim).renders:
-        raise VsLinesError(f"--scene {args.scene}: the scene is the cell's; add --sim "
-                           + " or ".join(choices("sweep", renders=True)))
-    scenario = load_scenario(args.scenario).with_scene(args.scene).with_requirement(args.require_mm, args.require_deg)
+    for flag, value in (("--scene", args.scene), ("--calibration", args.calibration)):
+        if value is not None and not plant(args.sim).renders:
+            raise VsLinesError(f"{flag} {value}: the {flag[2:]} is the cell's; add --sim "
+                               + " or ".join(choices("sweep", renders=True)))
+    scenario = load_scenario(args.scenario).replace(scene=args.scene, calibration=args.calibration,
+                                                    require_mm=args.require_mm, require_deg=args.require_deg)
     check_output(args.results, "--results", regular=True)
     check_distinct({"--results": args.results}, scenario.input_files())
     workers = args.workers or os.cpu_count() or 1

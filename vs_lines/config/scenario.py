@@ -327,12 +327,21 @@ class Scenario:
         return load_scenario(name_or_path)
 
     def replace(self, *, scene: str | None = None, imaging: str | None = None, robot: str | None = None,
-                require_mm: float | None = None, require_deg: float | None = None) -> Scenario:
+                calibration: str | Path | None = None, require_mm: float | None = None,
+                require_deg: float | None = None) -> Scenario:
         """This scenario with the command line's overrides: ``scene`` (``--scene``), ``imaging``
-        (``--imaging``), ``robot`` (``--robot``), ``require_mm`` and ``require_deg`` (``--require-mm``,
-        ``--require-deg``); None leaves a key as the scenario sets it."""
-        replaced = self.with_scene(scene).with_imaging(imaging).with_robot(robot)
+        (``--imaging``), ``robot`` (``--robot``), ``calibration`` (``--calibration``), ``require_mm`` and
+        ``require_deg`` (``--require-mm``, ``--require-deg``); None leaves a key as the scenario sets it."""
+        replaced = self.with_scene(scene).with_imaging(imaging).with_robot(robot).with_calibration(calibration)
         return replaced.with_requirement(require_mm, require_deg)
+
+    def with_calibration(self, path: str | Path | None) -> Scenario:
+        """This scenario with [camera] calibration = ``path`` (``--calibration``; relative to the working
+        folder, not the scenario file's; None: unchanged)."""
+        if path is None:
+            return self
+        camera = {**self.values["camera"], "calibration": str(Path(path).resolve())}
+        return dataclasses.replace(self, values={**self.values, "camera": camera})
 
     def with_requirement(self, mm: float | None, deg: float | None) -> Scenario:
         """This scenario requiring ``mm`` [mm] and ``deg`` [deg] of stated accuracy where given (the command

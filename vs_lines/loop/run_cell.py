@@ -16,7 +16,7 @@ from vs_lines.io.progress import BUILDING, SERVOING, TEACHING, Phase
 from vs_lines.loop.accuracy import accuracy_block
 from vs_lines.loop.run import TEACHING_MOTION_M, RunOutcome, RunRequest, phases
 from vs_lines.loop.setups import cell_config, cell_loop
-from vs_lines.loop.summary import build_summary, final_errors, laser_summary, stop_rule_summary
+from vs_lines.loop.summary import build_summary, camera_summary, final_errors, laser_summary, stop_rule_summary
 from vs_lines.plants import MUJOCO
 from vs_lines.plants.cell_loop import CellLoopConfig
 from vs_lines.record.viewing import Viewing
@@ -41,6 +41,7 @@ def cell_summary(scenario: Scenario, loop: CellLoopConfig, run: Any) -> dict[str
     law = law_spec(loop.controller)
     result = run.result
     errors = result.errors
+    camera = run.config.camera
     final = final_errors(float(errors.orientation), float(errors.image), float(errors.laser_px),
                          result.translation_error_m, result.rotation_error_rad, result.tcp_translation_error_m)
     accuracy = accuracy_block(result.accuracy, 0, result.message, tcp=True, free=law.free)
@@ -53,9 +54,17 @@ def cell_summary(scenario: Scenario, loop: CellLoopConfig, run: Any) -> dict[str
                          laser_missing_cycles=result.laser_missing_cycles, message=result.message,
                          imaging=loop.imaging.as_dict(),
                          scene=run.config.scene.preset, robot=run.config.rig.name,
+                         camera=camera_summary(camera.K, camera.width, camera.height, _calibration_file(scenario),
+                                               loop.calibration),
                          **stop_rule_summary(law, run.teaching.floor, result.tolerances, schedule),
                          **laser_summary(run.teaching.k, TEACHING_MOTION_M, loop.feature_filter),
                          accuracy=accuracy)
+
+
+def _calibration_file(scenario: Scenario) -> str | None:
+    """The [camera] calibration file's path, as the run read it (None: none given)."""
+    given = scenario.values["camera"]["calibration"]
+    return None if given is None else str(scenario.relative_path(given))
 
 
 def teach_and_servo(

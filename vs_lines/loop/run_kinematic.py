@@ -13,7 +13,7 @@ from vs_lines.io.progress import SERVOING
 from vs_lines.loop.accuracy import accuracy_block
 from vs_lines.loop.run import TEACHING_MOTION_M, RunOutcome, RunRequest, phases
 from vs_lines.loop.setups import kinematic_setup
-from vs_lines.loop.summary import build_summary, final_errors, laser_summary, stop_rule_summary
+from vs_lines.loop.summary import build_summary, camera_summary, final_errors, laser_summary, stop_rule_summary
 from vs_lines.plants import KINEMATIC
 from vs_lines.plants.kinematic_run import simulate
 
@@ -37,7 +37,8 @@ def run(scenario: Scenario, request: RunRequest) -> RunOutcome:
                             **stop_rule_summary(law, result.floor, result.tolerances, result.schedule),
                             **laser_summary(result.teaching.k if result.teaching.laser_line is not None else math.nan,
                                             TEACHING_MOTION_M, setup.feature_filter),
-                            accuracy=accuracy_block(result.accuracy, 0, str(result.message[0]), free=law.free))
+                            accuracy=accuracy_block(result.accuracy, 0, str(result.message[0]), free=law.free),
+                            camera=camera_summary(setup.camera.K, setup.camera.width, setup.camera.height))
     outcome = RunOutcome(summary, result, setup, desired)
     if request.record is not None:
         from vs_lines.plants.kinematic_recording import record_kinematic_run  # imports rerun: only when recording

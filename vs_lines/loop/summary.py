@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:  # types only: the summary itself needs nothing but the standard library
     from vs_lines.control.activation import ScheduleConfig
     from vs_lines.control.laws import LawSpec
+    from vs_lines.geometry.calibration import CameraCalibration
+    from vs_lines.geometry.vectors import Array
     from vs_lines.loop.floor import NoiseFloor, Tolerances
 
 
@@ -84,3 +86,20 @@ def write_json_atomically(path: Path, data: dict[str, Any]) -> None:
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+
+
+def camera_summary(K: Array, width: int, height: int, calibration_file: str | None = None,
+                   calibration: CameraCalibration | None = None) -> dict[str, Any]:
+    """The camera a run saw through: its image size [px] and intrinsics (fx, fy, cx, cy) [px], and what the
+    vision and the robot were told of it: ``calibration`` null (the simulator's own camera), or the file's path
+    with its intrinsics, distortion (k1, k2, p1, p2, k3) and whether it holds the hand-eye mount."""
+    block: dict[str, Any] = {"width": int(width), "height": int(height), **_pinhole(K), "calibration": None}
+    if calibration is not None:
+        block["calibration"] = {"file": calibration_file, **_pinhole(calibration.K),
+                                "distortion": [float(c) for c in calibration.distortion],
+                                "hand_eye": calibration.T_flange_camera is not None}
+    return block
+
+
+def _pinhole(K: Array) -> dict[str, float]:
+    return {"fx": float(K[0, 0]), "fy": float(K[1, 1]), "cx": float(K[0, 2]), "cy": float(K[1, 2])}
