@@ -105,6 +105,27 @@ def test_ctrl_c_in_the_kinematic_simulator_ends_as_interrupted():
 
     result = simulate(kinematic_setup(scenario), scenario.desired_pose(), scenario.initial_pose(), progress=interrupt)
     assert result.status[0] == "interrupted" and result.steps[0] in (9, 10)  # the step under way may not count
+    assert str(result.message[0]).endswith(f"at step {int(result.steps[0])}")
+
+
+def test_ctrl_c_while_a_frame_is_measured_reports_the_step_it_reached(monkeypatch):
+    """Ctrl-C during cycle 10's measurement (a render, in the cell): the run reached step 9, and its message
+    says so (it named the cycle under way, one more than the summary's steps)."""
+    import vs_lines.loop.loop as loop_module
+
+    scenario = load_scenario("complex")
+    measure, calls = loop_module._measure, []
+
+    def measured(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 11:  # cycle 10
+            raise KeyboardInterrupt
+        return measure(*args, **kwargs)
+
+    monkeypatch.setattr(loop_module, "_measure", measured)
+    result = simulate(kinematic_setup(scenario), scenario.desired_pose(), scenario.initial_pose())
+    assert result.status[0] == "interrupted" and int(result.steps[0]) == 9
+    assert str(result.message[0]).endswith("at step 9")
 
 
 # --- the closed loop in the cell ------------------------------------------------------------------------------

@@ -164,8 +164,14 @@ def test_a_saved_cell_run_holds_every_cycle_and_says_what_it_wrote(tmp_path, cap
     assert json.loads(out) == json.loads(summary_path.read_text())
     assert f"wrote {summary_path} (summary); wrote {recording} (recording)" in err
     rows = temporal_rows(recording)
-    for path in (paths.IMAGE, paths.IMAGE_LINES, paths.LASER_SPOT, paths.CAMERA, paths.ORIENTATION_ERROR):
+    for path in (paths.IMAGE, paths.IMAGE_LINES, paths.LASER_SPOT, paths.CAMERA, paths.ORIENTATION_ERROR,
+                 paths.LASER_ERROR):
         assert rows.get("/" + path, 0) >= 3, path
+    # the arm: each of its bodies posed every cycle, beside the camera (the flange's last body moves with it)
+    arm = {entity: count for entity, count in rows.items() if entity.startswith(f"/{paths.ARM}/")}
+    assert len(arm) >= 6 and set(arm.values()) == {rows["/" + paths.CAMERA]}
+    # one panel per unit: the laser's pixels are not plotted with the unitless errors
+    assert not paths.LASER_ERROR.startswith(paths.ORIENTATION_ERROR.rsplit("/", 1)[0] + "/")
 
 
 def test_a_cell_run_streams_live_to_a_connected_viewer(tmp_path, capsys):

@@ -232,7 +232,9 @@ def run_loop(plant: Plant, law: LawSpec, desired: Measurement, settings: LoopSet
             if stuck.any() and not runs.running.any():
                 break
     except KeyboardInterrupt:  # Ctrl-C: the runs still going end as interrupted, with what they reached
-        runs.stop(runs.running, _INTERRUPTED, f"interrupted ({signal_name()}) at step {i}")
+        # the step the summary reports (the last one measured: cycle i may have been cut before its measurement)
+        reached = int(runs.steps[runs.running].max(initial=0))
+        runs.stop(runs.running, _INTERRUPTED, f"interrupted ({signal_name()}) at step {reached}")
     medians = {key: float(np.median(values)) if values else 0.0
                for key, values in {**plant.timing, **timing}.items()}
     accuracy = rules.gate.meter.state(odometry(plant)) if rules.gate is not None else None

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from vs_lines import cell as vc
+from vs_lines.cell.arm_view import arm_geoms, body_poses
 from vs_lines.geometry.se3 import inverse, transform_points
 from vs_lines.geometry.vectors import Array
 from vs_lines.model.part import orthogonal_trihedron
@@ -23,6 +24,7 @@ from vs_lines.record import (
     open_recording,
     paths,
 )
+from vs_lines.record.arm import log_arm, log_arm_pose
 from vs_lines.record.viewing import Viewing
 from vs_lines.vision.image import encode_jpeg
 from vs_lines.vision.result import vision_segments
@@ -54,7 +56,8 @@ def teaching_record(session: CellSession, teaching: CellTeaching, T_part_world: 
 
 class CellRecorder:
     """Records every cycle of a closed loop in the cell (``on_step`` of :func:`vs_lines.plants.cell_run.servo`):
-    the JPEG image, the detected and taught lines, the junction, the spot, the beam, the paper's plots."""
+    the JPEG image, the detected and taught lines, the junction, the spot, the beam, the arm, the paper's
+    plots."""
 
     def __init__(self, path: Path | Viewing, session: CellSession, teaching: CellTeaching,
                  jpeg_quality: int = 80) -> None:
@@ -69,6 +72,9 @@ class CellRecorder:
         log_desired_lines(self.stream, vision_segments(taught.lines_px, taught.junction_px, taught.lengths_px))
         log_teaching(self.stream, teaching_record(session, teaching, self.T_part_world),
                      encode_jpeg(teaching.image, jpeg_quality) if teaching.image is not None else None)
+        geoms = arm_geoms(session.cell)
+        log_arm(self.stream, geoms)
+        self.bodies = np.unique([geom.body for geom in geoms])
         self.positions: list[Array] = []
 
     def __call__(self, step: CellStep) -> None:
@@ -90,6 +96,7 @@ class CellRecorder:
         log_cycle(self.stream, step.time, T, encode_jpeg(step.image, self.quality),
                   vision_segments(vision.lines_px, vision.junction_px, vision.lengths_px), vision.junction_px,
                   vision.spot_px, transform_points(self.T_part_world, beam), values)
+        log_arm_pose(self.stream, self.bodies, self.T_part_world @ body_poses(self.session.cell, self.bodies))
 
     def close(self) -> None:
         """Write the camera path and close the file."""

@@ -13,8 +13,9 @@ def servo_blueprint() -> rrb.Blueprint:
     return _image_scene_plots("eye-in-hand image", "cell", [
         ("rotation control Ω [rad/s]", paths.ROTATION_CONTROL),
         ("translation control V [m/s]", paths.TRANSLATION_CONTROL),
-        ("errors", "plots/errors"),
-        ("Lyapunov functions", "plots/lyapunov"),
+        ("feature errors Σ‖u−u*‖, Σ‖h−h*‖ (unitless)", "plots/errors"),
+        ("laser error |s−s*| [px]", "plots/laser"),
+        ("Lyapunov functions L_u, L_h (unitless)", "plots/lyapunov"),
     ])
 
 
@@ -25,8 +26,9 @@ def replay_blueprint() -> rrb.Blueprint:
     return _image_scene_plots("recorded frame", "estimated camera (part frame)", [
         ("screw v [m/s]", paths.SCREW_V),
         ("screw ω [rad/s]", paths.SCREW_OMEGA),
-        ("errors", "plots/errors"),
-        ("stated 95 % bounds", "plots/accuracy"),
+        ("feature errors Σ‖u−u*‖, Σ‖h−h*‖ (unitless)", "plots/errors"),
+        ("laser error |s−s*| [px]", "plots/laser"),
+        ("stated 95 % bounds [mm, °]", "plots/accuracy"),
     ])
 
 

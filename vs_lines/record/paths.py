@@ -11,6 +11,7 @@
     world/camera/image/junction, .../laser   Points2D over time
     world/camera_path          LineStrips3D: the camera trajectory
     world/laser                LineStrips3D over time: the beam from its origin to the spot
+    world/arm/<body>           Transform3D over time: T_part_body; .../<i> its geoms, static (in the cell)
     plots/...                  Scalars over time: the paper's plots (see the constants below)
     world/weld/<seam>/true, .../bead, .../measured   the weld: the true seam, the bead, the measured seam
     plots/weld/<seam>/lateral, .../standoff          Scalars over the weld's time [mm]
@@ -30,6 +31,7 @@ JUNCTION = "world/camera/image/junction"
 LASER_SPOT = "world/camera/image/laser"
 CAMERA_PATH = "world/camera_path"
 LASER_BEAM = "world/laser"
+ARM = "world/arm"  #: the arm and its tools, one entity per body (the cell only)
 WELD = "world/weld"
 TEACHING_RECORD = "teaching/record"  #: what teaching found, JSON (the replay plant reads it back)
 TEACHING_IMAGE = "teaching/image"  #: the taught frame
@@ -39,7 +41,7 @@ ROTATION_CONTROL = "plots/control/rotation"  #: Ω [rad/s], eq (43)
 TRANSLATION_CONTROL = "plots/control/translation"  #: V = V_h + V_l [m/s], eqs (49), (53)
 ORIENTATION_ERROR = "plots/errors/orientation"  #: Σ‖u − u*‖
 IMAGE_ERROR = "plots/errors/image"  #: Σ‖h − h*‖
-LASER_ERROR = "plots/errors/laser_px"  #: |s − s*| [px]
+LASER_ERROR = "plots/laser/error_px"  #: |s − s*| [px] (a panel of its own: pixels, not unitless)
 SCREW_V = "plots/screw/v"  #: a replay's camera screw, linear part [m/s], camera frame
 SCREW_OMEGA = "plots/screw/omega"  #: a replay's camera screw, angular part [rad/s], camera frame
 ACCURACY_TRANSLATION = "plots/accuracy/translation_mm"  #: a replay's stated bound on the pose [mm]
@@ -48,6 +50,9 @@ LYAPUNOV_U = "plots/lyapunov/L_u"
 LYAPUNOV_H = "plots/lyapunov/L_h"
 
 EDGE_COLORS = [[230, 60, 60], [60, 200, 80], [70, 110, 240]]  #: x, y, z edges (more lines cycle)
-#: Each error's own colour and name in the plots (orientation, image, laser).
+#: Each scalar series' own colour and name in the plots (errors, Lyapunov functions, stated bounds): two series
+#: that share a panel never share a colour.
 ERROR_STYLES = {ORIENTATION_ERROR: ([240, 160, 40], "Σ‖u−u*‖"), IMAGE_ERROR: ([80, 180, 240], "Σ‖h−h*‖"),
-                LASER_ERROR: ([230, 70, 160], "|s−s*| [px]")}
+                LASER_ERROR: ([230, 70, 160], "|s−s*| [px]"), LYAPUNOV_U: ([240, 160, 40], "L_u"),
+                LYAPUNOV_H: ([80, 180, 240], "L_h"), ACCURACY_TRANSLATION: ([120, 220, 120], "translation [mm]"),
+                ACCURACY_ROTATION: ([200, 120, 240], "rotation [°]")}

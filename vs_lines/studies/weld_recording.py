@@ -18,7 +18,7 @@ from vs_lines.studies.weld import WeldRun
 
 def record_weld(target: Path | Viewing, run: WeldRun, K: np.ndarray, width: int, height: int) -> None:
     """The part, and per welded seam the true seam, the bead, the measured seam and the errors [mm]."""
-    stream = open_weld_recording(target)
+    stream = open_weld_recording(target, tuple(weld.name for weld in run.welds))
     length = run.plate_size
     lines = orthogonal_trihedron(length)
     log_scene(stream, lines.starts, lines.ends, lines.faces, K, width, height)
