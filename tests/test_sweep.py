@@ -157,7 +157,7 @@ def test_part_placement_error_is_drawn_within_its_bounds_and_refused_outside_the
     np.testing.assert_array_equal(placement_offset(spec, 3, up)[0], T)
     with pytest.raises(ScenarioError, match="add --sim mujoco"):
         SweepSpec(load_scenario("complex"), part_placement_error=(0.05, 5.0))
-    with pytest.raises(ScenarioError, match="--part-placement-error"):
+    with pytest.raises(ScenarioError, match="--placement-error"):
         SweepSpec(load_scenario("complex"), sim="mujoco", part_placement_error=(-0.01, 5.0))
 
 

@@ -91,7 +91,7 @@ def test_a_seam_that_is_not_where_the_cell_believes_is_not_welded(session):
 
 @pytest.mark.parametrize("option, value, says", [("--seams", "x,w", "--seams"), ("--speed", "0", "speed_m_s"),
                                                 ("--speed", "500", "speed_m_s"),
-                                                ("--part-offset", "0.5,3", "--part-offset")])
+                                                ("--placement-error", "0.5,3", "--placement-error")])
 def test_bad_weld_options_exit_2_naming_them(option, value, says, capsys, tmp_path):
     assert main(["weld", option, value, "--summary", str(tmp_path / "s.json")]) == 2
     assert says in capsys.readouterr().err

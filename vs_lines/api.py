@@ -91,16 +91,16 @@ def run(scenario: Scenario, plant: str | None = None, law: str | LawSpec = "pluc
 
 def weld(scenario: Scenario, law: str | LawSpec = "plucker", *, speed_mm_s: float = 10.0,
          seams: Sequence[str] = ("x", "y", "z"), playback: str = "vision",
-         part_offset: tuple[float, float] = (0.0, 0.0), max_steps: int | None = None, seed: int = 0,
+         placement_error: tuple[float, float] = (0.0, 0.0), max_steps: int | None = None, seed: int = 0,
          render: Profile | None = None, record: Path | Viewing | None = None) -> Result:
     """`vs-lines weld`: reach the junction with ``law``, then weld ``seams`` at ``speed_mm_s`` from the images
-    (``playback="vision"``) or play the nominal seams back (``"cad"``); ``part_offset`` (m, deg) moves the
-    part where the robot is not told."""
+    (``playback="vision"``) or play the nominal seams back (``"cad"``); ``placement_error`` (m, deg)
+    moves the part where the robot is not told (``--placement-error``)."""
     from vs_lines.loop.run import RunRequest
     from vs_lines.studies.weld import WeldSettings, run_weld
 
     settings = WeldSettings(speed_m_s=speed_mm_s / 1e3, seams=tuple(seams), playback=playback,
-                            part_offset=part_offset)
+                            part_offset=placement_error)
     outcome = run_weld(scenario, settings, RunRequest(law, max_steps=max_steps, seed=seed, render=render,
                                                       record=record))
     return Result(outcome.summary, outcome)
@@ -109,10 +109,12 @@ def weld(scenario: Scenario, law: str | LawSpec = "plucker", *, speed_mm_s: floa
 def sweep(scenario: Scenario, laws: Sequence[str] = ("plucker",), runs: int = 100, *, results: Path,
           plant: str = "kinematic", seed: int = 0, workers: int | None = None, max_translation_m: float = 0.3,
           max_rotation_deg: float = 60.0, min_rotation_deg: float = 0.0, condition: str = "nominal",
-          imaging: str | None = None, part_placement_error: tuple[float, float] = (0.0, 0.0),
+          imaging: str | None = None, placement_error: tuple[float, float] = (0.0, 0.0),
           progress: Callable[[int, int], None] | None = None) -> Result:
     """`vs-lines sweep`: ``runs`` seeded starts of each of ``laws`` on ``plant``, one JSON line each appended to
-    ``results`` (resumable); the result's summary is the sweep's final line."""
+    ``results`` (resumable); the result's summary is the sweep's final line. In the cell (``plant="mujoco"``),
+    ``imaging`` replaces the camera preset and ``placement_error`` (m, deg) moves each run's part
+    (``--placement-error``)."""
     from vs_lines.plants import plant as plant_entry
     from vs_lines.studies.sweep import SweepSpec, balanced_chunk
     from vs_lines.studies.sweep import sweep as run_sweep
@@ -120,7 +122,7 @@ def sweep(scenario: Scenario, laws: Sequence[str] = ("plucker",), runs: int = 10
     chunk = plant_entry(plant).sweep_batch or balanced_chunk(runs, workers or 1)
     spec = SweepSpec(scenario, tuple(laws), runs, seed, max_translation_m, max_rotation_deg, chunk=chunk,
                      sim=plant, condition=condition, imaging=imaging, min_rotation_deg=min_rotation_deg,
-                     part_placement_error=part_placement_error)
+                     part_placement_error=placement_error)
     return Result(run_sweep(spec, Path(results), workers, progress=progress))
 
 

@@ -148,9 +148,10 @@ def _add_weld(commands: Any) -> None:
     weld.add_argument("--seams", default="x,y,z", help="the seams to weld, in order (default: %(default)s)")
     weld.add_argument("--playback", choices=("vision", "cad"), default="vision",
                       help="weld from the images, or play the nominal (CAD) seams back (default: %(default)s)")
-    weld.add_argument("--part-offset", type=_metres_degrees, default=(0.0, 0.0), metavar="M,DEG",
-                      help="the part stands M [m] and DEG [deg] off its nominal pose, unknown to the robot "
-                      "(default: 0,0)")
+    weld.add_argument("--placement-error", "--part-offset", dest="part_offset", type=_metres_degrees,
+                      default=(0.0, 0.0), metavar="M,DEG", help="the part stands M [m] and DEG [deg] off its "
+                      "nominal pose (shifted on its table, turned about the vertical), unknown to the robot "
+                      "(default: 0,0; --part-offset is the old name)")
     weld.set_defaults(command=_weld)
 
 
@@ -170,9 +171,11 @@ def _add_sweep(commands: Any) -> None:
     sweep.add_argument("--min-rotation-deg", type=float, default=0.0,
                        help="[deg] smallest initial rotation, for hard sets (default: %(default)s)")
     sweep.add_argument("--max-rotation-deg", type=float, default=60.0, help="[deg] (default: %(default)s)")
-    sweep.add_argument("--part-placement-error", type=_metres_degrees, default=(0.0, 0.0), metavar="M,DEG",
+    sweep.add_argument("--placement-error", "--part-placement-error", dest="part_placement_error",
+                       type=_metres_degrees, default=(0.0, 0.0), metavar="M,DEG",
                        help="--sim mujoco: each run's part stands up to M [m] and DEG [deg] from where the cell "
-                       "and the taught image put it, unknown to the robot (default: 0,0)")
+                       "and the taught image put it, unknown to the robot (default: 0,0; "
+                       "--part-placement-error is the old name)")
     sweep.add_argument("--controller", action="append", choices=CONTROLLERS,
                        help="law to sweep; repeat for several (default: plucker)")
     _add_sim(sweep, "sweep")

@@ -122,10 +122,13 @@ def test_a_relative_robot_model_resolves_from_the_scenario_folder(tmp_path):
     assert done.status == 2 and f"{tmp_path}/scenes/arm.urdf: its joints form a cycle" in done.stderr
 
 
-@pytest.mark.parametrize("command", [("weld", "--part-offset", "nan,1"),
+@pytest.mark.parametrize("command", [("weld", "--placement-error", "nan,1"),
+                                     ("sweep", "--sim", "mujoco", "--placement-error", "inf,0"),
+                                     ("weld", "--part-offset", "nan,1"),  # the old names stay aliases
                                      ("sweep", "--sim", "mujoco", "--part-placement-error", "inf,0")])
 def test_a_non_finite_placement_error_exits_2(tmp_path, command):
-    """`--part-offset nan,1` or `--part-placement-error inf,0`: exit 2 naming the option; nothing written."""
+    """`--placement-error nan,1` on weld or `inf,0` on sweep (or their old names, `--part-offset` and
+    `--part-placement-error`): exit 2 naming the option; nothing written."""
     done = vs_lines(*command, cwd=tmp_path)
-    assert done.status == 2 and f"argument {command[-2]}" in done.stderr and "two finite numbers" in done.stderr
-    assert fingerprint(tmp_path) == {}
+    assert done.status == 2 and "argument --placement-error/" in done.stderr and command[-2] in done.stderr
+    assert "two finite numbers" in done.stderr and fingerprint(tmp_path) == {}

@@ -43,7 +43,7 @@ class PlantEntry:
     actuated: bool = True  #: an actuator moves the camera by a screw (a replay has none)
     ground_truth: bool = True  #: the true camera and part poses are known (for reports, never for the law)
     #: the camera's images are rendered from a scene: ``--scene``, ``--imaging``, ``[imaging]``, ``--render``
-    #: and the part's pose in the scene (``--part-placement-error``) apply
+    #: and the part's pose in the scene (``--placement-error``) apply
     renders: bool = False
     #: an arm carries the camera: ``--robot``, reachable starts, the TCP's error, self-occlusion by the arm
     has_arm: bool = False

@@ -88,10 +88,10 @@ class SweepSpec:
         check_fields(self, SWEEP_FIELDS, ScenarioError, SWEEP_OPTIONS)
         metres, degrees = self.part_placement_error
         if not (math.isfinite(metres) and math.isfinite(degrees) and metres >= 0 and 0 <= degrees <= 180):
-            raise ScenarioError(f"--part-placement-error {metres},{degrees}: needs M ≥ 0 [m] and DEG in [0, 180]")
+            raise ScenarioError(f"--placement-error {metres},{degrees}: needs M ≥ 0 [m] and DEG in [0, 180]")
         entry = check_serves(self.sim, "sweep")
         if (metres or degrees) and not entry.renders:
-            raise ScenarioError(f"--part-placement-error moves the part in the cell: add --sim {_with(renders=True)}")
+            raise ScenarioError(f"--placement-error moves the part in the cell: add --sim {_with(renders=True)}")
         if self.min_rotation_deg > self.max_rotation_deg:
             raise ScenarioError(f"--min-rotation-deg {self.min_rotation_deg}: must be in [0, --max-rotation-deg "
                                 f"{self.max_rotation_deg}] [deg]")

@@ -104,7 +104,7 @@ class WeldSettings:
                                 "(comma-separated)")
         metres, degrees = self.part_offset
         if not (abs(metres) <= 0.2 and abs(degrees) <= 30.0):
-            raise ScenarioError(f"--part-offset {metres},{degrees}: the part may stand at most 0.2 m and 30° off "
+            raise ScenarioError(f"--placement-error {metres},{degrees}: the part may stand at most 0.2 m and 30° off "
                                 "its nominal pose (the taught view must still see it)")
 
     def geometry(self) -> WeldGeometry:
