@@ -10,7 +10,9 @@ window around the predicted spot, detection in the whole image (on a coarse grid
 Once the laser's image line is learned (§4.2, Remark 3), the spot of the rigidly linked laser can only be on it:
 detection searches only the band of pixels within ``BAND_PX`` of that line (a red thing elsewhere is never the
 spot). Where no pixel of the band is redder than ``min_redness`` (a far spot, dimmed and spread by blur, JPEG
-and exposure: a redness of 28–44 under the ``harsh`` camera at 0.8–0.9 m, against 85 at the taught pose), the
+and exposure: under the ``harsh`` camera in the shop, `complex`'s spot peaks at 83 at the taught pose, 46 at the
+start and 31–51 backed off 0.1–0.35 m, while the band's next-reddest place reaches 4–11 and the shop's red
+things off the band 15–35: ``scripts/laser_spot_redness.py``), the
 band is searched for a dim spot: the redness smoothed over the spot's scale less its local background (the
 mean over ``_BACKGROUND_PX``), whose peak must stand ``RUNNER_UP_FACTOR`` times above the band's next-reddest
 place ``_APART_PX`` away (the band's own distractors and noise measure what a spot must beat); its core is
@@ -118,7 +120,7 @@ def laser_band(shape: tuple[int, int], laser_line: LaserLine, lens: Lens | None 
     reach = math.hypot(width, height)
     s = np.arange(-reach, reach + 4.0, 4.0) + laser_line.coordinate(np.array([width, height]) / 2.0)
     points = laser_line.origin + s[:, None] * laser_line.direction  # (m, 2) ideal pixels
-    inside = ((points > -BAND_PX) & (points < np.array([width, height]) + BAND_PX)).all(axis=1)
+    inside = ((points > -half_width_px) & (points < np.array([width, height]) + half_width_px)).all(axis=1)
     points = points[inside]
     if lens is not None:
         points = np.stack(lens.to_image(points[:, 0], points[:, 1]), axis=-1)
