@@ -145,6 +145,7 @@ NOT_PLANT_NAMES = (
     ("cell/config.py", 'driving: Literal["physics", "kinematic"]'),
     ("cell/state.py", 'cell.config.driving == "kinematic"'),
     ("loop/setups.py", 'driving: Literal["physics", "kinematic"]'),
+    ("cli.py", 'EXTRAS = {"mujoco": "cell"'),  # the module mujoco, which the cell extra installs
 )
 QUOTED_NAME = re.compile(r"""(["'])(kinematic|mujoco)\1""")
 

@@ -13,8 +13,9 @@ from vs_lines.errors import VsLinesError
 
 #: The flat API (:mod:`vs_lines.api`), loaded on first use (PEP 562): ``import vs_lines`` stays as light as the
 #: kinematic command line needs.
-_API = ("Result", "Scenario", "Status", "load", "run", "sweep", "track", "weld")
-__all__ = ["Result", "Scenario", "Status", "VsLinesError", "load", "run", "sweep", "track", "weld"]
+_API = ("KINEMATIC", "MUJOCO", "Result", "Scenario", "Status", "load", "run", "sweep", "track", "weld")
+__all__ = ["KINEMATIC", "MUJOCO", "Result", "Scenario", "Status", "VsLinesError", "load", "run", "sweep", "track",
+           "weld"]
 try:  # the one declaration is pyproject.toml's, as the installed package's metadata carries it
     __version__ = version("vs-lines")
 except PackageNotFoundError:  # run from a source tree that was never installed

@@ -7,7 +7,7 @@ summary reports::
     import vs_lines as vsl
 
     scenario = vsl.Scenario.load("translation").replace(scene="shop", imaging="industrial")
-    result = vsl.run(scenario, plant="kinematic", law="plucker")
+    result = vsl.run(scenario, plant=vsl.KINEMATIC, law="plucker")  # the plant's name as --sim spells it
     result.status is vsl.Status.CONVERGED, result.to_dict()["accuracy"]
 
 The deeper modules (:mod:`vs_lines.loop.run`, :mod:`vs_lines.studies.sweep`, ...) stay available for what this
@@ -26,11 +26,12 @@ from typing import Any
 from vs_lines.config.scenario import Scenario
 from vs_lines.control.laws import LawSpec
 from vs_lines.loop.loop import Status as LoopStatus
+from vs_lines.plants import KINEMATIC, MUJOCO
 from vs_lines.record.viewing import Viewing
 from vs_lines.settings import Profile
 from vs_lines.status import NOT_WELDED, TRACKED, WELDED
 
-__all__ = ["Result", "Scenario", "Status", "load", "run", "sweep", "track", "weld"]
+__all__ = ["KINEMATIC", "MUJOCO", "Result", "Scenario", "Status", "load", "run", "sweep", "track", "weld"]
 
 #: Every status a summary reports, one type: how a servo run ended (the loop's), how a replay ended
 #: (``tracked``, or ``lost_features`` when no frame was), and how a weld's seam ended (``welded``,
@@ -78,8 +79,9 @@ def load(name_or_path: str | Path) -> Scenario:
 def run(scenario: Scenario, plant: str | None = None, law: str | LawSpec = "plucker", *,
         activation: str | None = None, max_steps: int | None = None, seed: int = 0, render: Profile | None = None,
         record: Path | Viewing | None = None, progress: Callable[[int, int | None], None] | None = None) -> Result:
-    """`vs-lines run`: servo ``scenario`` on ``plant`` (``"mujoco"``, the default as on the command line, or
-    ``"kinematic"``) with ``law`` (a registered name or a ``law_spec``); ``record`` is a .rrd path or a live
+    """`vs-lines run`: servo ``scenario`` on ``plant`` (:data:`MUJOCO`, the cell, the default as on the command
+    line, or :data:`KINEMATIC`, the ideal camera) with ``law`` (a registered name or a ``law_spec``);
+    ``record`` is a .rrd path or a live
     :class:`~vs_lines.record.viewing.Viewing` (None: no recording)."""
     from vs_lines.loop.run import RunRequest
     from vs_lines.loop.run import run as run_plant
@@ -107,12 +109,12 @@ def weld(scenario: Scenario, law: str | LawSpec = "plucker", *, speed_mm_s: floa
 
 
 def sweep(scenario: Scenario, laws: Sequence[str] = ("plucker",), runs: int = 100, *, results: Path,
-          plant: str = "kinematic", seed: int = 0, workers: int | None = None, max_translation_m: float = 0.3,
+          plant: str = KINEMATIC, seed: int = 0, workers: int | None = None, max_translation_m: float = 0.3,
           max_rotation_deg: float = 60.0, min_rotation_deg: float = 0.0, condition: str = "nominal",
           imaging: str | None = None, placement_error: tuple[float, float] = (0.0, 0.0),
           progress: Callable[[int, int], None] | None = None) -> Result:
     """`vs-lines sweep`: ``runs`` seeded starts of each of ``laws`` on ``plant``, one JSON line each appended to
-    ``results`` (resumable); the result's summary is the sweep's final line. In the cell (``plant="mujoco"``),
+    ``results`` (resumable); the result's summary is the sweep's final line. In the cell (``plant=MUJOCO``),
     ``imaging`` replaces the camera preset and ``placement_error`` (m, deg) moves each run's part
     (``--placement-error``)."""
     from vs_lines.plants import plant as plant_entry
