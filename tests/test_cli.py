@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import vs_lines
@@ -73,6 +74,15 @@ def test_bad_input_exits_2_with_a_message(argv, message, capsys):
     assert message in capsys.readouterr().err
 
 
+def test_a_misspelt_law_gets_a_did_you_mean(capsys):
+    """`--controller pvbs` (on run, weld, sweep, track): exit 2 naming the law it is close to, and the valid ones."""
+    for command in ("run", "weld", "sweep", "track"):
+        with pytest.raises(SystemExit) as info:
+            main([command, "--controller", "pvbs"] + (["x.rrd"] if command == "track" else []))
+        assert info.value.code == 2
+        assert "'pvbs': not a law (did you mean 'pbvs'?" in capsys.readouterr().err, command
+
+
 @pytest.mark.parametrize("argv", [["run", "--max-steps", "0"], ["run", "--controller", "magic"], ["fly"]])
 def test_bad_options_exit_2(argv, capsys):
     """argparse rejects malformed options with exit status 2 and the valid choices."""
@@ -132,6 +142,24 @@ def test_snapshot_writes_both_images(tmp_path, capsys):
         image = cv2.imread(str(tmp_path / "shots" / name))
         assert image is not None and image.shape == (480, 640, 3) and image.std() > 10
     assert len(capsys.readouterr().out.splitlines()) == 2
+
+
+def test_snapshot_of_a_scenario_is_its_taught_view(tmp_path, capsys):
+    """`snapshot --scenario S` shows S's cell from S's taught pose: another scenario's taught view is another
+    picture, and the taught camera sees the trihedron (the vision detects it in camera.png)."""
+    import cv2
+
+    from vs_lines.vision import Tracker
+
+    for name in ("complex", "translation"):
+        assert main(["snapshot", "--scenario", name, "--out", str(tmp_path / name)]) == 0
+    images = [cv2.imread(str(tmp_path / name / "camera.png"))[..., ::-1] for name in ("complex", "translation")]
+    K = np.array([[415.69219381653056, 0, 319.5], [0, 415.69219381653056, 239.5], [0, 0, 1]])
+    seen = [Tracker(K).track(np.ascontiguousarray(image)) for image in images]
+    assert all(result.ok for result in seen)
+    # the same view direction from 0.6 and 0.5 m: the laser spot lands elsewhere on its image line
+    assert np.linalg.norm(seen[0].spot_px - seen[1].spot_px) > 3.0
+    capsys.readouterr()
 
 
 def test_snapshot_refuses_a_file_as_folder(tmp_path, capsys):

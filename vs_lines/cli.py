@@ -23,6 +23,7 @@ from vs_lines.record.viewing import Viewing, add_viewing_args, viewing_from_args
 from vs_lines.settings import CALIBRATION_RENDER, RENDER
 from vs_lines.status import NOT_WELDED, TRACKED
 from vs_lines.studies.conditions import CONDITIONS
+from vs_lines.validation import did_you_mean
 
 EXIT_CONVERGED, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_WRITE_FAILED = 74  #: EX_IOERR of sysexits.h: an output could not be written (the file is named)
@@ -107,7 +108,7 @@ def _add_run(commands: Any) -> None:
     run.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
     _add_sim(run, "run")
     _override(run, "--render", "cell", "render")
-    run.add_argument("--controller", choices=CONTROLLERS, default="plucker",
+    run.add_argument("--controller", type=_law, choices=CONTROLLERS, default="plucker",
                      help="control law (default: %(default)s): " + _laws_help())
     _override(run, "--activation", "control", "activation")
     run.add_argument("--summary", type=Path, default=None,
@@ -131,7 +132,7 @@ def _add_weld(commands: Any) -> None:
     weld.add_argument("--scenario", default=DEFAULT_SCENARIO, help="built-in name or TOML path (default: %(default)s)")
     _add_sim(weld, "weld")
     _override(weld, "--render", "cell", "render")
-    weld.add_argument("--controller", choices=CONTROLLERS, default="plucker", help="law of the reach phase")
+    weld.add_argument("--controller", type=_law, choices=CONTROLLERS, default="plucker", help="law of the reach phase")
     _override(weld, "--activation", "control", "activation")
     weld.add_argument("--summary", type=Path, default=None, help=f"also write the JSON summary to this file "
                       f"(default: {WELD_SUMMARY})")
@@ -176,7 +177,7 @@ def _add_sweep(commands: Any) -> None:
                        help="--sim mujoco: each run's part stands up to M [m] and DEG [deg] from where the cell "
                        "and the taught image put it, unknown to the robot (default: 0,0; "
                        "--part-placement-error is the old name)")
-    sweep.add_argument("--controller", action="append", choices=CONTROLLERS,
+    sweep.add_argument("--controller", action="append", type=_law, choices=CONTROLLERS,
                        help="law to sweep; repeat for several (default: plucker)")
     _add_sim(sweep, "sweep")
     _override(sweep, "--scene", "scene", "preset")
@@ -207,9 +208,11 @@ def _add_snapshot(commands: Any) -> None:
     """`vs-lines snapshot`: the cell's two pictures."""
     snapshot = commands.add_parser("snapshot", help="write camera.png (eye-in-hand view) and cell.png (overview)")
     snapshot.add_argument("--out", type=Path, default=Path("."), help="output folder (default: %(default)s)")
+    snapshot.add_argument("--scenario", default=None, help="built-in name or TOML path: its cell, seen from its "
+                          "taught pose (default: the built-in cell from its default view)")
     scene = SCHEMA["scene"]["preset"]
-    snapshot.add_argument("--scene", choices=scene.choices, default=scene.default,
-                          help="[scene] preset (default: %(default)s)")
+    snapshot.add_argument("--scene", choices=scene.choices, default=None,
+                          help=f"[scene] preset (default: the scenario's, else {scene.default})")
     _add_sim(snapshot, "snapshot")
     snapshot.set_defaults(command=_snapshot)
 
@@ -247,7 +250,8 @@ def _add_track(commands: Any) -> None:
                        "or ROS CameraInfo YAML (default: a .rrd's own, else the scenario's [camera])")
     track.add_argument("--scenario", default=DEFAULT_SCENARIO, help="the part, the laser and the law's gains "
                        "(default: %(default)s)")
-    track.add_argument("--controller", choices=CONTROLLERS, default="plucker", help="law (default: %(default)s)")
+    track.add_argument("--controller", type=_law, choices=CONTROLLERS, default="plucker",
+                       help="law (default: %(default)s)")
     track.add_argument("--topic", help="a ROS 2 bag's image topic (needed when it has several)")
     _add_sim(track, "track")
     track.set_defaults(command=_track)
@@ -313,6 +317,13 @@ def _override(parser: argparse.ArgumentParser, flag: str, section: str, key: str
     text = (f"[{section}] {key}{unit} for this run: {declared.doc} (default: the scenario's; the built-in "
             f"default is {default})")
     parser.add_argument(flag, choices=declared.choices or None, help=text.replace("%", "%%"), **options)
+
+
+def _law(name: str) -> str:
+    """A registered law's name; argparse reports another as a usage error (exit 2) with a did-you-mean."""
+    if name not in CONTROLLERS:
+        raise argparse.ArgumentTypeError(f"{name!r}: not a law{did_you_mean(name, CONTROLLERS)}")
+    return name
 
 
 def _metres_degrees(text: str) -> tuple[float, float]:
@@ -489,9 +500,15 @@ def _report(args: argparse.Namespace) -> int:
 
 def _snapshot(args: argparse.Namespace) -> int:
     check_folder(args.out, "--out")
+    from vs_lines.loop.setups import cell_config
     from vs_lines.studies.snapshot import write_snapshots  # imports MuJoCo and Pinocchio: only here
 
-    for path in write_snapshots(args.out, scene=args.scene).values():
+    if args.scenario is None:
+        written = write_snapshots(args.out, scene=args.scene)
+    else:
+        scenario = load_scenario(args.scenario).replace(scene=args.scene)
+        written = write_snapshots(args.out, cell_config(scenario), T_part_camera=scenario.desired_pose())
+    for path in written.values():
         print(path)
     return EXIT_CONVERGED
 

@@ -13,22 +13,25 @@ from vs_lines.cell.render import make_renderer
 from vs_lines.cell.scene import EYE_CAMERA, OVERVIEW_CAMERA
 from vs_lines.cell.state import make_cell, set_joint_positions
 from vs_lines.cell.views import default_desired_pose
+from vs_lines.geometry.vectors import Array
 from vs_lines.model.scenery import scene_preset
 from vs_lines.robot import load_robot, solve_ik
 from vs_lines.vision.image import write_png
 
 
-def write_snapshots(out_dir: pathlib.Path, config: CellConfig | None = None, scene: str | None = None
-                    ) -> dict[str, pathlib.Path]:
-    """Write ``camera.png`` (eye-in-hand view at the default desired pose, the camera's resolution) and
-    ``cell.png`` (overview, same size) into ``out_dir`` (created if needed) of the cell ``config`` (default:
-    the built-in one, around it the ``scene`` preset if given); returns {name: path}."""
+def write_snapshots(out_dir: pathlib.Path, config: CellConfig | None = None, scene: str | None = None,
+                    T_part_camera: Array | None = None) -> dict[str, pathlib.Path]:
+    """Write ``camera.png`` (the eye-in-hand view from ``T_part_camera`` (4, 4), a scenario's taught pose,
+    default: the cell's default desired pose; the camera's resolution) and ``cell.png`` (overview, same size)
+    into ``out_dir`` (created if needed) of the cell ``config`` (default: the built-in one, around it the
+    ``scene`` preset if given); returns {name: path}."""
     config = config or CellConfig()
     if scene is not None:
         config = dataclasses.replace(config, scene=scene_preset(scene))
     cell = make_cell(config)
     robot = load_robot(config.rig)
-    set_joint_positions(cell, solve_ik(robot, default_desired_pose(config), robot.ready_q))
+    view = default_desired_pose(config) if T_part_camera is None else config.part.T_world_part @ T_part_camera
+    set_joint_positions(cell, solve_ik(robot, view, robot.ready_q))
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = {}
