@@ -337,20 +337,32 @@ def _metres_degrees(text: str) -> tuple[float, float]:
     return metres, degrees
 
 
+#: The options only a plant that renders (a camera) or has an arm takes: the property it needs, and why.
+_CELL_ONLY = {"--scene": ("renders", "the scene is the cell's"),
+              "--imaging": ("renders", "the image formation is the cell camera's"),
+              "--calibration": ("renders", "the calibration is the cell camera's"),
+              "--robot": ("has_arm", "the arm is the cell's")}
+
+
+def _check_plant_takes(command: str, sim: str, given: dict[str, Any]) -> None:
+    """Bad input (VsLinesError) where an option of :data:`_CELL_ONLY` is given to a plant without what it
+    needs, naming the option and the plants that take it."""
+    entry = plant(sim)
+    for flag, value in given.items():
+        needs, whose = _CELL_ONLY[flag]
+        if value is not None and not getattr(entry, needs):
+            raise VsLinesError(f"{flag} {value}: {whose}; use --sim " + " or ".join(choices(command, **{needs: True})))
+
+
 def _run(args: argparse.Namespace) -> int:
     entry = plant(args.sim)
-    for flag, value, whose in (("--scene", args.scene, "the scene is the cell's"),
-                               ("--imaging", args.imaging, "the image formation is the cell camera's"),
-                               ("--calibration", args.calibration, "the calibration is the cell camera's")):
-        if value is not None and not entry.renders:
-            raise VsLinesError(f"{flag} {value}: {whose}; use --sim " + " or ".join(choices("run", renders=True)))
-    if args.robot is not None and not entry.has_arm:
-        raise VsLinesError(f"--robot {args.robot}: the arm is the cell's; use --sim "
-                           + " or ".join(choices("run", has_arm=True)))
+    _check_plant_takes("run", args.sim, {"--scene": args.scene, "--imaging": args.imaging,
+                                         "--calibration": args.calibration, "--robot": args.robot})
     summary_path = args.summary or (CELL_SUMMARY if entry.keeps_outputs else None)
     viewing = viewing_from_args(args, CELL_RECORDING if entry.keeps_outputs else None)
-    scenario = load_scenario(args.scenario).with_requirement(args.require_mm, args.require_deg)
-    scenario = scenario.replace(scene=args.scene, imaging=args.imaging, robot=args.robot, calibration=args.calibration)
+    scenario = load_scenario(args.scenario).replace(scene=args.scene, imaging=args.imaging, robot=args.robot,
+                                                    calibration=args.calibration, require_mm=args.require_mm,
+                                                    require_deg=args.require_deg)
     _check_outputs(scenario, {"--summary": summary_path, "--record": _recording(viewing)})
     if viewing is not None:
         viewing.check_reachable()
@@ -461,10 +473,7 @@ def _scenarios(args: argparse.Namespace) -> int:
 def _sweep(args: argparse.Namespace) -> int:
     from vs_lines.studies.sweep import SweepSpec, balanced_chunk, sweep
 
-    for flag, value in (("--scene", args.scene), ("--calibration", args.calibration)):
-        if value is not None and not plant(args.sim).renders:
-            raise VsLinesError(f"{flag} {value}: the {flag[2:]} is the cell's; add --sim "
-                               + " or ".join(choices("sweep", renders=True)))
+    _check_plant_takes("sweep", args.sim, {"--scene": args.scene, "--calibration": args.calibration})
     scenario = load_scenario(args.scenario).replace(scene=args.scene, calibration=args.calibration,
                                                     require_mm=args.require_mm, require_deg=args.require_deg)
     check_output(args.results, "--results", regular=True)

@@ -63,8 +63,8 @@ def cell_summary(scenario: Scenario, loop: CellLoopConfig, run: Any) -> dict[str
 
 def _calibration_file(scenario: Scenario) -> str | None:
     """The [camera] calibration file's path, as the run read it (None: none given)."""
-    given = scenario.values["camera"]["calibration"]
-    return None if given is None else str(scenario.relative_path(given))
+    path = scenario.input_files().get("[camera] calibration")
+    return None if path is None else str(path)
 
 
 def teach_and_servo(

@@ -1,11 +1,11 @@
 """The arm in a recording's 3D view: its visible geoms logged once in their bodies' frames, and the bodies'
-poses each cycle (part frame, the recording's world). The geoms are :class:`vs_lines.cell.arm_view.ArmGeom`'s
-fields, passed as plain values: this module knows rerun, not MuJoCo."""
+poses each cycle (part frame, the recording's world). The geoms are :class:`vs_lines.cell.arm_view.ArmGeom`s,
+plain values read from the model by the cell: this module knows rerun, not MuJoCo."""
 
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import rerun as rr
@@ -13,29 +13,11 @@ import rerun as rr
 from vs_lines.geometry.vectors import Array
 from vs_lines.record import paths
 
-
-class Geom(Protocol):
-    """A geom as :func:`log_arm` draws it (:class:`vs_lines.cell.arm_view.ArmGeom`)."""
-
-    @property
-    def body(self) -> int: ...
-    @property
-    def kind(self) -> str: ...
-    @property
-    def size(self) -> Array: ...
-    @property
-    def position(self) -> Array: ...
-    @property
-    def quaternion_xyzw(self) -> Array: ...
-    @property
-    def rgba(self) -> Array: ...
-    @property
-    def vertices(self) -> Array | None: ...
-    @property
-    def triangles(self) -> Array | None: ...
+if TYPE_CHECKING:  # the type only: this module knows rerun, not MuJoCo
+    from vs_lines.cell.arm_view import ArmGeom
 
 
-def _shape(geom: Geom) -> Any:
+def _shape(geom: ArmGeom) -> Any:
     """The rerun archetype of one geom, in the geom's own frame (MuJoCo's sizes: half-extents, radius and
     half-length)."""
     size, rgba = geom.size, [geom.rgba]
@@ -52,7 +34,7 @@ def _shape(geom: Geom) -> Any:
     return rr.Ellipsoids3D(half_sizes=[half], colors=rgba, fill_mode="solid")
 
 
-def log_arm(stream: rr.RecordingStream, geoms: Iterable[Geom]) -> None:
+def log_arm(stream: rr.RecordingStream, geoms: Iterable[ArmGeom]) -> None:
     """Each geom, static, under its body's entity (``world/arm/<body>/<i>``), placed in the body's frame."""
     for i, geom in enumerate(geoms):
         path = f"{paths.ARM}/{geom.body}/{i}"
